@@ -1,0 +1,52 @@
+// granseg: the command line. A thin layer: parse arguments, call the libraries, report errors.
+#include "app/commands.hpp"
+#include "common/errors.hpp"
+#include "common/provenance.hpp"
+
+#include <iostream>
+#include <vector>
+
+namespace granseg::app {
+// Each is defined in its own cmd_<name>.cpp.
+}  // namespace granseg::app
+
+namespace {
+
+using granseg::app::CommandEntry;
+
+// One place lists every subcommand, in the order `granseg --help` shows them.
+const std::vector<CommandEntry> command_table = {
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"granseg: size segregation in confined, non-uniformly sheared granular flows"};
+  app.require_subcommand(0, 1);
+  bool show_version = false;
+  app.add_flag("--version", show_version, "Print version, git commit, compiler and library versions");
+  for (const auto& command : command_table) command.add(app);
+  try {
+    app.parse(argc, argv);
+    if (show_version) {
+      std::cout << granseg::version_report();
+      return 0;
+    }
+    if (app.get_subcommands().empty()) {
+      std::cout << app.help();
+      return 0;
+    }
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const granseg::InputError& e) {
+    std::cerr << "granseg: error: " << e.what() << "\n";
+    return granseg::app::exit_input_error;
+  } catch (const granseg::RunError& e) {
+    std::cerr << "granseg: run failed: " << e.what() << "\n";
+    return granseg::app::exit_run_error;
+  } catch (const std::exception& e) {
+    std::cerr << "granseg: internal error: " << e.what() << "\n";
+    return 4;
+  }
+  return 0;
+}

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages granseg needs, skipping those already present (idempotent).
+# Usage: scripts/install-deps.sh [--with-bench]   (--with-bench adds SciPy and LAMMPS for bench/)
+set -euo pipefail
+packages=(build-essential cmake git pkg-config
+          libsundials-dev libeigen3-dev libgsl-dev libhdf5-dev nlohmann-json3-dev
+          googletest libgtest-dev libcli11-dev
+          python3-matplotlib python3-h5py python3-numpy)
+if [[ "${1:-}" == "--with-bench" ]]; then
+  packages+=(python3-scipy lammps)
+fi
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+[[ $(id -u) -ne 0 ]] && SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
