@@ -24,12 +24,8 @@ CaseDocument CaseDocument::from_json(Json source, const std::string& origin) {
   }
   doc.name_ = top.string("name", std::filesystem::path(origin).stem().string());
   doc.seed_ = static_cast<std::uint64_t>(top.integer("seed", 1, 0, 2147483647L));
-  for (const auto& block : known_blocks) {
-    if (top.has(block)) {
-      const Json& value = top.raw(block);
-      if (!value.is_object()) top.fail(block, "an object", value);
-    }
-  }
+  // Marks every known block as allowed (for "did you mean") and checks that present ones are objects.
+  for (const auto& block : known_blocks) top.optional_object(block);
   top.finish();
   doc.resolved_["schema"] = schema;
   doc.resolved_["name"] = doc.name_;
