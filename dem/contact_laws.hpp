@@ -1,0 +1,61 @@
+#pragma once
+// Contact force laws as pure inline functions (LAMMPS GRANULAR style): no state beyond the
+// arguments, so each is unit-testable alone and the pair loop inlines them without dispatch.
+// Conventions: n is the unit normal pointing from the partner to the body the force acts on,
+// delta > 0 the overlap, v_rel the velocity of that body's contact point relative to the
+// partner's. All coefficients are per unit effective mass (k = kappa m_eff, gamma = gamma m_eff),
+// which keeps the collision time the same for every pair type.
+#include "dem/vec3.hpp"
+
+#include <cmath>
+
+namespace granseg::dem {
+
+// Normal slot "hooke": the elastic part of the normal force, per unit effective mass.
+inline double normal_hooke(double kappa, double delta) { return kappa * delta; }
+
+// Damping slot "viscoelastic": dashpot along the normal, per unit effective mass; vn = v_rel . n
+// (negative while approaching). Not clamped: the force may turn slightly tensile just before
+// separation, which is what makes e_n = exp(-gamma t_c / 2) and the duration exactly t_c.
+inline double damping_viscoelastic(double gamma, double vn) { return -gamma * vn; }
+
+// Relative velocity of the contact point of body i with respect to body j, for spheres of radii
+// r_i, r_j touching along n (from j to i): v_i - v_j + n x (r_i w_i + r_j w_j).
+inline Vec3 contact_point_velocity(Vec3 v_rel, Vec3 n, Vec3 rw_sum) { return v_rel + cross(n, rw_sum); }
+
+// Tangential slot "linear_history": a tangential spring with history and a Coulomb limit
+// (Cundall & Strack; LAMMPS hooke/history). `shear` is the stored tangential displacement of the
+// contact; it is advanced by the tangential slip, turned back into the tangent plane (keeping its
+// length, so a rolling pair does not lose stored elastic energy), and shortened when the force
+// exceeds mu * f_n so that the spring holds exactly the Coulomb force. f_n <= 0 (the tensile end
+// of a damped contact) carries no friction and releases the spring. Returns the tangential force
+// per unit effective mass on body i.
+inline Vec3 tangential_linear_history(double kappa_t, double gamma_t, double mu, double f_n, Vec3 n,
+                                      Vec3 v_contact, double dt, Vec3& shear) {
+  const Vec3 vt = v_contact - dot(v_contact, n) * n;
+  const double old_len2 = norm2(shear);
+  if (old_len2 > 0.0) {
+    shear -= dot(shear, n) * n;
+    const double new_len2 = norm2(shear);
+    shear = new_len2 > 0.0 ? std::sqrt(old_len2 / new_len2) * shear : Vec3{};
+  }
+  shear += dt * vt;
+  Vec3 ft = -kappa_t * shear - gamma_t * vt;
+  const double limit = f_n > 0.0 ? mu * f_n : 0.0;
+  const double ft2 = norm2(ft);
+  if (ft2 > limit * limit) {
+    if (limit == 0.0) {
+      shear = Vec3{};
+      return Vec3{};
+    }
+    const double scale = limit / std::sqrt(ft2);
+    ft = scale * ft;
+    shear = (-1.0 / kappa_t) * (ft + gamma_t * vt);
+  }
+  return ft;
+}
+
+// Tangential slot "frictionless".
+inline Vec3 tangential_frictionless() { return Vec3{}; }
+
+}  // namespace granseg::dem

@@ -1,0 +1,53 @@
+#pragma once
+// Cell grid plus Verlet half list with a skin (LAMMPS style). A pair (i, j) is listed once, under
+// the lower index, when the gap between the spheres is below the skin; wall-wall pairs are never
+// listed. The list is rebuilt only when some sphere has moved more than half the skin since the
+// last build, so no contact can be missed in between. The tangential history of every pair is
+// stored beside the list (same index) and carried across rebuilds and re-orderings.
+// Periodicity in x is resolved once per build: each pair stores the image shift of j (-1, 0, +1
+// box lengths), and positions are wrapped into [0, L) only at a build, keeping shifts valid.
+#include "dem/particle_state.hpp"
+#include "dem/vec3.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace granseg::dem {
+
+class NeighbourList {
+ public:
+  // `max_diameter`: of any sphere (grain or wall); sets the cell size with the skin.
+  void configure(double length_x, double width, double skin, double max_diameter);
+
+  // True when some sphere moved more than half the skin since the last build.
+  bool needs_rebuild(const ParticleState& state) const;
+
+  // Wraps x into [0, L), optionally re-orders the grains along a space-filling order of the
+  // cell grid (permuting every per-particle array of `state`), and rebuilds the list, carrying
+  // the tangential history over. `threads` sets the balanced partition of the pair loop.
+  void rebuild(ParticleState& state, bool sort_grains, int threads);
+
+  std::size_t pair_count() const { return partner.size(); }
+  std::int64_t build_count() const { return builds_; }
+
+  // CSR layout: pairs of sphere i are [first[i], first[i+1]).
+  std::vector<std::int32_t> first;
+  std::vector<std::int32_t> partner;
+  std::vector<double> shift_x;  // added to x_j: -L, 0 or +L
+  std::vector<Vec3> shear;      // tangential history, displacement of i relative to j
+  std::vector<Vec3> reference;  // positions at the last build
+  std::vector<std::int32_t> thread_begin;  // sphere range of each thread, balanced by pair count
+
+  double skin() const { return skin_; }
+
+ private:
+  double length_x_ = 0.0, width_ = 0.0, skin_ = 0.0, cell_ = 1.0;
+  std::int64_t builds_ = 0;
+  std::vector<std::int32_t> cell_start_, cell_items_;
+  std::vector<std::int32_t> permutation_;
+  // scratch of the previous list, for carrying the history over
+  std::vector<std::int32_t> old_first_, old_partner_;
+  std::vector<Vec3> old_shear_;
+};
+
+}  // namespace granseg::dem

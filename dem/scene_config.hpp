@@ -1,0 +1,108 @@
+#pragma once
+// The physics of a DEM scene, read from the case file's `dem` block. Every value defaults to the
+// seed paper's set-up (shared/MODELS.md section 5). Dimensionless units: d_S = 1, m(d=1) = 1
+// (rho = 6/pi), g = 1, time sqrt(d_S/g).
+//
+// Keys read here (the observables/output keys of the same block are read by their owners, and
+// the caller runs finish() on the block after everyone has read their keys):
+//   "box":      {"length_x": 20, "width": 11.25}
+//   "mixture":  {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 6000, "polydispersity": 0.1,
+//                "start": "inverse" | "mixed" | "normal"}
+//   "walls":    {"velocity": 2, "sphere_diameter": 1, "lattice_spacing": 1.55,
+//                "wall_friction": 0.3}
+//   "contact":  {"normal": "hooke", "damping": "viscoelastic", "tangential": "linear_history",
+//                "stiffness": 1e5  (k_n^SS / (P d_S)), "restitution": 0.7,
+//                "stiffness_ratio": 2/7 (k_t/k_n), "tangential_damping_ratio": 0.5 (gamma_t/gamma_n),
+//                "friction": 0.5, "dt_fraction": 0.01 (dt / t_c), "skin": 0.1}
+//   "settle":   {"damping": 0.5, "speed_tolerance": 0.02, "min_time": 2, "max_time": 100}
+//   "run":      {"shear_displacement": 400} or {"time": 200}
+//   "threads":  0 (0 = OpenMP default)
+#include "common/json_input.hpp"
+
+#include <cstdint>
+#include <string>
+
+namespace granseg::dem {
+
+enum class StartPattern { inverse, mixed, normal };
+
+struct BoxConfig {
+  double length_x = 20.0;  // periodic
+  double width = 11.25;    // side walls at y = 0 and y = width
+};
+
+struct MixtureConfig {
+  double size_ratio = 1.5;      // R = d_L / d_S
+  double mass_ratio = 1.0;      // M_L / M_S
+  double total_mass = 6000.0;   // flowing mass, in m(d=1)
+  double polydispersity = 0.1;  // diameters uniform in [(1-p) d_i, (1+p) d_i]
+  StartPattern start = StartPattern::inverse;
+};
+
+struct WallConfig {
+  double velocity = 2.0;         // bottom speed U along x
+  double sphere_diameter = 1.0;  // the frozen lattice spheres of bottom and top
+  double lattice_spacing = 1.55; // target spacing along x (adjusted so L is a whole number of it)
+  double wall_friction = 0.3;    // mu_pw at the flat side walls
+};
+
+struct ContactConfig {
+  std::string normal = "hooke";
+  std::string damping = "viscoelastic";
+  std::string tangential = "linear_history";
+  double stiffness = 1e5;           // k_n^SS / (P d_S), P = bottom pressure (load + weight) / area
+  double restitution = 0.7;         // e_n, for every pair type and the side walls
+  double stiffness_ratio = 2.0 / 7.0;           // k_t / k_n
+  double tangential_damping_ratio = 0.5;        // gamma_t / gamma_n (LAMMPS' default)
+  double friction = 0.5;            // mu_pp, also sphere-wall-sphere contacts
+  double dt_fraction = 0.01;        // dt / t_c
+  double skin = 0.1;                // Verlet skin, in d_S
+};
+
+struct SettleConfig {
+  double damping = 0.5;          // mass-proportional: a = -damping * v for every body alike
+  double speed_tolerance = 0.02; // settled when every speed (grains, lid) is below this
+  double min_time = 2.0;
+  double max_time = 100.0;
+};
+
+struct RunLength {
+  bool as_shear_displacement = true;
+  double value = 400.0;  // dx = U t in d_S, or t in sqrt(d_S/g)
+};
+
+struct SceneConfig {
+  BoxConfig box;
+  MixtureConfig mixture;
+  WallConfig walls;
+  ContactConfig contact;
+  SettleConfig settle;
+  RunLength run;
+  int threads = 0;
+};
+
+// Reads the physics keys of the `dem` block (see above) and checks them, including the
+// cross-checks that need the whole scene (box large enough for the mass, wall lattice tight
+// enough that no flowing sphere can pass, dt below the collision time). Does not call finish().
+SceneConfig parse_scene_config(const JsonReader& dem);
+
+// Contact constants derived from the physical inputs. Every pair (grain-grain, grain-wall
+// sphere, grain-side wall) has k_n = kappa * m_eff and gamma_n = gamma * m_eff, so one
+// collision time t_c = pi / sqrt(kappa - gamma^2/4) and one restitution e_n = exp(-gamma t_c/2).
+struct ContactConstants {
+  double pressure = 0.0;      // P at the bottom, (load + weight) / (L W)
+  double kappa = 0.0;         // k_n / m_eff
+  double gamma = 0.0;         // gamma_n / m_eff
+  double kappa_t = 0.0;       // k_t / m_eff
+  double gamma_t = 0.0;       // gamma_t / m_eff
+  double collision_time = 0.0;
+  double dt = 0.0;
+};
+ContactConstants derive_contact_constants(const SceneConfig& config);
+
+// Nominal species properties (diameter and mass of the mean particle of each species).
+double small_diameter();  // 1
+double large_diameter(const SceneConfig& config);
+double sphere_mass(double diameter);  // m = d^3 (rho = 6/pi)
+
+}  // namespace granseg::dem

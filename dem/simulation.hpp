@@ -1,0 +1,127 @@
+#pragma once
+// The DEM engine of the seed paper's confined shear cell: state, contact forces, walls, lid and
+// velocity Verlet, behind one class. The run-loop driver (app/cmd_dem.cpp) builds it from the
+// case, settles it, advances it in chunks and reads Frames from it.
+//
+//   Simulation sim(parse_scene_config(doc.block("dem")), doc.seed());
+//   sim.settle();                              // gravity + load, bottom at rest, no sorting
+//   while (sim.shear_displacement() < dx_end) sim.step(1000);
+//   Frame f; sim.fill_frame(f, /*with_contacts=*/true);
+//
+// Choices the paper leaves open, made here:
+// - The lid's mass equals the flowing mass, so under its load alone it falls exactly like a
+//   grain (a = -g): it follows the bed down while settling instead of slamming into it, and the
+//   same mass-proportional settling damping acts on it.
+// - Settling damping is a = -c v for every body (mass-proportional force), so large and small
+//   grains fall alike and a mixed fill is not pre-sorted.
+// - Instability: an overlap above 5 % of the smaller diameter, or a non-finite force/position,
+//   throws RunError naming the step, the particle ids and suggesting a smaller dt_fraction.
+#include "dem/contact_registry.hpp"
+#include "dem/frame.hpp"
+#include "dem/neighbour_list.hpp"
+#include "dem/particle_state.hpp"
+#include "dem/scene_config.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace granseg::dem {
+
+enum class Phase { settling, shearing };
+
+// Forces on the boundaries at the last force evaluation (on the boundary, from the grains).
+struct WallForces {
+  Vec3 bottom;            // sum over bottom lattice spheres
+  double top_z = 0.0;     // sum over lid spheres, z
+  double side_low_y = 0.0;   // wall y = 0
+  double side_high_y = 0.0;  // wall y = W
+};
+
+struct SettleReport {
+  double time = 0.0;
+  std::int64_t steps = 0;
+  double max_speed = 0.0;
+  bool converged = false;
+};
+
+class Simulation {
+ public:
+  // Builds the scene: wall lattices, non-overlapping fill in the chosen start pattern, lid above.
+  Simulation(SceneConfig config, std::uint64_t seed);
+
+  // Settles under gravity and load with the bottom at rest; then switches to shearing, with
+  // time and step reset to 0 (shear starts at t = 0). Throws RunError if unstable.
+  SettleReport settle();
+  // Switches to shearing without settling (tests of a prepared state).
+  void start_shearing();
+
+  // Advances n velocity-Verlet steps.
+  void step(std::int64_t n);
+  // Advances to the first step at or after time t / shear displacement dx = U t.
+  void advance_to_time(double t);
+  void advance_to_shear(double dx);
+  // The run length of the config as an end time of the shearing phase.
+  double run_end_time() const;
+
+  const SceneConfig& config() const { return config_; }
+  const ContactConstants& constants() const { return constants_; }
+  const ContactModel& model() const { return model_; }
+  const ParticleState& state() const { return state_; }
+  const LidState& lid() const { return lid_; }
+  const WallForces& wall_forces() const { return wall_forces_; }
+  const NeighbourList& neighbours() const { return list_; }
+  Phase phase() const { return phase_; }
+  double time() const { return time_; }
+  std::int64_t step_count() const { return step_; }
+  double dt() const { return constants_.dt; }
+  double shear_displacement() const { return phase_ == Phase::shearing ? config_.walls.velocity * time_ : 0.0; }
+  double bottom_velocity() const { return phase_ == Phase::shearing ? config_.walls.velocity : 0.0; }
+  double max_overlap_ratio() const { return max_overlap_ratio_; }  // at the last evaluation
+  int threads() const { return threads_; }
+  std::int64_t particle_steps() const { return particle_steps_; }  // spheres x steps, walls included
+  CellGeometry geometry() const;
+
+  // Copies the state into `frame` (x wrapped into [0, L)), grains and wall spheres, sorted by id.
+  // With `with_contacts`, every touching pair with its force on i and branch vector i->j.
+  void fill_frame(Frame& frame, bool with_contacts) const;
+
+  // Full state to HDF5 (written through AtomicOutput, stamped with `resolved_case`).
+  void save_checkpoint(const std::string& path, const nlohmann::json& resolved_case) const;
+  // A simulation continuing bit-identically from a checkpoint; `config` must describe the same
+  // scene (particle counts are checked), its `threads` must match for bit-identity.
+  static Simulation resume(const std::string& path, SceneConfig config);
+
+ private:
+  Simulation(SceneConfig config, std::uint64_t seed, bool build_scene);
+  void compute_forces();
+  void integrate_first_half();
+  void integrate_second_half();
+  void check_stability() const;
+
+  SceneConfig config_;
+  ContactConstants constants_;
+  ContactModel model_;
+  ParticleState state_;
+  LidState lid_;
+  NeighbourList list_;
+  WallForces wall_forces_;
+  std::vector<Vec3> side_shear_;  // tangential history of each grain with the side walls [2 n]
+  std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
+  std::mt19937_64 rng_;
+  Phase phase_ = Phase::settling;
+  double time_ = 0.0;
+  std::int64_t step_ = 0;
+  std::int64_t particle_steps_ = 0;
+  std::int64_t rebuilds_since_sort_ = 0;
+  int threads_ = 1;
+  double max_overlap_ratio_ = 0.0;
+  std::int64_t worst_i_ = -1, worst_j_ = -1;
+  bool nonfinite_ = false;
+  std::int64_t nonfinite_id_ = -1;
+};
+
+}  // namespace granseg::dem
