@@ -231,6 +231,21 @@ std::optional<JsonReader> JsonReader::optional_object(const std::string& key) co
   return object(key);
 }
 
+std::vector<JsonReader> JsonReader::objects(const std::string& key, std::size_t min_size) const {
+  const Json& value = require(key);
+  const std::string expected = "an array of at least " + std::to_string(min_size) + " objects";
+  if (!value.is_array() || value.size() < min_size) fail(key, expected, value);
+  Json& resolved_items = (*resolved_)[key];
+  resolved_items = Json::array();
+  for (std::size_t i = 0; i < value.size(); ++i) resolved_items.push_back(Json::object());
+  std::vector<JsonReader> out;
+  out.reserve(value.size());
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    out.emplace_back(value[i], pointer_of(key) + "/" + std::to_string(i), resolved_items[i]);
+  }
+  return out;
+}
+
 const Json& JsonReader::raw(const std::string& key) const {
   const Json& value = require(key);
   (*resolved_)[key] = value;

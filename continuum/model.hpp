@@ -1,0 +1,70 @@
+#pragma once
+// The finite-volume model on its grid: conservative cell averages c_i, zero-flux walls, and at
+// each interior face the exponentially fitted flux of continuum/flux.hpp. Everything that does
+// not depend on c (grid, summed segregation q0, diffusion coefficient) is computed once here, so
+// the right-hand side and its tridiagonal Jacobian allocate nothing.
+#include "continuum/case.hpp"
+
+#include <vector>
+
+namespace granseg::continuum {
+
+struct Grid {
+  std::vector<double> faces;    // N+1, faces[0] = 0, faces[N] = H
+  std::vector<double> centres;  // N
+  std::vector<double> widths;   // N
+  std::size_t size() const { return centres.size(); }
+};
+
+Grid make_grid(const GridSpec& spec, double H);
+
+class DiscreteModel {
+ public:
+  explicit DiscreteModel(const ContinuumCase& spec);
+
+  const Grid& grid() const { return grid_; }
+  std::size_t size() const { return grid_.size(); }
+  double H() const { return H_; }
+
+  // q(c) and D(c) at interior face f (between cells f and f+1), with their c-derivatives.
+  void face_closures(std::size_t f, double c, double& q, double& dq, double& D, double& dD) const;
+  // True when q/D at the faces does not depend on c (fixed dbar, no asymmetry).
+  bool peclet_independent_of_c() const;
+
+  // dc/dt for all cells.
+  void rhs(const double* c, double* dcdt) const;
+  // d(dc_i/dt)/dc_j for j = i-1, i, i+1 (lower[0] and upper[N-1] are unused).
+  void jacobian(const double* c, double* lower, double* diag, double* upper) const;
+  // The flux through interior face f (for tests).
+  double face_flux(std::size_t f, const double* c) const;
+
+  // The initial cell values of the case (bounds and mass checked).
+  std::vector<double> initial_state() const;
+  double mass(const double* c) const;  // sum h_i c_i
+
+  // Per-face c-independent parts, exposed for the steady solver and tests.
+  const std::vector<double>& segregation_scale() const { return q0_; }
+  const std::vector<double>& diffusion_scale() const { return K_; }
+
+ private:
+  ContinuumCase spec_;
+  Grid grid_;
+  double H_;
+  std::vector<double> spacing_;  // centre-to-centre distance at interior faces
+  std::vector<double> q0_;       // summed segregation, z-only factors applied
+  std::vector<double> K_;        // D = K dbar^m
+  int m_ = 2;
+  double alpha_ = 0.0;
+  double d_S_ = 1.0, d_L_ = 1.0;
+  bool fixed_dbar_ = false;
+  double d_fixed_ = 1.0;
+  double dbar(double c) const;
+};
+
+// Observables of a profile: centres of mass of large and small, SI = 2 (COM_L - COM_S) / H.
+struct Segregation {
+  double COM_L, COM_S, SI;
+};
+Segregation segregation_index(const Grid& grid, const double* c);
+
+}  // namespace granseg::continuum

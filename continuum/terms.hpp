@@ -1,0 +1,65 @@
+#pragma once
+// The one registry of closure terms. Each entry names a term, its parameters (range, default,
+// help), the kinematic fields it reads and the function that evaluates it; the case file picks
+// terms by name from here, `granseg solve --list-terms` prints list_terms(), and an unknown name
+// fails with "unknown term 'x' (did you mean ...)".
+//
+// Every segregation term is a velocity scale q(z) that does not depend on c; the terms are summed
+// and then multiplied by the optional factors (asymmetry in c, pressure weakening in z). Every
+// diffusion term is D(z, c) = coefficient(z) * dbar(c)^exponent.
+#include "continuum/case.hpp"
+#include "continuum/closures.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace granseg::continuum {
+
+// Which kinematic fields a case needs; a field nobody reads is neither required nor computed.
+struct FieldNeeds {
+  bool shear_rate = false;
+  bool shear_rate_gradient = false;
+  bool temperature = false;
+  bool pressure = false;
+  bool solid_fraction = false;
+};
+
+struct ParameterInfo {
+  const char* name;
+  const char* help;
+  Range range;
+  // Default from the mixture (d_S, R); nullptr means the parameter is required.
+  double (*default_value)(double d_S, double R);
+};
+
+struct SegregationTermInfo {
+  const char* name;
+  const char* help;
+  std::vector<ParameterInfo> parameters;
+  FieldNeeds needs;
+  double (*q)(const double* parameters, const PointKinematics& point);
+};
+
+struct DiffusionTermInfo {
+  const char* name;
+  const char* help;
+  std::vector<ParameterInfo> parameters;
+  FieldNeeds needs;
+  double (*coefficient)(const double* parameters, const PointKinematics& point);
+  int dbar_exponent;
+};
+
+const std::vector<SegregationTermInfo>& segregation_terms();
+const std::vector<DiffusionTermInfo>& diffusion_terms();
+
+// InputError "<pointer>: unknown segregation term 'x' (did you mean 'y'?); known: ..."
+const SegregationTermInfo& find_segregation_term(const std::string& name, const std::string& pointer);
+const DiffusionTermInfo& find_diffusion_term(const std::string& name, const std::string& pointer);
+
+// Human-readable table of every term, its parameters and defaults (for --list-terms).
+std::string list_terms();
+
+FieldNeeds required_fields(const ContinuumCase& spec);
+
+}  // namespace granseg::continuum
