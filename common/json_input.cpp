@@ -231,6 +231,13 @@ std::optional<JsonReader> JsonReader::optional_object(const std::string& key) co
   return object(key);
 }
 
+JsonReader JsonReader::object_or_empty(const std::string& key) const {
+  static const Json empty = Json::object();
+  if (has(key)) return object(key);
+  mark(key);
+  return JsonReader(empty, pointer_of(key), (*resolved_)[key]);
+}
+
 std::vector<JsonReader> JsonReader::objects(const std::string& key, std::size_t min_size) const {
   const Json& value = require(key);
   const std::string expected = "an array of at least " + std::to_string(min_size) + " objects";

@@ -63,6 +63,8 @@ class JsonReader {
   // A required / optional sub-object.
   JsonReader object(const std::string& key) const;
   std::optional<JsonReader> optional_object(const std::string& key) const;
+  // A sub-object whose keys all have defaults: an absent key reads as {} (defaults recorded).
+  JsonReader object_or_empty(const std::string& key) const;
   // An array of objects (at least min_size); item i is read at <key>/i and resolved in place.
   std::vector<JsonReader> objects(const std::string& key, std::size_t min_size = 1) const;
   // The raw value (for free-form parts such as tables of strings); marks the key as used.
