@@ -39,12 +39,25 @@ class NeighbourList {
   std::vector<std::int32_t> thread_begin;  // sphere range of each thread, balanced by pair count
 
   double skin() const { return skin_; }
+  // The grain order applied by the last rebuild: new index k held grain old index permutation[k]
+  // (empty when the last rebuild did not sort).
+  const std::vector<std::int32_t>& last_permutation() const { return permutation_; }
+  // For checkpoints: the number of builds so far.
+  void set_build_count(std::int64_t builds) { builds_ = builds; }
 
  private:
   double length_x_ = 0.0, width_ = 0.0, skin_ = 0.0, cell_ = 1.0;
   std::int64_t builds_ = 0;
-  std::vector<std::int32_t> cell_start_, cell_items_;
-  std::vector<std::int32_t> permutation_;
+  int cells_x_ = 1, cells_y_ = 1, cells_z_ = 1;
+  double y_low_ = 0.0, z_low_ = 0.0;
+  std::vector<std::int32_t> cell_of_, cell_start_, cell_items_;
+  std::vector<std::int32_t> permutation_, old_to_new_;
+  std::vector<std::vector<std::int32_t>> thread_partner_;
+  std::vector<std::vector<double>> thread_shift_;
+  std::vector<std::int32_t> count_;
+  int cell_index(const Vec3& p) const;
+  void bin(const ParticleState& state);
+  void sort_grains(ParticleState& state);
   // scratch of the previous list, for carrying the history over
   std::vector<std::int32_t> old_first_, old_partner_;
   std::vector<Vec3> old_shear_;

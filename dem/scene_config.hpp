@@ -5,7 +5,7 @@
 //
 // Keys read here (the observables/output keys of the same block are read by their owners, and
 // the caller runs finish() on the block after everyone has read their keys):
-//   "box":      {"length_x": 20, "width": 11.25}
+//   "box":      {"length_x": 20, "width": 11.25, "max_fill_height": 400}
 //   "mixture":  {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 6000, "polydispersity": 0.1,
 //                "start": "inverse" | "mixed" | "normal"}
 //   "walls":    {"velocity": 2, "sphere_diameter": 1, "lattice_spacing": 1.55,
@@ -29,6 +29,7 @@ enum class StartPattern { inverse, mixed, normal };
 struct BoxConfig {
   double length_x = 20.0;  // periodic
   double width = 11.25;    // side walls at y = 0 and y = width
+  double max_fill_height = 400.0;  // the loose initial fill must fit below this
 };
 
 struct MixtureConfig {

@@ -1,0 +1,54 @@
+#pragma once
+// Geometry of the scene: the rough wall lattices and the initial, overlap-free fill.
+#include "dem/particle_state.hpp"
+#include "dem/scene_config.hpp"
+#include "dem/vec3.hpp"
+
+#include <random>
+#include <vector>
+
+namespace granseg::dem {
+
+// The triangular lattice of wall spheres (bottom and top use the same one): nx spheres per row
+// with spacing a = L / nx (nx = ceil(L / lattice_spacing), so x stays periodic), rows spread
+// evenly from y = r_w to y = W - r_w (the outer rows touch the side walls, leaving no gap), odd
+// rows shifted by a / 2.
+struct WallLattice {
+  int per_row = 0;
+  int rows = 0;
+  double spacing_x = 0.0;
+  double spacing_y = 0.0;
+  std::vector<Vec3> sites;  // z = 0
+};
+WallLattice wall_lattice(const SceneConfig& config);
+
+// Radius of the largest sphere that passes through the lattice plane: the empty circle at the
+// circumcentre of a lattice triangle, minus the wall radius.
+double lattice_hole_radius(const WallLattice& lattice, double wall_radius);
+
+// Grain diameters drawn until each species reaches its mass share, ordered bottom to top by
+// the start pattern.
+struct GrainDraw {
+  std::vector<double> diameter;
+  std::vector<Species> species;
+};
+GrainDraw draw_grains(const SceneConfig& config, std::mt19937_64& rng);
+
+// Places the grains layer by layer on a loose square grid (spacing 1.02 times the largest
+// diameter in the layer, with a random offset inside the clearance), from just above the
+// bottom lattice. Returns the height of the topmost grain centre plus its radius.
+double place_grains(const SceneConfig& config, const GrainDraw& grains, std::mt19937_64& rng,
+                    std::vector<Vec3>& positions);
+
+// Estimated height of the settled bed (solid fraction 0.6), for checks and cases.
+double estimated_bed_height(const SceneConfig& config);
+// Estimated height of the loose initial fill (species-pure layers at their widest spacing).
+double estimated_fill_height(const SceneConfig& config);
+
+// Uniform number in [0, 1) from the top 53 bits: the same on every standard library.
+double uniform01(std::mt19937_64& rng);
+
+// The whole initial state: grains, bottom lattice at z = 0, lid above the fill.
+void build_scene(const SceneConfig& config, std::mt19937_64& rng, ParticleState& state, LidState& lid);
+
+}  // namespace granseg::dem

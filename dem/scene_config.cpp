@@ -1,0 +1,171 @@
+#include "dem/scene_config.hpp"
+
+#include "common/errors.hpp"
+#include "dem/contact_registry.hpp"
+#include "dem/scene_builder.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace granseg::dem {
+
+double small_diameter() { return 1.0; }
+double large_diameter(const SceneConfig& config) { return config.mixture.size_ratio; }
+double sphere_mass(double diameter) { return diameter * diameter * diameter; }
+
+namespace {
+
+std::string format(double v) {
+  std::ostringstream out;
+  out.precision(6);
+  out << v;
+  return out.str();
+}
+
+StartPattern parse_start(const std::string& name) {
+  if (name == "inverse") return StartPattern::inverse;
+  if (name == "normal") return StartPattern::normal;
+  return StartPattern::mixed;
+}
+
+void read_contact(const JsonReader& r, ContactConfig& c) {
+  c.normal = r.string("normal", c.normal);
+  c.damping = r.string("damping", c.damping);
+  c.tangential = r.string("tangential", c.tangential);
+  find_contact_sub_model(ContactSlot::normal, c.normal, r.pointer_of("normal"));
+  find_contact_sub_model(ContactSlot::damping, c.damping, r.pointer_of("damping"));
+  find_contact_sub_model(ContactSlot::tangential, c.tangential, r.pointer_of("tangential"));
+  c.stiffness = r.number("stiffness", c.stiffness, Range::positive());
+  c.restitution = r.number("restitution", c.restitution, Range::open_closed(0.0, 1.0));
+  c.stiffness_ratio = r.number("stiffness_ratio", c.stiffness_ratio, Range::positive());
+  c.tangential_damping_ratio = r.number("tangential_damping_ratio", c.tangential_damping_ratio, Range::non_negative());
+  c.friction = r.number("friction", c.friction, Range::non_negative());
+  c.dt_fraction = r.number("dt_fraction", c.dt_fraction, Range::positive());
+  // Velocity Verlet on a spring is stable only for omega dt < 2 (dt < 0.64 t_c); contacts need
+  // tens of steps to resolve, so anything above t_c / 5 is refused.
+  if (c.dt_fraction > 0.2) {
+    throw InputError(r.pointer_of("dt_fraction") + ": dt must be well below the collision time " +
+                     "(at most 0.2 t_c; the paper uses 0.01), got " + format(c.dt_fraction));
+  }
+  c.skin = r.number("skin", c.skin, Range::positive());
+  r.finish();
+}
+
+}  // namespace
+
+SceneConfig parse_scene_config(const JsonReader& dem) {
+  SceneConfig config;
+  {
+    const JsonReader r = dem.object_or_empty("box");
+    config.box.length_x = r.number("length_x", config.box.length_x, Range::positive());
+    config.box.width = r.number("width", config.box.width, Range::positive());
+    config.box.max_fill_height = r.number("max_fill_height", config.box.max_fill_height, Range::positive());
+    r.finish();
+  }
+  {
+    const JsonReader r = dem.object_or_empty("mixture");
+    auto& m = config.mixture;
+    m.size_ratio = r.number("size_ratio", m.size_ratio, Range::at_least(1.0));
+    m.mass_ratio = r.number("mass_ratio", m.mass_ratio, Range::non_negative());
+    m.total_mass = r.number("total_mass", m.total_mass, Range::positive());
+    m.polydispersity = r.number("polydispersity", m.polydispersity, Range{0.0, 0.5, false, true});
+    m.start = parse_start(r.choice("start", {"inverse", "mixed", "normal"}, std::string("inverse")));
+    r.finish();
+  }
+  {
+    const JsonReader r = dem.object_or_empty("walls");
+    auto& w = config.walls;
+    w.velocity = r.number("velocity", w.velocity, Range::any());
+    w.sphere_diameter = r.number("sphere_diameter", w.sphere_diameter, Range::positive());
+    w.lattice_spacing = r.number("lattice_spacing", w.lattice_spacing, Range::positive());
+    w.wall_friction = r.number("wall_friction", w.wall_friction, Range::non_negative());
+    if (w.lattice_spacing < w.sphere_diameter) {
+      throw InputError(r.pointer_of("lattice_spacing") + ": wall spheres of diameter " + format(w.sphere_diameter) +
+                       " overlap at spacing " + format(w.lattice_spacing));
+    }
+    r.finish();
+  }
+  read_contact(dem.object_or_empty("contact"), config.contact);
+  {
+    const JsonReader r = dem.object_or_empty("settle");
+    auto& s = config.settle;
+    s.damping = r.number("damping", s.damping, Range::non_negative());
+    s.speed_tolerance = r.number("speed_tolerance", s.speed_tolerance, Range::positive());
+    s.min_time = r.number("min_time", s.min_time, Range::non_negative());
+    s.max_time = r.number("max_time", s.max_time, Range::positive());
+    if (s.max_time < s.min_time)
+      throw InputError(r.pointer_of("max_time") + ": must be at least min_time " + format(s.min_time) +
+                       ", got " + format(s.max_time));
+    r.finish();
+  }
+  {
+    const JsonReader r = dem.object_or_empty("run");
+    const bool by_dx = r.has("shear_displacement");
+    const bool by_t = r.has("time");
+    if (by_dx && by_t)
+      throw InputError(r.pointer() + ": give either shear_displacement or time, not both");
+    if (by_t) {
+      config.run = {false, r.number("time", Range::positive())};
+    } else {
+      config.run = {true, r.number("shear_displacement", 400.0, Range::positive())};
+      if (config.walls.velocity == 0.0)
+        throw InputError(r.pointer_of("shear_displacement") +
+                         ": a run length in shear displacement needs a moving bottom, but /dem/walls/velocity is 0");
+    }
+    r.finish();
+  }
+  config.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));
+
+  // Cross-checks that need the whole scene.
+  const double d_large_max = large_diameter(config) * (1.0 + config.mixture.polydispersity);
+  const double d_max = std::max(d_large_max, config.walls.sphere_diameter);
+  const double reach = d_max + config.contact.skin;
+  if (config.box.length_x < 3.0 * reach) {
+    throw InputError(dem.pointer_of("box") + "/length_x: the periodic box must be at least 3 x (largest diameter + skin) = " +
+                     format(3.0 * reach) + " long, got " + format(config.box.length_x));
+  }
+  if (config.box.width < 2.0 * d_max) {
+    throw InputError(dem.pointer_of("box") + "/width: must be at least twice the largest diameter (" +
+                     format(2.0 * d_max) + "), got " + format(config.box.width));
+  }
+  const WallLattice lattice = wall_lattice(config);
+  const double hole = lattice_hole_radius(lattice, 0.5 * config.walls.sphere_diameter);
+  const double smallest = 0.5 * (1.0 - config.mixture.polydispersity) * small_diameter();
+  if (hole >= smallest) {
+    throw InputError(dem.pointer_of("walls") + "/lattice_spacing: the wall lattice (" + std::to_string(lattice.per_row) +
+                     " x " + std::to_string(lattice.rows) + ", spacing " + format(lattice.spacing_x) + " x " +
+                     format(lattice.spacing_y) + ") lets a sphere of diameter " + format(2.0 * hole) +
+                     " through, and the smallest grain is " + format(2.0 * smallest) + "; use a smaller spacing");
+  }
+  const double fill = estimated_fill_height(config);
+  if (fill > config.box.max_fill_height) {
+    throw InputError(dem.pointer_of("mixture") + "/total_mass: " + format(config.mixture.total_mass) +
+                     " of grains fill the " + format(config.box.length_x) + " x " + format(config.box.width) +
+                     " box loosely to a height of " + format(fill) + ", above /dem/box/max_fill_height = " +
+                     format(config.box.max_fill_height) + "; enlarge the box or reduce the mass");
+  }
+  if (estimated_bed_height(config) < 2.0 * d_max) {
+    throw InputError(dem.pointer_of("mixture") + "/total_mass: " + format(config.mixture.total_mass) +
+                     " makes a bed of only " + format(estimated_bed_height(config)) + " d in this box");
+  }
+  return config;
+}
+
+ContactConstants derive_contact_constants(const SceneConfig& config) {
+  ContactConstants c;
+  const double area = config.box.length_x * config.box.width;
+  c.pressure = 2.0 * config.mixture.total_mass / area;  // load (= weight) plus weight, g = 1
+  const double m_small = sphere_mass(small_diameter());
+  const double meff_ss = 0.5 * m_small;
+  c.kappa = config.contact.stiffness * c.pressure * small_diameter() / meff_ss;
+  const double log_e = std::log(config.contact.restitution);
+  c.collision_time = std::sqrt((std::numbers::pi * std::numbers::pi + log_e * log_e) / c.kappa);
+  c.gamma = -2.0 * log_e / c.collision_time;
+  c.kappa_t = config.contact.stiffness_ratio * c.kappa;
+  c.gamma_t = config.contact.tangential_damping_ratio * c.gamma;
+  c.dt = config.contact.dt_fraction * c.collision_time;
+  return c;
+}
+
+}  // namespace granseg::dem
