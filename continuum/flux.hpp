@@ -35,6 +35,21 @@ struct FaceCoefficients {
   double a, b, da, db;
 };
 
+// B(P) and B(-P) from one exponential: the smaller is computed, the other follows from
+// B(-x) = B(x) + x without cancellation.
+inline void bernoulli_pair(double P, double& B_plus, double& B_minus) {
+  if (P == 0.0) {
+    B_plus = B_minus = 1.0;
+  } else if (P > 0.0) {
+    const double em = std::expm1(-P);
+    B_plus = -P * (em + 1.0) / em;
+    B_minus = B_plus + P;
+  } else {
+    B_minus = P / std::expm1(P);
+    B_plus = B_minus - P;
+  }
+}
+
 inline FaceCoefficients face_coefficients(double q, double dq, double D, double dD, double h) {
   const double g = D / h;
   if (!(g > 0.0) || std::fabs(q) > upwind_peclet * g) {
@@ -44,9 +59,10 @@ inline FaceCoefficients face_coefficients(double q, double dq, double D, double 
   const double dg = dD / h;
   const double P = q / g;
   const double g_dP = dq - P * dg;  // g dP/dc, kept as a product so a tiny g cannot overflow
-  const double Bm = bernoulli(-P), Bp = bernoulli(P);
-  return {g * Bm, g * Bp, dg * Bm - bernoulli_derivative(-P) * g_dP,
-          dg * Bp + bernoulli_derivative(P) * g_dP};
+  double Bp, Bm;
+  bernoulli_pair(P, Bp, Bm);
+  if (dq == 0.0 && dD == 0.0) return {g * Bm, g * Bp, 0.0, 0.0};
+  return {g * Bm, g * Bp, dg * Bm - bernoulli_derivative(-P) * g_dP, dg * Bp + bernoulli_derivative(P) * g_dP};
 }
 
 inline double face_flux(const FaceCoefficients& k, double ci, double cj) {

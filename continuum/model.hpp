@@ -40,6 +40,8 @@ class DiscreteModel {
 
   // The initial cell values of the case (bounds and mass checked).
   std::vector<double> initial_state() const;
+  // The mean concentration of the case's initial state on its grid (sets c_mean for tables).
+  static double initial_mean(const ContinuumCase& spec);
   double mass(const double* c) const;  // sum h_i c_i
 
   // Per-face c-independent parts, exposed for the steady solver and tests.
@@ -53,6 +55,9 @@ class DiscreteModel {
   std::vector<double> spacing_;  // centre-to-centre distance at interior faces
   std::vector<double> q0_;       // summed segregation, z-only factors applied
   std::vector<double> K_;        // D = K dbar^m
+  // When q/D does not depend on c the face coefficients are constants, computed once.
+  bool frozen_ = false;
+  std::vector<double> a_, b_;
   int m_ = 2;
   double alpha_ = 0.0;
   double d_S_ = 1.0, d_L_ = 1.0;
@@ -60,6 +65,14 @@ class DiscreteModel {
   double d_fixed_ = 1.0;
   double dbar(double c) const;
 };
+
+// The c-independent closure parts at heights z: q0 (summed segregation with the z-only factors)
+// and K with D = K dbar^m; InputError when a closure is not finite or K < 0.
+struct ClosureScales {
+  std::vector<double> q0, K;
+  int dbar_exponent = 2;
+};
+ClosureScales closure_scales(const ContinuumCase& spec, const std::vector<double>& z);
 
 // Observables of a profile: centres of mass of large and small, SI = 2 (COM_L - COM_S) / H.
 struct Segregation {

@@ -1,0 +1,187 @@
+#include "continuum/cvode_integrator.hpp"
+
+#include "common/errors.hpp"
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunmatrix/sunmatrix_band.h>
+
+#include <sstream>
+
+namespace granseg::continuum {
+
+namespace {
+
+void check_flag(int flag, const char* function) {
+  if (flag < 0) {
+    throw RunError(std::string(function) + " failed: " + CVodeGetReturnFlagName(flag) + " (" +
+                   std::to_string(flag) + ")");
+  }
+}
+
+template <class T>
+T* check_pointer(T* p, const char* function) {
+  if (p == nullptr) throw RunError(std::string(function) + " returned NULL (out of memory?)");
+  return p;
+}
+
+int rhs_callback(realtype t, N_Vector y, N_Vector ydot, void* user) {
+  return static_cast<CvodeIntegrator*>(user)->eval_no_throw(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+}
+
+int jacobian_callback(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
+  return static_cast<CvodeIntegrator*>(user)->jacobian_no_throw(t, N_VGetArrayPointer(y), J);
+}
+
+}  // namespace
+
+// Owned SUNDIALS objects, freed in reverse order of creation.
+struct CvodeIntegrator::Handles {
+  SUNContext context = nullptr;
+  N_Vector y = nullptr;
+  N_Vector dky = nullptr;
+  SUNMatrix matrix = nullptr;
+  SUNLinearSolver solver = nullptr;
+  void* cvode = nullptr;
+
+  Handles() { check_flag(SUNContext_Create(nullptr, &context), "SUNContext_Create"); }
+  ~Handles() {
+    release();
+    if (context) SUNContext_Free(&context);
+  }
+  void release() {
+    if (cvode) CVodeFree(&cvode);
+    if (solver) SUNLinSolFree(solver);
+    if (matrix) SUNMatDestroy(matrix);
+    if (dky) N_VDestroy(dky);
+    if (y) N_VDestroy(y);
+    cvode = nullptr;
+    solver = nullptr;
+    matrix = nullptr;
+    dky = nullptr;
+    y = nullptr;
+  }
+};
+
+CvodeIntegrator::CvodeIntegrator() : h_(std::make_unique<Handles>()) {}
+CvodeIntegrator::~CvodeIntegrator() = default;
+
+void CvodeIntegrator::allocate(std::size_t n, double rtol, double atol, const double* y0, double t0) {
+  h_->release();
+  const auto length = static_cast<sunindextype>(n);
+  h_->y = check_pointer(N_VNew_Serial(length, h_->context), "N_VNew_Serial");
+  h_->dky = check_pointer(N_VNew_Serial(length, h_->context), "N_VNew_Serial");
+  std::copy(y0, y0 + n, N_VGetArrayPointer(h_->y));
+  h_->cvode = check_pointer(CVodeCreate(CV_BDF, h_->context), "CVodeCreate");
+  check_flag(CVodeInit(h_->cvode, rhs_callback, t0, h_->y), "CVodeInit");
+  check_flag(CVodeSetUserData(h_->cvode, this), "CVodeSetUserData");
+  check_flag(CVodeSStolerances(h_->cvode, rtol, atol), "CVodeSStolerances");
+  h_->matrix = check_pointer(SUNBandMatrix(length, 1, 1, h_->context), "SUNBandMatrix");
+  h_->solver = check_pointer(SUNLinSol_Band(h_->y, h_->matrix, h_->context), "SUNLinSol_Band");
+  check_flag(CVodeSetLinearSolver(h_->cvode, h_->solver, h_->matrix), "CVodeSetLinearSolver");
+  check_flag(CVodeSetJacFn(h_->cvode, jacobian_callback), "CVodeSetJacFn");
+  n_ = n;
+  lower_.assign(n, 0.0);
+  diag_.assign(n, 0.0);
+  upper_.assign(n, 0.0);
+}
+
+void CvodeIntegrator::initialize(OdeSystem& system, double t0, const double* y0, double rtol, double atol) {
+  system_ = &system;
+  pending_ = nullptr;
+  hit_step_limit_ = false;
+  const std::size_t n = system.size();
+  if (h_->cvode == nullptr || n != n_) {
+    allocate(n, rtol, atol, y0, t0);
+    return;
+  }
+  std::copy(y0, y0 + n, N_VGetArrayPointer(h_->y));
+  check_flag(CVodeReInit(h_->cvode, t0, h_->y), "CVodeReInit");
+  check_flag(CVodeSStolerances(h_->cvode, rtol, atol), "CVodeSStolerances");
+}
+
+void CvodeIntegrator::set_stop_time(double t) { check_flag(CVodeSetStopTime(h_->cvode, t), "CVodeSetStopTime"); }
+
+void CvodeIntegrator::set_max_steps(long steps) {
+  check_flag(CVodeSetMaxNumSteps(h_->cvode, steps), "CVodeSetMaxNumSteps");
+}
+
+double CvodeIntegrator::advance(double t_out, bool one_step) {
+  double t_reached = 0.0;
+  hit_step_limit_ = false;
+  const int flag = CVode(h_->cvode, t_out, h_->y, &t_reached, one_step ? CV_ONE_STEP : CV_NORMAL);
+  if (pending_) {
+    std::exception_ptr e = pending_;
+    pending_ = nullptr;
+    std::rethrow_exception(e);
+  }
+  if (flag == CV_TOO_MUCH_WORK) {
+    hit_step_limit_ = true;
+    return t_reached;
+  }
+  if (flag < 0) {
+    std::ostringstream out;
+    out.precision(6);
+    out << "CVode failed at t = " << t_reached << ": " << CVodeGetReturnFlagName(flag) << " (" << flag << ")";
+    throw RunError(out.str());
+  }
+  return t_reached;
+}
+
+const double* CvodeIntegrator::state() const { return N_VGetArrayPointer(h_->y); }
+
+void CvodeIntegrator::derivative(double t, std::vector<double>& dydt) {
+  check_flag(CVodeGetDky(h_->cvode, t, 1, h_->dky), "CVodeGetDky");
+  const double* d = N_VGetArrayPointer(h_->dky);
+  dydt.assign(d, d + n_);
+}
+
+IntegratorCounters CvodeIntegrator::counters() const {
+  IntegratorCounters c;
+  long jac = 0, rhs_ls = 0;
+  check_flag(CVodeGetNumSteps(h_->cvode, &c.steps), "CVodeGetNumSteps");
+  check_flag(CVodeGetNumRhsEvals(h_->cvode, &c.rhs_evaluations), "CVodeGetNumRhsEvals");
+  check_flag(CVodeGetNumJacEvals(h_->cvode, &jac), "CVodeGetNumJacEvals");
+  check_flag(CVodeGetNumLinRhsEvals(h_->cvode, &rhs_ls), "CVodeGetNumLinRhsEvals");
+  check_flag(CVodeGetNumNonlinSolvConvFails(h_->cvode, &c.nonlinear_failures), "CVodeGetNumNonlinSolvConvFails");
+  check_flag(CVodeGetNumErrTestFails(h_->cvode, &c.error_test_failures), "CVodeGetNumErrTestFails");
+  c.jacobian_evaluations = jac;
+  c.rhs_evaluations += rhs_ls;
+  return c;
+}
+
+int CvodeIntegrator::eval_no_throw(double t, const double* y, double* ydot) noexcept {
+  try {
+    system_->eval(t, y, ydot);
+    return 0;
+  } catch (const RecoverableEvaluationError&) {
+    return 1;
+  } catch (...) {
+    pending_ = std::current_exception();
+    return -1;
+  }
+}
+
+int CvodeIntegrator::jacobian_no_throw(double t, const double* y, void* matrix) noexcept {
+  try {
+    system_->jacobian(t, y, lower_.data(), diag_.data(), upper_.data());
+    SUNMatrix J = static_cast<SUNMatrix>(matrix);
+    for (std::size_t j = 0; j < n_; ++j) {
+      realtype* column = SUNBandMatrix_Column(J, static_cast<sunindextype>(j));
+      // column[i - j] is element (i, j): (j-1, j) is the upper diagonal of row j-1.
+      if (j > 0) column[-1] = upper_[j - 1];
+      column[0] = diag_[j];
+      if (j + 1 < n_) column[1] = lower_[j + 1];
+    }
+    return 0;
+  } catch (const RecoverableEvaluationError&) {
+    return 1;
+  } catch (...) {
+    pending_ = std::current_exception();
+    return -1;
+  }
+}
+
+}  // namespace granseg::continuum

@@ -1,0 +1,71 @@
+#pragma once
+// A thin C++ layer over SUNDIALS 6.4 CVODE(S) for banded (here tridiagonal) systems, in the shape
+// Cantera uses: the physics implements OdeSystem; static C callbacks call it through a noexcept
+// wrapper that turns exceptions into CVODE return codes (1 recoverable, -1 fatal) and keeps the
+// exception to rethrow once CVODE has returned; every SUNDIALS flag is checked and turned into a
+// RunError that names the SUNDIALS function; context, vectors, matrix and solver are RAII.
+#include <cstddef>
+#include <exception>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace granseg::continuum {
+
+// Thrown by an OdeSystem to ask CVODE for a smaller step (e.g. a non-finite trial state).
+struct RecoverableEvaluationError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class OdeSystem {
+ public:
+  virtual ~OdeSystem() = default;
+  virtual std::size_t size() const = 0;
+  virtual void eval(double t, const double* y, double* ydot) = 0;
+  // d ydot_i / d y_j for j = i-1, i, i+1.
+  virtual void jacobian(double t, const double* y, double* lower, double* diag, double* upper) = 0;
+};
+
+struct IntegratorCounters {
+  long steps = 0, rhs_evaluations = 0, jacobian_evaluations = 0;
+  long nonlinear_failures = 0, error_test_failures = 0;
+};
+
+class CvodeIntegrator {
+ public:
+  CvodeIntegrator();
+  ~CvodeIntegrator();
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  // (Re)starts at t0 from y0; memory is reused when the size is unchanged (CVodeReInit).
+  void initialize(OdeSystem& system, double t0, const double* y0, double rtol, double atol);
+  void set_stop_time(double t);
+  void set_max_steps(long steps);
+  // One CVode call towards t_out (CV_ONE_STEP or CV_NORMAL); returns the time reached. With a
+  // stop time at t_out it lands exactly on it.
+  double advance(double t_out, bool one_step);
+  const double* state() const;
+  // dy/dt at t (from CVODE's interpolating polynomial, no extra right-hand side evaluation).
+  void derivative(double t, std::vector<double>& dydt);
+  IntegratorCounters counters() const;
+  // True when the last advance() hit CVODE's per-call step limit (CV_TOO_MUCH_WORK).
+  bool hit_step_limit() const { return hit_step_limit_; }
+
+  // Entry points of the C callbacks.
+  int eval_no_throw(double t, const double* y, double* ydot) noexcept;
+  int jacobian_no_throw(double t, const double* y, void* matrix) noexcept;
+
+ private:
+  struct Handles;
+  std::unique_ptr<Handles> h_;
+  OdeSystem* system_ = nullptr;
+  std::size_t n_ = 0;
+  std::vector<double> lower_, diag_, upper_;
+  std::exception_ptr pending_;
+  bool hit_step_limit_ = false;
+  void allocate(std::size_t n, double rtol, double atol, const double* y0, double t0);
+};
+
+}  // namespace granseg::continuum

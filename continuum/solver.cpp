@@ -1,0 +1,154 @@
+#include "continuum/solver.hpp"
+
+#include "common/errors.hpp"
+#include "continuum/cvode_integrator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace granseg::continuum {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string text(double v) {
+  std::ostringstream out;
+  out.precision(6);
+  out << v;
+  return out.str();
+}
+
+// The finite-volume model seen as an ODE system, with the run's wall-clock guard.
+class ModelSystem final : public OdeSystem {
+ public:
+  ModelSystem(const DiscreteModel& model, double max_wall_seconds)
+      : model_(model),
+        deadline_(Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(max_wall_seconds))),
+        max_wall_seconds_(max_wall_seconds) {}
+  std::size_t size() const override { return model_.size(); }
+  void eval(double t, const double* y, double* ydot) override {
+    if ((++evaluations_ & 63u) == 0 && Clock::now() > deadline_) {
+      throw RunError("the wall-clock limit /continuum/solver/max_wall_seconds = " + text(max_wall_seconds_) +
+                     " s was reached at t = " + text(t));
+    }
+    model_.rhs(y, ydot);
+    for (std::size_t i = 0; i < model_.size(); ++i) {
+      if (!std::isfinite(ydot[i])) throw RecoverableEvaluationError("non-finite dc/dt");
+    }
+  }
+  void jacobian(double, const double* y, double* lower, double* diag, double* upper) override {
+    model_.jacobian(y, lower, diag, upper);
+  }
+
+ private:
+  const DiscreteModel& model_;
+  Clock::time_point deadline_;
+  double max_wall_seconds_;
+  unsigned evaluations_ = 0;
+};
+
+void record(ContinuumResult& result, const Grid& grid, double t, const double* c) {
+  result.times.push_back(t);
+  result.profiles.insert(result.profiles.end(), c, c + grid.size());
+  const Segregation s = segregation_index(grid, c);
+  result.SI.push_back(s.SI);
+  result.COM_L.push_back(s.COM_L);
+  result.COM_S.push_back(s.COM_S);
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::fabs(x));
+  return m;
+}
+
+}  // namespace
+
+std::vector<double> ContinuumResult::final_profile() const {
+  if (times.empty()) return {};
+  const double* last = profile(records() - 1);
+  return std::vector<double>(last, last + cells());
+}
+
+struct TransientSolver::Impl {
+  CvodeIntegrator integrator;
+};
+
+TransientSolver::TransientSolver() : impl_(std::make_unique<Impl>()) {}
+TransientSolver::~TransientSolver() = default;
+
+ContinuumResult TransientSolver::run(const ContinuumCase& spec, const std::vector<double>& initial) {
+  const auto started = Clock::now();
+  const DiscreteModel model(spec);
+  const Grid& grid = model.grid();
+  std::vector<double> c0 = initial.empty() ? model.initial_state() : initial;
+  if (c0.size() != grid.size()) {
+    throw InputError("initial profile: expected " + std::to_string(grid.size()) + " cells, got " +
+                     std::to_string(c0.size()));
+  }
+  ContinuumResult result;
+  result.z = grid.centres;
+  result.faces = grid.faces;
+  result.widths = grid.widths;
+  result.profiles.reserve((spec.time.outputs.size() + 1) * grid.size());
+  record(result, grid, 0.0, c0.data());
+
+  ModelSystem system(model, spec.solver.max_wall_seconds);
+  CvodeIntegrator& integrator = impl_->integrator;
+  integrator.initialize(system, 0.0, c0.data(), spec.solver.rtol, spec.solver.atol);
+  const bool watch_rate = spec.time.stop_tolerance > 0.0;
+  std::vector<double> rate;
+  double t = 0.0;
+  for (const double t_out : spec.time.outputs) {
+    if (!result.stopped_early) {
+      integrator.set_stop_time(t_out);
+      while (t < t_out) {
+        const long remaining = spec.solver.max_steps - integrator.counters().steps;
+        if (remaining <= 0) {
+          throw RunError("/continuum/solver/max_steps = " + std::to_string(spec.solver.max_steps) +
+                         " steps were used up at t = " + text(t) + " before t_end = " + text(spec.time.t_end));
+        }
+        integrator.set_max_steps(remaining);
+        t = integrator.advance(t_out, watch_rate);
+        if (integrator.hit_step_limit()) continue;
+        if (watch_rate) {
+          integrator.derivative(t, rate);
+          if (max_abs(rate) < spec.time.stop_tolerance) {
+            result.stopped_early = true;
+            result.stop_time = t;
+            break;
+          }
+        }
+      }
+    }
+    const double* c = integrator.state();
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      if (!std::isfinite(c[i])) throw RunError("the solution became non-finite at t = " + text(t));
+    }
+    record(result, grid, t_out, c);
+  }
+  if (!result.stopped_early) result.stop_time = t;
+  const IntegratorCounters counters = integrator.counters();
+  result.stats.steps = counters.steps;
+  result.stats.rhs_evaluations = counters.rhs_evaluations;
+  result.stats.jacobian_evaluations = counters.jacobian_evaluations;
+  result.stats.nonlinear_failures = counters.nonlinear_failures;
+  result.stats.error_test_failures = counters.error_test_failures;
+  result.stats.wall_seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  return result;
+}
+
+ContinuumResult solve_transient(const ContinuumCase& spec, const std::vector<double>& initial) {
+  TransientSolver solver;
+  return solver.run(spec, initial);
+}
+
+ContinuumResult solve(const ContinuumCase& spec) {
+  return spec.mode == ContinuumCase::Mode::steady ? solve_steady(spec) : solve_transient(spec);
+}
+
+}  // namespace granseg::continuum

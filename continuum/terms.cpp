@@ -1,0 +1,143 @@
+#include "continuum/terms.hpp"
+
+#include "common/errors.hpp"
+
+#include <sstream>
+
+namespace granseg::continuum {
+
+namespace {
+
+double shear_default_S(double d_S, double R) { return default_shear_segregation(d_S, R); }
+double jing_default_kappa(double, double R) { return jing_f_k(R) / jing_f_g(R); }
+double default_A(double, double) { return 0.042; }
+
+FieldNeeds needs_shear() { return {true, false, false, false, false}; }
+FieldNeeds needs_temperature() { return {false, false, true, false, false}; }
+FieldNeeds needs_kinematic() { return {true, true, false, true, true}; }
+
+}  // namespace
+
+const std::vector<SegregationTermInfo>& segregation_terms() {
+  static const std::vector<SegregationTermInfo> table = {
+      {"shear_rate", "q = S gdot (Fan et al. 2014, Schlick et al. 2015)",
+       {{"S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S}},
+       needs_shear(),
+       [](const double* p, const PointKinematics& k) { return shear_rate_segregation(p[0], k.gdot); }},
+      {"temperature", "q = S_T sqrt(T) (seed paper: omega collapses with sqrt(T))",
+       {{"S_T", "velocity per sqrt(T); either sign", Range::any(), nullptr}},
+       needs_temperature(),
+       [](const double* p, const PointKinematics& k) { return temperature_segregation(p[0], k.T); }},
+      {"kinematic",
+       "q = S gdot [1 + kappa l_p dln(gdot)/dz], l_p = p/(phi rho g) (Jing et al. 2021); pushes large "
+       "particles down where l_p > lambda/kappa",
+       {{"S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S},
+        {"kappa", "kinematic over gravity factor, default f_k(R)/f_g(R)", Range::non_negative(), jing_default_kappa}},
+       needs_kinematic(),
+       [](const double* p, const PointKinematics& k) {
+         return kinematic_segregation(p[0], p[1], k.gdot, k.dgdot_dz, k.head);
+       }},
+  };
+  return table;
+}
+
+const std::vector<DiffusionTermInfo>& diffusion_terms() {
+  static const std::vector<DiffusionTermInfo> table = {
+      {"shear_rate", "D = A gdot dbar^2 (Utter & Behringer 2004, Fan et al. 2014)",
+       {{"A", "dimensionless diffusivity", Range::positive(), default_A}},
+       needs_shear(),
+       [](const double* p, const PointKinematics& k) { return p[0] * k.gdot; },
+       2},
+      {"temperature", "D = B dbar sqrt(T) (kinetic-theory scaling, Artoni et al. 2021)",
+       {{"B", "dimensionless diffusivity", Range::positive(), nullptr}},
+       needs_temperature(),
+       [](const double* p, const PointKinematics& k) { return p[0] * std::sqrt(k.T); },
+       1},
+  };
+  return table;
+}
+
+namespace {
+
+template <class Info>
+const Info& find_term(const std::vector<Info>& table, const std::string& family, const std::string& name,
+                      const std::string& pointer) {
+  std::vector<std::string> names;
+  for (const auto& info : table) {
+    if (name == info.name) return info;
+    names.push_back(info.name);
+  }
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  const std::string hint = closest_name(name, names);
+  throw InputError(pointer + ": unknown " + family + " term '" + name + "'" +
+                   (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; known: " + known);
+}
+
+template <class Info>
+void list_family(std::ostringstream& out, const char* title, const std::vector<Info>& table) {
+  out << title << "\n";
+  for (const auto& info : table) {
+    out << "  " << info.name << ": " << info.help << "\n";
+    for (const auto& p : info.parameters) {
+      out << "      " << p.name << " (" << p.range.describe() << "): " << p.help;
+      if (p.default_value) {
+        out << "; default at R = 1.5, d_S = 1: " << p.default_value(1.0, 1.5);
+      } else {
+        out << "; required";
+      }
+      out << "\n";
+    }
+  }
+}
+
+}  // namespace
+
+const SegregationTermInfo& find_segregation_term(const std::string& name, const std::string& pointer) {
+  return find_term(segregation_terms(), "segregation", name, pointer);
+}
+
+const DiffusionTermInfo& find_diffusion_term(const std::string& name, const std::string& pointer) {
+  return find_term(diffusion_terms(), "diffusion", name, pointer);
+}
+
+std::string list_terms() {
+  std::ostringstream out;
+  list_family(out, "segregation terms (list under /continuum/segregation, summed):", segregation_terms());
+  list_family(out, "diffusion terms (one, /continuum/diffusion; optional d_mean fixes dbar):", diffusion_terms());
+  out << "factors (/continuum/factors):\n"
+      << "  asymmetry {alpha in [0, 1]}: q *= 1 - alpha c\n"
+      << "  pressure_weakening {p_ref > 0, beta >= 0 (1)}: q *= (1 + p/p_ref)^-beta\n";
+  return out.str();
+}
+
+FieldNeeds required_fields(const ContinuumCase& spec) {
+  FieldNeeds needs;
+  const auto add = [&needs](const FieldNeeds& n) {
+    needs.shear_rate |= n.shear_rate;
+    needs.shear_rate_gradient |= n.shear_rate_gradient;
+    needs.temperature |= n.temperature;
+    needs.pressure |= n.pressure;
+    needs.solid_fraction |= n.solid_fraction;
+  };
+  for (const auto& term : spec.segregation) {
+    for (const auto& info : segregation_terms()) {
+      if (term.name == info.name) add(info.needs);
+    }
+  }
+  for (const auto& info : diffusion_terms()) {
+    if (spec.diffusion.name == info.name) add(info.needs);
+  }
+  if (spec.factors.pressure_reference) needs.pressure = true;
+  // Derived fields pull in what they are computed from.
+  if (needs.temperature && spec.kinematics.temperature &&
+      spec.kinematics.temperature->kind == TemperatureSpec::Kind::power_of_shear) {
+    needs.shear_rate = true;
+  }
+  if (needs.pressure && (!spec.kinematics.pressure || spec.kinematics.pressure->kind == PressureSpec::Kind::hydrostatic)) {
+    needs.solid_fraction = true;
+  }
+  return needs;
+}
+
+}  // namespace granseg::continuum

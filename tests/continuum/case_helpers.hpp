@@ -1,0 +1,43 @@
+#pragma once
+// Builders of continuum cases for the tests: the benchmark anchor as JSON, parsed like a file.
+#include "common/case_document.hpp"
+#include "continuum/case.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace granseg::continuum::testing {
+
+// H=25, c_mean=0.5, S=0.1, A=0.042, fixed dbar=1.25, gdot = 0.5 exp(-z/3) + 1e-3, inverse start.
+inline nlohmann::json anchor_document(long cells = 200) {
+  return nlohmann::json::parse(R"({
+    "schema": 1, "name": "anchor", "seed": 1,
+    "continuum": {
+      "H": 25, "c_mean": 0.5, "R": 1.5,
+      "grid": {"kind": "uniform", "cells": 200},
+      "initial": {"kind": "inverse"},
+      "kinematics": {"shear_rate": {"kind": "exponential", "gamma0": 0.5, "length": 3, "floor": 1e-3}},
+      "segregation": [{"term": "shear_rate", "S": 0.1}],
+      "diffusion": {"term": "shear_rate", "A": 0.042, "d_mean": 1.25},
+      "time": {"t_end": 1e8, "outputs": 20, "first": 1e-2},
+      "solver": {"rtol": 1e-8, "atol": 1e-12}
+    }})")
+      .patch(nlohmann::json::parse(R"([{"op": "replace", "path": "/continuum/grid/cells", "value": )" +
+                                   std::to_string(cells) + "}]"));
+}
+
+inline ContinuumCase parse_document(const nlohmann::json& document) {
+  CaseDocument doc = CaseDocument::from_json(document, "test");
+  return parse_continuum_case(doc.block("continuum"));
+}
+
+inline ContinuumCase anchor_case(long cells = 200) { return parse_document(anchor_document(cells)); }
+
+// The exact logistic with the given mass: c = 1 / (1 + exp(-(z - z0)/ell)).
+inline double logistic_profile(double z, double H, double c_mean, double ell) {
+  const double log_a = ell * 0 + std::log(std::expm1(H / ell) - std::expm1(c_mean * H / ell)) - std::log(std::expm1(c_mean * H / ell));
+  const double z0 = ell * log_a;
+  return 1.0 / (1.0 + std::exp(-(z - z0) / ell));
+}
+
+}  // namespace granseg::continuum::testing

@@ -1,0 +1,118 @@
+// Exact steady states (shared/MODELS.md section 3): the logistic for constant q/D, reached by the
+// steady solver directly and by the transient solver; the implicit solution with dbar(c).
+#include "case_helpers.hpp"
+#include "continuum/solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace granseg::continuum {
+namespace {
+
+using testing::anchor_case;
+using testing::logistic_profile;
+
+constexpr double anchor_ell = 0.042 * 1.25 * 1.25 / 0.1;
+
+double max_abs_error(const ContinuumResult& r, const std::vector<double>& c, double ell, double H, double c_mean) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < r.cells(); ++i) worst = std::max(worst, std::fabs(c[i] - logistic_profile(r.z[i], H, c_mean, ell)));
+  return worst;
+}
+
+double rms_error(const ContinuumResult& r, const std::vector<double>& c, double ell, double H, double c_mean) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < r.cells(); ++i) {
+    const double e = c[i] - logistic_profile(r.z[i], H, c_mean, ell);
+    sum += e * e;
+  }
+  return std::sqrt(sum / static_cast<double>(r.cells()));
+}
+
+TEST(SteadyState, SteadyModeIsTheExactLogisticAt200Cells) {
+  ContinuumCase spec = anchor_case(200);
+  spec.mode = ContinuumCase::Mode::steady;
+  const ContinuumResult r = solve(spec);
+  ASSERT_TRUE(r.steady);
+  EXPECT_LT(max_abs_error(r, r.final_profile(), anchor_ell, 25.0, 0.5), 1e-10);
+}
+
+// On a stretched grid the midpoint mass sum h_i c_i differs from the integral at O(h^2), so the
+// discrete steady state is the logistic shifted to that mass: logit(c) exactly linear with slope
+// 1/ell, and the mass exact.
+TEST(SteadyState, SteadyModeLogisticOffCentreOnAStretchedGrid) {
+  ContinuumCase spec = anchor_case(200);
+  spec.mode = ContinuumCase::Mode::steady;
+  spec.c_mean = 0.3;
+  spec.grid.kind = GridSpec::Kind::stretched;
+  spec.grid.ratio = 1.01;
+  const ContinuumResult r = solve(spec);
+  const std::vector<double> c = r.final_profile();
+  double worst_slope = 0.0, mass = 0.0;
+  for (std::size_t i = 0; i < r.cells(); ++i) {
+    mass += r.widths[i] * c[i];
+    if (i == 0) continue;
+    // Only where both logits are resolved in double precision.
+    if (std::min({c[i], 1 - c[i], c[i - 1], 1 - c[i - 1]}) < 1e-6) continue;
+    const double slope = (std::log(c[i] / (1 - c[i])) - std::log(c[i - 1] / (1 - c[i - 1]))) / (r.z[i] - r.z[i - 1]);
+    worst_slope = std::max(worst_slope, std::fabs(slope * anchor_ell - 1.0));
+  }
+  EXPECT_LT(worst_slope, 1e-9);
+  EXPECT_NEAR(mass, 0.3 * 25.0, 1e-12);
+}
+
+TEST(SteadyState, TransientReachesTheLogisticWithin1e6Rms) {
+  const ContinuumCase spec = anchor_case(400);
+  const ContinuumResult r = solve(spec);
+  const double rms = rms_error(r, r.final_profile(), anchor_ell, 25.0, 0.5);
+  EXPECT_LT(rms, 1e-6);
+  std::printf("transient 400 cells: rms %.3g, steps %ld, %.3f ms\n", rms, r.stats.steps, 1e3 * r.stats.wall_seconds);
+}
+
+// d_S^2 ln c - d_L^2 ln(1-c) - (d_L - d_S)^2 c = (S/A) z + K for q = S gdot, D = A gdot dbar(c)^2.
+double implicit_invariant(double c, double dS, double dL) {
+  return dS * dS * std::log(c) - dL * dL * std::log1p(-c) - (dL - dS) * (dL - dS) * c;
+}
+
+// Solves the implicit relation for c at height z and constant K by bisection in the logit.
+double implicit_profile(double z, double K, double S_over_A, double dS, double dL) {
+  double lo = -745.0, hi = 745.0;
+  const double target = S_over_A * z + K;
+  for (int k = 0; k < 200; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    const double c = 1.0 / (1.0 + std::exp(-mid));
+    const double value = implicit_invariant(c, dS, dL);
+    if (value < target) lo = mid; else hi = mid;
+  }
+  return 1.0 / (1.0 + std::exp(-0.5 * (lo + hi)));
+}
+
+TEST(SteadyState, ImplicitExactSolutionWithConcentrationWeightedDiameter) {
+  ContinuumCase spec = anchor_case(200);
+  spec.mode = ContinuumCase::Mode::steady;
+  spec.d_mean.reset();
+  spec.R = 2.0;
+  spec.c_mean = 0.4;
+  spec.segregation[0].parameters = {0.3};
+  const ContinuumResult r = solve(spec);
+  const double S_over_A = 0.3 / 0.042, dS = 1.0, dL = 2.0;
+  // K from the same finite-volume mass the solver uses.
+  double lo = -300.0, hi = 300.0;
+  for (int k = 0; k < 200; ++k) {
+    const double K = 0.5 * (lo + hi);
+    double mass = 0.0;
+    for (std::size_t i = 0; i < r.cells(); ++i) mass += r.widths[i] * implicit_profile(r.z[i], K, S_over_A, dS, dL);
+    if (mass < 0.4 * 25.0) lo = K; else hi = K;
+  }
+  const double K = 0.5 * (lo + hi);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < r.cells(); ++i) {
+    worst = std::max(worst, std::fabs(r.profile(0)[i] - implicit_profile(r.z[i], K, S_over_A, dS, dL)));
+  }
+  EXPECT_LT(worst, 1e-8);
+  std::printf("implicit dbar(c): max error %.3g, %.3f ms\n", worst, 1e3 * r.stats.wall_seconds);
+}
+
+}  // namespace
+}  // namespace granseg::continuum
