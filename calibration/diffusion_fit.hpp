@@ -1,0 +1,50 @@
+#pragma once
+// Self-diffusion from particle trajectories. D(z) comes from the vertical mean-square
+// displacement over several lag windows, binned by the particle's height at the start of the
+// window. The segregation drift is removed by taking the variance of the displacements per bin,
+// lag and species (the mean displacement is the drift), then fitting var = 2 D tau + b over the
+// lags (b absorbs the short-time ballistic offset). The laws D = A gdot dbar^2 and
+// D = B dbar sqrt(T) are then fitted to D(z), each with its standard error and R^2.
+#include "calibration/least_squares.hpp"
+#include "dem/frame.hpp"
+
+#include <vector>
+
+namespace granseg::calibration {
+
+struct DiffusionSettings {
+  double z_lo = 0.0;
+  double z_hi = 1.0;
+  std::size_t bins = 10;
+  std::vector<std::size_t> lags{1, 2, 3, 4};  // in frames; at least 3 with the intercept
+  bool intercept = true;
+  std::size_t min_samples = 30;              // per bin and lag, else the bin is not identifiable
+  std::size_t max_origins = 0;               // window starts used per lag (0 = all)
+};
+
+struct DiffusionProfile {
+  std::vector<double> z;             // bin centres
+  std::vector<FitResult> fits;       // per bin: D (and b)
+  std::vector<double> D;             // per bin (0 where not identifiable)
+  std::vector<double> D_error;
+  std::vector<double> drift_L;       // mean vertical velocity of large / small over the windows
+  std::vector<double> drift_S;
+  std::vector<bool> identifiable;
+  std::vector<std::size_t> samples;  // displacements used per bin (all lags)
+};
+
+// Frames must hold the same particles in the same order (as the readers deliver them).
+// InputError for fewer than 2 frames, mismatched frames, or bad settings.
+DiffusionProfile measure_diffusion(const std::vector<dem::Frame>& frames, const DiffusionSettings& settings);
+
+struct DiffusionLawFits {
+  FitResult shear_rate;    // D = A gdot dbar^2
+  FitResult temperature;   // D = B dbar sqrt(T)
+  std::string preferred;   // "shear_rate" or "temperature" by AIC; empty when neither is identifiable
+};
+
+// gdot, T and dbar at the profile's bin centres (T may be empty: no temperature law).
+DiffusionLawFits fit_diffusion_laws(const DiffusionProfile& profile, const std::vector<double>& gdot,
+                                    const std::vector<double>& T, const std::vector<double>& dbar);
+
+}  // namespace granseg::calibration
