@@ -8,6 +8,8 @@
 
 namespace granseg::app {
 // Each is defined in its own cmd_<name>.cpp.
+void add_solve_command(CLI::App& parent);
+void add_sweep_command(CLI::App& parent);
 }  // namespace granseg::app
 
 namespace {
@@ -16,6 +18,8 @@ using granseg::app::CommandEntry;
 
 // One place lists every subcommand, in the order `granseg --help` shows them.
 const std::vector<CommandEntry> command_table = {
+    {"solve", granseg::app::add_solve_command},
+    {"sweep", granseg::app::add_sweep_command},
 };
 
 }  // namespace

@@ -1,0 +1,155 @@
+// `granseg solve CASE.json`: one continuum run (transient or steady, as the case says) written
+// to one HDF5 file, optionally plotted. A thin layer over continuum/: read, solve, write, report.
+#include "app/commands.hpp"
+#include "common/case_document.hpp"
+#include "common/errors.hpp"
+#include "continuum/case.hpp"
+#include "continuum/output.hpp"
+#include "continuum/solver.hpp"
+#include "continuum/terms.hpp"
+
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+namespace granseg::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct SolveOptions {
+  std::string case_path;
+  std::string output;
+  bool list_terms = false;
+  bool plot = false;
+};
+
+std::string shell_quote(const std::string& text) {
+  std::string quoted = "'";
+  for (char ch : text) quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return quoted + "'";
+}
+
+fs::path executable_folder() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path() : self.parent_path();
+}
+
+// The source tree that built this executable, read from the build folder's CMakeCache.txt; the
+// plot script lives there, not next to the binary.
+fs::path source_tree_of_build() {
+  std::ifstream cache(executable_folder() / "CMakeCache.txt");
+  const std::string key = "CMAKE_HOME_DIRECTORY:INTERNAL=";
+  for (std::string line; std::getline(cache, line);) {
+    if (line.rfind(key, 0) == 0) return fs::path(line.substr(key.size()));
+  }
+  return {};
+}
+
+fs::path find_plot_script() {
+  if (const char* env = std::getenv("GRANSEG_PLOT_SCRIPT")) return fs::path(env);
+  const fs::path relative = fs::path("scripts") / "plot_continuum.py";
+  for (const fs::path& root : {source_tree_of_build(), executable_folder().parent_path(), fs::current_path()}) {
+    if (!root.empty() && fs::is_regular_file(root / relative)) return root / relative;
+  }
+  throw RunError("--plot: cannot find scripts/plot_continuum.py (set GRANSEG_PLOT_SCRIPT to its path)");
+}
+
+void run_plot_script(const fs::path& output) {
+  const fs::path script = find_plot_script();
+  const std::string command = "/usr/bin/python3 " + shell_quote(script.string()) + " " + shell_quote(output.string());
+  std::cout.flush();
+  const int status = std::system(command.c_str());
+  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw RunError("--plot: '" + command + "' failed (the HDF5 output " + output.string() + " is complete)");
+  }
+}
+
+// The folder must exist before a possibly long run starts, not only when the file is written.
+fs::path checked_output_path(const std::string& requested, const std::string& case_name) {
+  const fs::path target = requested.empty() ? fs::path(case_name + ".h5") : fs::path(requested);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fs::is_directory(folder)) {
+    throw InputError("-o " + target.string() + ": output folder '" + folder.string() + "' does not exist");
+  }
+  if (fs::is_directory(target)) {
+    throw InputError("-o " + target.string() + ": is a folder; give a file name such as " +
+                     (target / (case_name + ".h5")).string());
+  }
+  return target;
+}
+
+std::string format_seconds(double seconds) {
+  std::ostringstream out;
+  out.precision(3);
+  if (seconds < 1.0) {
+    out << seconds * 1e3 << " ms";
+  } else {
+    out << seconds << " s";
+  }
+  return out.str();
+}
+
+void print_summary(const std::string& name, const continuum::ContinuumCase& spec,
+                   const continuum::ContinuumResult& result, double wall, const fs::path& output) {
+  std::ostringstream line;
+  line.precision(6);
+  line << "solve " << name << ": " << (result.steady ? "steady" : "transient") << ", " << result.cells()
+       << " cells";
+  if (!result.steady) {
+    line << ", t_end " << spec.time.t_end;
+    if (result.stopped_early) line << " (stopped early at t = " << result.stop_time << ")";
+  }
+  line << "\n  final SI " << result.SI.back() << ", COM_L " << result.COM_L.back() << ", COM_S "
+       << result.COM_S.back() << "\n  " << result.stats.steps << " steps, " << result.stats.rhs_evaluations
+       << " rhs evaluations, solver " << format_seconds(result.stats.wall_seconds) << ", total "
+       << format_seconds(wall) << "\n  wrote " << output.string() << "\n";
+  std::cout << line.str();
+}
+
+void run_solve(const SolveOptions& options) {
+  if (options.list_terms) {
+    std::cout << continuum::list_terms();
+    if (options.case_path.empty()) return;
+  }
+  if (options.case_path.empty()) throw InputError("solve: give a case file (granseg solve CASE.json)");
+  const auto start = std::chrono::steady_clock::now();
+  CaseDocument doc = CaseDocument::load(options.case_path);
+  const continuum::ContinuumCase spec = continuum::parse_continuum_case(doc.block("continuum"));
+  const fs::path output = checked_output_path(options.output, doc.name());
+  const continuum::ContinuumResult result = continuum::solve(spec);
+  continuum::write_continuum_output(output.string(), result, doc.resolved(), doc.seed());
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  print_summary(doc.name(), spec, result, wall, output);
+  if (options.plot) run_plot_script(output);
+}
+
+}  // namespace
+
+void add_solve_command(CLI::App& parent) {
+  auto options = std::make_shared<SolveOptions>();
+  CLI::App* cmd = parent.add_subcommand(
+      "solve",
+      "Solve the continuum block of a case: c(z,t) by CVODE (\"mode\": \"transient\") or the steady profile "
+      "(\"mode\": \"steady\"); writes one HDF5 file (schema: continuum/CASE.md)");
+  cmd->add_option("case", options->case_path, "case file (JSON, schema 1)");
+  cmd->add_option("-o,--output", options->output,
+                  "output HDF5 file (default: <case name>.h5 in the current folder); written atomically");
+  cmd->add_flag("--list-terms", options->list_terms,
+                "print the segregation and diffusion terms, their parameters and defaults");
+  cmd->add_flag("--plot", options->plot,
+                "after writing, run /usr/bin/python3 scripts/plot_continuum.py on the output "
+                "(c(z,t) map, SI(t), final profile PNGs next to it)");
+  cmd->callback([options] { run_solve(*options); });
+}
+
+}  // namespace granseg::app
