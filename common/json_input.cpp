@@ -291,6 +291,9 @@ Json read_json_file(const std::string& path) {
     }
     throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(column) +
                      ": invalid JSON (" + e.what() + ")");
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number literal beyond double range (1e999): the parser reports no position.
+    throw InputError(path + ": invalid JSON (" + e.what() + ")");
   }
 }
 
