@@ -12,8 +12,8 @@
 #include <random>
 
 using namespace granseg::dem;
-using granseg::dem::testing::sphere_mass;
-using granseg::dem::testing::uniform_frame;
+using granseg::dem::test_frames::sphere_mass;
+using granseg::dem::test_frames::uniform_frame;
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <random>
 
-namespace granseg::dem::testing {
+namespace granseg::dem::test_frames {
 
 inline double sphere_mass(double radius, double density) { return density * 4.0 / 3.0 * M_PI * std::pow(radius, 3); }
 
@@ -33,4 +33,4 @@ inline Frame uniform_frame(std::size_t n, double z_lo, double z_hi, std::uint64_
   return f;
 }
 
-}  // namespace granseg::dem::testing
+}  // namespace granseg::dem::test_frames
