@@ -80,6 +80,9 @@ struct SceneConfig {
   SettleConfig settle;
   RunLength run;
   int threads = 0;
+  // Not case keys: switches for the isolated scenes of tests (Simulation::from_grains).
+  bool side_walls = true;
+  bool gravity = true;
 };
 
 // Reads the physics keys of the `dem` block (see above) and checks them, including the

@@ -48,10 +48,21 @@ struct SettleReport {
   bool converged = false;
 };
 
+// A grain for isolated scenes (collision and conservation tests).
+struct Grain {
+  Species species = Species::small;
+  double radius = 0.5;
+  Vec3 position, velocity, omega;
+};
+
 class Simulation {
  public:
   // Builds the scene: wall lattices, non-overlapping fill in the chosen start pattern, lid above.
   Simulation(SceneConfig config, std::uint64_t seed);
+
+  // A scene of the given grains only: no wall lattices, no lid, x still periodic; side walls
+  // and gravity as config.side_walls / config.gravity say. Starts in the shearing phase.
+  static Simulation from_grains(SceneConfig config, const std::vector<Grain>& grains);
 
   // Settles under gravity and load with the bottom at rest; then switches to shearing, with
   // time and step reset to 0 (shear starts at t = 0). Throws RunError if unstable.
@@ -97,10 +108,12 @@ class Simulation {
 
  private:
   Simulation(SceneConfig config, std::uint64_t seed, bool build_scene);
+  friend class CheckpointAccess;
   void compute_forces();
   void integrate_first_half();
   void integrate_second_half();
   void check_stability() const;
+  double lid_net_force() const;
 
   SceneConfig config_;
   ContactConstants constants_;
