@@ -108,7 +108,6 @@ class Simulation {
 
  private:
   Simulation(SceneConfig config, std::uint64_t seed, bool build_scene);
-  friend class CheckpointAccess;
   void compute_forces();
   void integrate_first_half();
   void integrate_second_half();
