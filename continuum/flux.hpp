@@ -45,7 +45,7 @@ inline void bernoulli_pair(double P, double& B_plus, double& B_minus) {
     B_plus = -P * (em + 1.0) / em;
     B_minus = B_plus + P;
   } else {
-    B_minus = P / std::expm1(P);
+    B_minus = -P / std::expm1(-P);
     B_plus = B_minus - P;
   }
 }

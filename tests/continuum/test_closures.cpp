@@ -1,0 +1,108 @@
+// Unit tests of the pure closure and flux functions.
+#include "continuum/closures.hpp"
+#include "continuum/flux.hpp"
+#include "continuum/terms.hpp"
+#include "common/errors.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace granseg::continuum {
+namespace {
+
+TEST(Closures, JingFactorsMatchPublishedValues) {
+  EXPECT_NEAR(jing_f_g(1.5), 2.25, 0.01);
+  EXPECT_NEAR(jing_f_k(1.5), 0.49, 0.01);
+  EXPECT_NEAR(jing_f_g(2.0), 2.34, 0.01);
+  EXPECT_NEAR(jing_f_k(2.0), 0.63, 0.01);
+  EXPECT_EQ(jing_f_k(1.0), 0.0);
+}
+
+// With gdot = exp(-z/lambda) and hydrostatic p the kinematic q changes sign exactly where the
+// pressure head l_p equals (f_g/f_k) lambda: large particles are pushed down below that depth.
+TEST(Closures, KinematicTermPushesLargeDownWhereTheHeadExceedsTheThreshold) {
+  const double R = 1.5, lambda = 3.0, S = 0.1, kappa = jing_f_k(R) / jing_f_g(R);
+  const double threshold = lambda / kappa;
+  EXPECT_NEAR(threshold / lambda, jing_f_g(R) / jing_f_k(R), 1e-12);
+  for (const double head : {0.5 * threshold, 0.99 * threshold, 1.01 * threshold, 3.0 * threshold}) {
+    const double gdot = 0.7 * std::exp(-1.0 / lambda);
+    const double q = kinematic_segregation(S, kappa, gdot, -gdot / lambda, head);
+    EXPECT_EQ(q < 0.0, head > threshold) << "head " << head;
+  }
+}
+
+TEST(Closures, BernoulliIsAccurateAndFiniteEverywhere) {
+  EXPECT_EQ(bernoulli(0.0), 1.0);
+  EXPECT_NEAR(bernoulli(1e-12), 1.0 - 0.5e-12, 1e-16);
+  EXPECT_NEAR(bernoulli(1.0), 1.0 / (std::exp(1.0) - 1.0), 1e-15);
+  EXPECT_NEAR(bernoulli(-1.0), -1.0 / (std::exp(-1.0) - 1.0), 1e-15);
+  EXPECT_EQ(bernoulli(1000.0), 0.0);
+  EXPECT_NEAR(bernoulli(-1000.0), 1000.0, 1e-12);
+  for (const double x : {-800.0, -30.0, -1e-4, 1e-4, 0.3, 30.0, 800.0}) {
+    EXPECT_NEAR(bernoulli(-x) - bernoulli(x), x, 1e-12 * std::max(1.0, std::fabs(x))) << x;
+    double Bp, Bm;
+    bernoulli_pair(x, Bp, Bm);
+    EXPECT_NEAR(Bp, bernoulli(x), 1e-14 * std::max(1.0, std::fabs(x)));
+    EXPECT_NEAR(Bm, bernoulli(-x), 1e-14 * std::max(1.0, std::fabs(x)));
+    const double h = 1e-5 * std::max(1.0, std::fabs(x));
+    EXPECT_NEAR(bernoulli_derivative(x), (bernoulli(x + h) - bernoulli(x - h)) / (2 * h), 1e-7) << x;
+  }
+}
+
+// No flux into a full cell or out of an empty one, at any Peclet number; zero flux exactly at
+// the discrete logistic logit(c_j) - logit(c_i) = P.
+TEST(Flux, RespectsBoundsAndVanishesAtTheDiscreteLogistic) {
+  for (const double P : {-1e4, -30.0, -1.0, 0.0, 1e-3, 1.0, 30.0, 1e4}) {
+    const double D = 0.2, h = 0.5, q = P * D / h;
+    const FaceCoefficients k = face_coefficients(q, 0.0, D, 0.0, h);
+    EXPECT_GE(k.a, 0.0);
+    EXPECT_GE(k.b, 0.0);
+    EXPECT_LE(face_flux(k, 0.3, 1.0), 0.0);  // nothing enters the full cell above
+    EXPECT_GE(face_flux(k, 1.0, 0.3), 0.0);  // nothing enters the full cell below
+    EXPECT_GE(face_flux(k, 0.3, 0.0), 0.0);  // the empty cell above loses nothing
+    EXPECT_LE(face_flux(k, 0.0, 0.3), 0.0);  // the empty cell below loses nothing
+    if (std::fabs(P) < 30.0) {
+      const double ci = 0.3, u = std::log(ci / (1 - ci)) + P, cj = 1.0 / (1.0 + std::exp(-u));
+      EXPECT_NEAR(face_flux(k, ci, cj), 0.0, 1e-15 * std::max(1.0, std::fabs(q)));
+    }
+  }
+  const FaceCoefficients upwind = face_coefficients(0.4, 0.0, 0.0, 0.0, 0.5);
+  EXPECT_DOUBLE_EQ(face_flux(upwind, 0.5, 0.25), 0.4 * 0.5 * 0.75);
+}
+
+// Consistency: for a smooth profile the face flux approaches q c (1-c) - D dc/dz at second order.
+TEST(Flux, IsSecondOrderConsistent) {
+  const double q = 0.8, D = 0.3;
+  const auto c = [](double z) { return 0.5 + 0.3 * std::sin(z); };
+  const auto exact = [&](double z) { return q * c(z) * (1 - c(z)) - D * 0.3 * std::cos(z); };
+  double previous = 0.0;
+  for (int level = 0; level < 4; ++level) {
+    const double h = 0.2 / std::pow(2.0, level);
+    const FaceCoefficients k = face_coefficients(q, 0.0, D, 0.0, h);
+    const double error = std::fabs(face_flux(k, c(1.0 - h / 2), c(1.0 + h / 2)) - exact(1.0));
+    if (level > 0) {
+      EXPECT_NEAR(previous / error, 4.0, 0.3) << "h = " << h;
+    }
+    previous = error;
+  }
+}
+
+TEST(Registry, UnknownTermSuggestsTheClosestName) {
+  try {
+    find_segregation_term("shear_rat", "/continuum/segregation/0/term");
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("/continuum/segregation/0/term"), std::string::npos) << message;
+    EXPECT_NE(message.find("unknown segregation term 'shear_rat'"), std::string::npos) << message;
+    EXPECT_NE(message.find("did you mean 'shear_rate'"), std::string::npos) << message;
+  }
+  const std::string listing = list_terms();
+  for (const auto& info : segregation_terms()) EXPECT_NE(listing.find(info.name), std::string::npos);
+  for (const auto& info : diffusion_terms()) EXPECT_NE(listing.find(info.name), std::string::npos);
+  EXPECT_NE(listing.find("kappa"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace granseg::continuum
