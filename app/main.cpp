@@ -10,6 +10,7 @@ namespace granseg::app {
 // Each is defined in its own cmd_<name>.cpp.
 void add_solve_command(CLI::App& parent);
 void add_sweep_command(CLI::App& parent);
+void add_dem_command(CLI::App& parent);
 }  // namespace granseg::app
 
 namespace {
@@ -20,6 +21,7 @@ using granseg::app::CommandEntry;
 const std::vector<CommandEntry> command_table = {
     {"solve", granseg::app::add_solve_command},
     {"sweep", granseg::app::add_sweep_command},
+    {"dem", granseg::app::add_dem_command},
 };
 
 }  // namespace

@@ -1,0 +1,119 @@
+// `granseg dem CASE.json [-o out.h5] [--resume CHECKPOINT] [--threads N]`: build the shear cell
+// of the case, settle it, shear it for the requested displacement or time, and write what the
+// `dem/output` block asks for into one HDF5 file (dem/dem_run.hpp does the work). Ctrl-C stops
+// the run cleanly: checkpoint, complete output up to that step, and a --resume hint.
+// Sub-commands of `dem` (export-lammps) live in their own files: their entry comes after "dem"
+// in main.cpp's command_table and attaches to parent.get_subcommand("dem").
+#include "app/commands.hpp"
+#include "common/case_document.hpp"
+#include "common/errors.hpp"
+#include "dem/coarse_grain.hpp"
+#include "dem/dem_run.hpp"
+#include "dem/output_config.hpp"
+#include "dem/scene_config.hpp"
+
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+namespace granseg::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct DemOptions {
+  std::string case_path;
+  std::string output;
+  std::string resume;
+  int threads = -1;
+  bool list_fields = false;
+};
+
+std::atomic<bool> interrupted{false};
+extern "C" void on_interrupt(int) { interrupted = true; }
+
+// Restores the previous SIGINT handler however the run ends.
+class InterruptGuard {
+ public:
+  InterruptGuard() : previous_(std::signal(SIGINT, on_interrupt)) { interrupted = false; }
+  ~InterruptGuard() { std::signal(SIGINT, previous_); }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  void (*previous_)(int);
+};
+
+// The folder must exist before a possibly long run starts, not only when the file is written.
+fs::path checked_output_path(const std::string& requested, const std::string& case_name) {
+  const fs::path target = requested.empty() ? fs::path(case_name + ".dem.h5") : fs::path(requested);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fs::is_directory(folder))
+    throw InputError("-o " + target.string() + ": folder " + folder.string() + " does not exist");
+  return target;
+}
+
+void list_fields() {
+  std::cout << "Coarse-grained fields (dem/output/profiles/fields):\n";
+  for (const auto& info : dem::cg_field_table()) {
+    const std::string name = info.name;
+    std::cout << "  " << name << std::string(name.size() < 11 ? 11 - name.size() : 1, ' ') << info.formula
+              << (info.needs_contacts ? "  [needs contacts]" : "") << "\n";
+  }
+  std::cout << "Kernels (dem/output/kernel):\n";
+  for (const auto& kernel : dem::cg_kernel_table()) std::cout << "  " << kernel.name << ": " << kernel.summary << "\n";
+}
+
+void run_dem(const DemOptions& options) {
+  if (options.list_fields) {
+    list_fields();
+    return;
+  }
+  if (options.case_path.empty()) throw InputError("granseg dem: a case file is required (granseg dem CASE.json)");
+  CaseDocument doc = CaseDocument::load(options.case_path);
+  const JsonReader dem_block = doc.block("dem");
+  dem::DemRunRequest request;
+  request.scene = dem::parse_scene_config(dem_block);
+  request.output = dem::parse_dem_output_config(dem_block);
+  dem_block.finish();
+  if (options.threads >= 0) request.scene.threads = options.threads;
+  request.resolved_case = doc.resolved();
+  request.seed = doc.seed();
+  request.target = checked_output_path(options.output, doc.name());
+  request.resume = options.resume;
+  request.log = &std::cerr;
+  request.stop = &interrupted;
+
+  InterruptGuard guard;
+  const dem::DemRunReport report = dem::run_dem_case(request);
+  std::cerr << "granseg dem: " << report.particle_steps << " particle-steps in " << report.wall_seconds << " s on "
+            << report.threads << " thread(s)\n";
+  if (report.interrupted)
+    throw RunError("interrupted at step " + std::to_string(report.end_step) + "; the output up to there is in " +
+                   request.target.string() + "; continue with --resume " + report.checkpoint);
+}
+
+}  // namespace
+
+void add_dem_command(CLI::App& parent) {
+  auto options = std::make_shared<DemOptions>();
+  CLI::App* cmd = parent.add_subcommand(
+      "dem", "Run the DEM shear cell of the case and write particle snapshots and coarse-grained observables");
+  cmd->add_option("case", options->case_path, "case file (JSON, schema 1) with a dem block");
+  cmd->add_option("-o,--output", options->output, "output HDF5 file (default: <case name>.dem.h5)");
+  cmd->add_option("--resume", options->resume,
+                  "continue bit-identically from this checkpoint (same case and thread count)");
+  cmd->add_option("--threads", options->threads, "OpenMP threads (0: OpenMP default; default: the case's)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--list-fields", options->list_fields, "list the coarse-grained fields and kernels, then exit");
+  cmd->callback([cmd, options] {
+    if (!cmd->get_subcommands().empty()) return;  // a sub-command of dem (export-lammps) ran instead
+    run_dem(*options);
+  });
+}
+
+}  // namespace granseg::app
