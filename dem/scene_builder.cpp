@@ -135,13 +135,17 @@ double place_grains(const SceneConfig& config, const GrainDraw& grains, std::mt1
   double layer_floor = 0.5 * config.walls.sphere_diameter + fill_gap;  // lowest point of the layer
   std::size_t next = 0;
   double top = layer_floor;
+  const bool mixed = config.mixture.start == StartPattern::mixed;
   while (next < n) {
+    // Sorted starts begin a new layer where the species changes, so the layers stay pure.
+    std::size_t run_end = next;
+    while (run_end < n && (mixed || grains.species[run_end] == grains.species[next])) ++run_end;
     double spacing = fill_clearance * grains.diameter[next];
     int nx = 0, ny = 0;
     for (int pass = 0; pass < 3; ++pass) {
       nx = static_cast<int>(std::floor(length / spacing));
       ny = static_cast<int>(std::floor(width / spacing));
-      const std::size_t end = std::min(n, next + static_cast<std::size_t>(nx * ny));
+      const std::size_t end = std::min(run_end, next + static_cast<std::size_t>(nx * ny));
       const double widest = *std::max_element(grains.diameter.begin() + next, grains.diameter.begin() + end);
       spacing = std::max(spacing, fill_clearance * widest);
     }
@@ -150,7 +154,7 @@ double place_grains(const SceneConfig& config, const GrainDraw& grains, std::mt1
     const double cell_x = length / nx;
     const double cell_y = width / ny;
     const double centre_z = layer_floor + 0.5 * spacing;
-    for (int k = 0; k < nx * ny && next < n; ++k, ++next) {
+    for (int k = 0; k < nx * ny && next < run_end; ++k, ++next) {
       const int ix = k % nx;
       const int iy = k / nx;
       const double d = grains.diameter[next];

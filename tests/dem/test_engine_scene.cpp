@@ -1,0 +1,194 @@
+// The assembled scene: fill without overlap, conservation, determinism, resume, bad inputs.
+#include "common/errors.hpp"
+#include "engine_test_scenes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+namespace granseg::dem {
+namespace {
+
+using testing::config_from;
+
+// A small, soft cell that settles and shears in seconds.
+Json small_cell(const char* start = "inverse", int threads = 1) {
+  return Json{{"box", {{"length_x", 8.0}, {"width", 6.0}}},
+              {"mixture", {{"size_ratio", 1.5}, {"total_mass", 400.0}, {"start", start}}},
+              {"contact", {{"stiffness", 1e3}, {"dt_fraction", 0.02}}},
+              {"settle", {{"max_time", 12.0}, {"min_time", 2.0}}},
+              {"threads", threads}};
+}
+
+void expect_no_overlap(const ParticleState& s, double width) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (i < s.n_flowing) {
+      ASSERT_GE(s.position[i].y, s.radius[i]) << "grain " << s.id[i] << " in the wall y = 0";
+      ASSERT_LE(s.position[i].y, width - s.radius[i]) << "grain " << s.id[i] << " in the wall y = W";
+    }
+    for (std::size_t j = i + 1; j < s.size(); ++j) {
+      if (i >= s.n_flowing && j >= s.n_flowing) continue;
+      Vec3 d = s.position[i] - s.position[j];
+      const double length = 8.0;
+      d.x -= length * std::round(d.x / length);
+      const double radsum = s.radius[i] + s.radius[j];
+      ASSERT_GE(norm2(d), radsum * radsum) << "spheres " << s.id[i] << " and " << s.id[j] << " overlap";
+    }
+  }
+}
+
+TEST(EngineScene, FillHasNoOverlapAndFollowsTheStartPattern) {
+  for (const char* start : {"inverse", "normal", "mixed"}) {
+    const SceneConfig config = config_from(small_cell(start));
+    const Simulation sim(config, 11);
+    const auto& s = sim.state();
+    expect_no_overlap(s, config.box.width);
+    double top_large = -1e9, bottom_large = 1e9, top_small = -1e9, bottom_small = 1e9;
+    double mass = 0.0;
+    for (std::size_t i = 0; i < s.n_flowing; ++i) {
+      mass += s.mass[i];
+      double& top = s.species[i] == Species::large ? top_large : top_small;
+      double& bottom = s.species[i] == Species::large ? bottom_large : bottom_small;
+      top = std::max(top, s.position[i].z);
+      bottom = std::min(bottom, s.position[i].z);
+    }
+    EXPECT_NEAR(mass, config.mixture.total_mass, 2.0);
+    if (std::strcmp(start, "inverse") == 0) EXPECT_LT(top_large, bottom_small);
+    if (std::strcmp(start, "normal") == 0) EXPECT_LT(top_small, bottom_large);
+    if (std::strcmp(start, "mixed") == 0) EXPECT_LT(bottom_large, top_small);
+    EXPECT_GT(sim.lid().z, std::max(top_large, top_small));
+  }
+}
+
+TEST(EngineScene, MomentumIsConservedInAPeriodicBoxWithoutWalls) {
+  for (int threads : {1, 2}) {
+    SceneConfig config = testing::free_space_config({{"stiffness", 100.0}});
+    config.threads = threads;
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Grain> grains;
+    for (int ix = 0; ix < 15; ++ix)
+      for (int iy = 0; iy < 4; ++iy)
+        for (int iz = 0; iz < 4; ++iz) {
+          const bool large = (ix + iy + iz) % 3 == 0;
+          const double r = large ? 0.72 : 0.5;
+          grains.push_back({large ? Species::large : Species::small, r,
+                            {ix * 1.3 + 0.6, iy * 1.6 + 3.0, iz * 1.6 + 3.0},
+                            {u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}});
+        }
+    Simulation sim = Simulation::from_grains(config, grains);
+    auto momentum = [&] {
+      Vec3 p{};
+      for (std::size_t i = 0; i < sim.state().n_flowing; ++i) p += sim.state().mass[i] * sim.state().velocity[i];
+      return p;
+    };
+    const Vec3 p0 = momentum();
+    const double e0 = testing::kinetic_energy(sim);
+    sim.step(3000);
+    const Vec3 p1 = momentum();
+    EXPECT_GT(sim.neighbours().build_count(), 1);
+    EXPECT_NEAR(p1.x, p0.x, 1e-9);
+    EXPECT_NEAR(p1.y, p0.y, 1e-9);
+    EXPECT_NEAR(p1.z, p0.z, 1e-9);
+    EXPECT_LT(testing::kinetic_energy(sim), 0.9 * e0);  // inelastic collisions happened
+  }
+}
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+void expect_identical(const Simulation& a, const Simulation& b) {
+  EXPECT_EQ(a.step_count(), b.step_count());
+  EXPECT_EQ(a.state().id, b.state().id);
+  EXPECT_TRUE(same_bits(a.state().position, b.state().position));
+  EXPECT_TRUE(same_bits(a.state().velocity, b.state().velocity));
+  EXPECT_TRUE(same_bits(a.state().omega, b.state().omega));
+  EXPECT_TRUE(same_bits(a.neighbours().shear, b.neighbours().shear));
+  EXPECT_EQ(std::memcmp(&a.lid().z, &b.lid().z, sizeof(double)), 0);
+}
+
+TEST(EngineScene, RepeatedSeedIsBitIdenticalAtOneAndTwoThreads) {
+  for (int threads : {1, 2}) {
+    SceneConfig config = config_from(small_cell("mixed", threads));
+    config.settle.max_time = 0.3;
+    config.settle.min_time = 0.3;
+    Simulation a(config, 21), b(config, 21);
+    a.settle();
+    b.settle();
+    a.step(800);
+    b.step(800);
+    expect_identical(a, b);
+  }
+  SceneConfig config = config_from(small_cell("mixed"));
+  Simulation c(config, 21), d(config, 22);
+  EXPECT_FALSE(same_bits(c.state().position, d.state().position)) << "the seed is not used";
+}
+
+TEST(EngineScene, ResumedRunMatchesTheUninterruptedOneBitForBit) {
+  for (int threads : {1, 2}) {
+    SceneConfig config = config_from(small_cell("inverse", threads));
+    config.settle.max_time = 0.3;
+    config.settle.min_time = 0.3;
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("granseg_engine_resume_" + std::to_string(threads) + ".h5");
+    Simulation a(config, 4);
+    a.settle();
+    a.step(700);
+    a.save_checkpoint(path.string(), Json{{"test", "resume"}});
+    a.step(1300);  // crosses several neighbour-list rebuilds and a spatial sort
+    Simulation b = Simulation::resume(path.string(), config);
+    b.step(1300);
+    expect_identical(a, b);
+    EXPECT_GT(a.neighbours().build_count(), 3);
+    std::filesystem::remove(path);
+  }
+}
+
+TEST(EngineScene, InstabilityNamesTheStepAndParticle) {
+  SceneConfig config = testing::free_space_config({{"dt_fraction", 0.2}});
+  // A head-on impact far too fast for the stiffness: the overlap passes 5 % of a diameter.
+  Simulation sim = Simulation::from_grains(
+      config, {{Species::small, 0.5, {9.4, 5, 5}, {400.0, 0, 0}, {}}, {Species::small, 0.5, {10.5, 5, 5}, {}, {}}});
+  try {
+    sim.step(100);
+    FAIL() << "no instability reported";
+  } catch (const RunError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("step"), std::string::npos) << message;
+    EXPECT_NE(message.find("particle"), std::string::npos) << message;
+    EXPECT_NE(message.find("dt_fraction"), std::string::npos) << message;
+  }
+}
+
+void expect_input_error(const Json& dem, const std::string& pointer) {
+  try {
+    config_from(dem);
+    FAIL() << "accepted " << dem.dump();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(pointer), std::string::npos) << e.what();
+  }
+}
+
+TEST(EngineScene, BadSceneInputsNameTheirKey) {
+  expect_input_error({{"mixture", {{"size_ratio", 0.8}}}}, "/dem/mixture/size_ratio");
+  expect_input_error({{"contact", {{"restitution", 0.0}}}}, "/dem/contact/restitution");
+  expect_input_error({{"contact", {{"restitution", 1.2}}}}, "/dem/contact/restitution");
+  expect_input_error({{"contact", {{"friction", -0.1}}}}, "/dem/contact/friction");
+  expect_input_error({{"walls", {{"wall_friction", -0.1}}}}, "/dem/walls/wall_friction");
+  expect_input_error({{"contact", {{"dt_fraction", 1.5}}}}, "/dem/contact/dt_fraction");
+  expect_input_error({{"contact", {{"tangential", "linear_histroy"}}}}, "linear_history");
+  expect_input_error({{"box", {{"length_x", 2.0}}}}, "/dem/box/length_x");
+  expect_input_error({{"box", {{"max_fill_height", 30.0}}}}, "/dem/mixture/total_mass");
+  expect_input_error({{"mixture", {{"total_mass", 20.0}}}}, "/dem/mixture/total_mass");
+  expect_input_error({{"walls", {{"lattice_spacing", 2.0}}}}, "/dem/walls/lattice_spacing");
+  expect_input_error({{"mixture", {{"start", "sorted"}}}}, "/dem/mixture/start");
+  expect_input_error({{"contact", {{"stiffnes", 1e4}}}}, "stiffness");
+  expect_input_error({{"run", {{"time", 10.0}, {"shear_displacement", 5.0}}}}, "/dem/run");
+}
+
+}  // namespace
+}  // namespace granseg::dem
