@@ -24,6 +24,13 @@ std::string num(double value) {
   return std::string(buffer, result.ptr);
 }
 
+// Six significant digits, for the human-readable header.
+std::string short_num(double value) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, 6);
+  return std::string(buffer, result.ptr);
+}
+
 std::string fixed3(double value) {
   char buffer[32];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, 3);
@@ -258,19 +265,19 @@ std::string lammps_input_deck(const LammpsScene& scene, const LammpsExportOption
   if (!scene.case_hash.empty()) d += ", case hash " + scene.case_hash;
   d += "\n# Run: lmp -in in.granseg [-var steps N] [-var thermo_every N]   (LAMMPS 29 Sep 2021 or later,\n";
   d += "# packages GRANULAR and RIGID; MPI: mpirun -np P lmp -in in.granseg).\n#\n";
-  d += "# Scene: periodic x (L = " + num(f.cell.length_x) + "), side walls y = 0 and y = " + num(f.cell.width) +
-       " (fix wall/gran, mu_pw = " + num(config.walls.wall_friction) + "),\n";
+  d += "# Scene: periodic x (L = " + short_num(f.cell.length_x) + "), side walls y = 0 and y = " + short_num(f.cell.width) +
+       " (fix wall/gran, mu_pw = " + short_num(config.walls.wall_friction) + "),\n";
   d += "# " + std::to_string(counts[0]) + " small (type " + std::to_string(options.types.small) + ") and " +
        std::to_string(counts[1]) + " large (type " + std::to_string(options.types.large) + ") grains, R = " +
-       num(config.mixture.size_ratio) + ", " + std::to_string(bottom_ids.size()) + " bottom and " +
+       short_num(config.mixture.size_ratio) + ", " + std::to_string(bottom_ids.size()) + " bottom and " +
        std::to_string(top_ids.size()) + " lid spheres (type " + std::to_string(options.types.wall) + ").\n";
-  d += "# Bottom frozen, moving at U = " + num(config.walls.velocity) + " along x; lid one rigid body (mass " +
-       num(scene.lid_mass) + ") free in z only, pressed by " + num(scene.lid_load) + " (the grains' weight).\n";
-  d += "# Contacts: k_n/m_eff = " + num(k.kappa) + ", gamma_n/m_eff = " + num(k.gamma) + " (t_c = " +
-       num(k.collision_time) + ", e_n = " + num(config.contact.restitution) + "), k_t/k_n = " +
-       num(config.contact.stiffness_ratio) + ", gamma_t/gamma_n = " + num(config.contact.tangential_damping_ratio) +
-       ", mu_pp = " + num(config.contact.friction) + ", dt = " + num(k.dt) + " = t_c * " +
-       num(config.contact.dt_fraction) + ".\n#\n";
+  d += "# Bottom frozen, moving at U = " + short_num(config.walls.velocity) + " along x; lid one rigid body (mass " +
+       short_num(scene.lid_mass) + ")\n# free in z only, pressed by " + short_num(scene.lid_load) + " (the grains' weight).\n";
+  d += "# Contacts: k_n/m_eff = " + short_num(k.kappa) + ", gamma_n/m_eff = " + short_num(k.gamma) + " (t_c = " +
+       short_num(k.collision_time) + ", e_n = " + short_num(config.contact.restitution) + "), k_t/k_n = " +
+       short_num(config.contact.stiffness_ratio) + ", gamma_t/gamma_n = " + short_num(config.contact.tangential_damping_ratio) +
+       ",\n# mu_pp = " + short_num(config.contact.friction) + ", dt = " + short_num(k.dt) + " = t_c * " +
+       short_num(config.contact.dt_fraction) + ".\n#\n";
   d += "# What LAMMPS cannot match, and how close this deck stays:\n";
   d += "# - granseg sets k_n = kappa m_eff from the two actual masses of EVERY contact, so every pair has\n";
   d += "#   the same t_c. pair_style granular takes one k_n per TYPE pair: here it is sized for the nominal\n";
@@ -279,10 +286,10 @@ std::string lammps_input_deck(const LammpsScene& scene, const LammpsExportOption
        num(100.0 * config.mixture.polydispersity) + " % in diameter) spreads the\n";
   d += "#   collision time over [" + fixed3(spread.t_lo / k.collision_time) + ", " +
        fixed3(spread.t_hi / k.collision_time) + "] t_c and e_n over [" + fixed3(spread.e_lo) + ", " +
-       fixed3(spread.e_hi) + "]; the side walls (one fix wall/gran per type) likewise.\n";
+       fixed3(spread.e_hi) + "];\n#   the side walls (one fix wall/gran per type) likewise.\n";
   d += "# - Lid spheres: granseg treats them as infinitely massive in contacts; LAMMPS uses the rigid lid's\n";
   d += "#   mass M, m_eff = m M / (m + M), a relative difference below " +
-       num(max_grain_mass / (max_grain_mass + scene.lid_mass)) + ".\n";
+       short_num(max_grain_mass / (max_grain_mass + scene.lid_mass)) + ".\n";
   d += "# - At the tensile end of a damped contact (F_n < 0) LAMMPS still allows mu |F_n| of friction,\n";
   d += "#   granseg none.\n";
   d += "# - Neighbour lists, sorting and summation order differ: trajectories agree statistically, not bit\n";
