@@ -10,6 +10,7 @@ namespace granseg::app {
 // Each is defined in its own cmd_<name>.cpp.
 void add_solve_command(CLI::App& parent);
 void add_sweep_command(CLI::App& parent);
+void add_run_command(CLI::App& parent);
 void add_dem_command(CLI::App& parent);
 void add_dem_export_command(CLI::App& parent);  // attaches to `dem`: keep its entry after dem's
 }  // namespace granseg::app
@@ -22,6 +23,7 @@ using granseg::app::CommandEntry;
 const std::vector<CommandEntry> command_table = {
     {"solve", granseg::app::add_solve_command},
     {"sweep", granseg::app::add_sweep_command},
+    {"run", granseg::app::add_run_command},
     {"dem", granseg::app::add_dem_command},
     {"dem export-lammps", granseg::app::add_dem_export_command},  // last: attaches to "dem"
 };

@@ -1,0 +1,164 @@
+// `granseg run CASE.json [-o REPORT_DIR] [--threads N]`: the whole chain in one command. DEM (the
+// case's `dem` block) -> calibration on the early part of the run -> continuum predictions with
+// the fitted closures from the DEM's own first profile -> comparison with the DEM -> a report
+// folder (report.md, plots, every intermediate file), written under a temporary name and renamed
+// into place only when everything succeeded. Every input (case blocks, plot script, interpreter)
+// is checked before the DEM starts, so bad input costs nothing and leaves nothing behind.
+#include "app/commands.hpp"
+#include "app/run_pipeline.hpp"
+#include "common/atomic_output.hpp"
+#include "common/case_document.hpp"
+#include "common/errors.hpp"
+#include "continuum/output.hpp"
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+
+namespace granseg::app {
+
+namespace fs = std::filesystem;
+using namespace granseg::app::pipeline;
+
+namespace {
+
+struct RunOptions {
+  std::string case_path;
+  std::string output;
+  int threads = 0;
+};
+
+std::string quoted(const std::string& text) {
+  std::string q = "'";
+  for (char ch : text) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+// The source tree of this build (from the CMake cache next to the executable), else the tree
+// this file was compiled from: the plot script lives there, not beside the binary.
+fs::path default_plot_script() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  std::ifstream cache(exe.parent_path() / "CMakeCache.txt");
+  const std::string key = "CMAKE_HOME_DIRECTORY:INTERNAL=";
+  for (std::string line; std::getline(cache, line);)
+    if (line.rfind(key, 0) == 0) return fs::path(line.substr(key.size())) / "scripts" / "plot_report.py";
+  return fs::path(__FILE__).parent_path().parent_path() / "scripts" / "plot_report.py";
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw RunError(path.string() + ": cannot write");
+}
+
+class StageClock {
+ public:
+  void start(const std::string& stage) {
+    std::cerr << "granseg run: " << stage << "\n";
+    stage_ = stage;
+    t0_ = std::chrono::steady_clock::now();
+  }
+  void stop() {
+    times_.push_back({stage_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count()});
+  }
+  const std::vector<StageTime>& times() const { return times_; }
+
+ private:
+  std::string stage_;
+  std::chrono::steady_clock::time_point t0_;
+  std::vector<StageTime> times_;
+};
+
+void run_pipeline(const RunOptions& options) {
+  CaseDocument doc = CaseDocument::load(options.case_path);
+  const JsonReader dem_block = doc.block("dem");
+  dem::SceneConfig scene = dem::parse_scene_config(dem_block);
+  const dem::DemOutputConfig dem_output = dem::parse_dem_output_config(dem_block);
+  dem_block.finish();
+  Json empty_report = Json::object();
+  Json resolved_report = Json::object();
+  const RunSettings settings =
+      doc.has_block("report") ? parse_run_settings(doc.block("report"))
+                              : parse_run_settings(JsonReader(empty_report, "/report", resolved_report));
+  Json resolved = doc.resolved();
+  if (!doc.has_block("report")) resolved["report"] = resolved_report;
+  if (options.threads > 0) {
+    scene.threads = options.threads;
+    resolved["dem"]["threads"] = options.threads;
+  }
+  const fs::path script = settings.plot_script.empty() ? default_plot_script() : fs::path(settings.plot_script);
+  if (settings.plots) {
+    if (!fs::is_regular_file(script))
+      throw InputError("/report/plot_script: plot script '" + script.string() +
+                       "' not found (give its path, or set /report/plots to false)");
+    if (!fs::is_regular_file(settings.python))
+      throw InputError("/report/python: interpreter '" + settings.python + "' not found");
+  }
+  const fs::path target = options.output.empty() ? fs::path("report_" + doc.name()) : fs::path(options.output);
+  AtomicOutput folder(target, /*is_directory=*/true);
+  const fs::path dir = folder.temporary();
+  StageClock clock;
+
+  clock.start("dem");
+  const DemStageReport dem = run_dem_stage(scene, dem_output, resolved, doc.seed(), dir / "dem.h5");
+  clock.stop();
+
+  clock.start("calibrate");
+  const BedData bed = load_bed_data((dir / "dem.h5").string(), scene, settings);
+  const Calibration cal = calibrate(bed, settings);
+  write_text(dir / "closure.json", closure_json(bed, cal, resolved["report"]).dump(2) + "\n");
+  clock.stop();
+
+  clock.start("continuum");
+  for (const auto& cand : cal.candidates) {
+    if (cand.name != cal.preferred) continue;
+    const continuum::ContinuumResult result = predict(cand.spec, bed, 0, bed.records() - 1);
+    Json stamped = resolved;
+    stamped["continuum"] = continuum_block(cand.spec);
+    continuum::write_continuum_output((dir / "continuum.h5").string(), result, stamped, doc.seed());
+  }
+  clock.stop();
+
+  clock.start("compare");
+  const Comparison cmp = compare(bed, cal);
+  write_comparison_h5((dir / "comparison.h5").string(), bed, cal, cmp, resolved, doc.seed());
+  clock.stop();
+
+  std::vector<std::string> plots;
+  if (settings.plots) {
+    clock.start("plots");
+    const std::string command = quoted(settings.python) + " " + quoted(script.string()) + " " + quoted(dir.string()) +
+                                " > " + quoted((dir / "plots.log").string()) + " 2>&1";
+    if (std::system(command.c_str()) != 0) {
+      std::ifstream log(dir / "plots.log");
+      std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+      throw RunError("plot script failed: " + script.string() + "\n" + text);
+    }
+    fs::remove(dir / "plots.log");
+    plots = {"cl_maps.png", "si.png", "final_profiles.png", "kinematics.png", "fits.png"};
+    clock.stop();
+  }
+  write_text(dir / "report.md", report_markdown(doc.name(), dem, bed, cal, cmp, clock.times(), plots));
+  write_text(dir / "summary.json", summary_json(bed, cal, cmp, clock.times()).dump(2) + "\n");
+  folder.commit();
+  std::cout << target.string() << "/report.md\n";
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& parent) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* cmd = parent.add_subcommand(
+      "run", "DEM -> calibrate -> continuum -> compare, into one report folder (report.md, plots, HDF5, closure.json)");
+  cmd->add_option("case", options->case_path, "case file (JSON; blocks dem and, optionally, report)")->required();
+  cmd->add_option("-o,--output", options->output, "report folder (default: report_<case name>)");
+  cmd->add_option("--threads", options->threads, "DEM threads (overrides dem/threads)")->check(CLI::Range(1, 1024));
+  cmd->callback([options] { run_pipeline(*options); });
+}
+
+}  // namespace granseg::app

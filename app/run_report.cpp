@@ -1,0 +1,182 @@
+// Stage 5 of `granseg run`: report.md (fitted parameters with errors and units, the comparison
+// per candidate law, the bottom-peak verdict, stage wall times) and summary.json (the same
+// numbers for scripts such as bench/pipeline/accuracy.sh). Also the case's `report` block.
+#include "app/run_pipeline.hpp"
+#include "common/errors.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace granseg::app::pipeline {
+
+namespace {
+
+std::string num(double v, int digits = 4) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+void parameter_rows(std::ostringstream& md, const std::string& what, const calibration::FitResult& fit) {
+  for (const auto& p : fit.parameters)
+    md << "| " << what << " | " << p.name << " | " << num(p.value) << " | " << num(p.standard_error) << " | "
+       << (p.unit.empty() ? "-" : p.unit) << " | " << (fit.identifiable ? "yes" : "no: " + fit.reason) << " |\n";
+  if (fit.parameters.empty())
+    md << "| " << what << " | - | - | - | - | " << (fit.reason.empty() ? "not fitted" : fit.reason) << " |\n";
+}
+
+Json law_json(const LawComparison& law) {
+  return {{"rms_last", law.rms_last},         {"rms", law.rms},
+          {"si_rms", law.si_rms},             {"si_max", law.si_max},
+          {"heldout_rms", law.heldout_rms},   {"heldout_rms_free_run", law.heldout_rms_free},
+          {"persistence_rms", law.persistence_rms}, {"skill", law.skill},
+          {"skill_free_run", law.skill_free}, {"dSI_dem", law.dSI_dem},
+          {"dSI_model", law.dSI_model},       {"dSI_relative_error", law.dSI_error},
+          {"bottom_peak", law.bottom_peak},   {"aic_fit_window", std::isfinite(law.aic) ? Json(law.aic) : Json()}};
+}
+
+}  // namespace
+
+RunSettings parse_run_settings(const JsonReader& report) {
+  RunSettings s;
+  s.fit_fraction = report.number("fit_fraction", 0.5, Range::open(0.0, 1.0));
+  s.cells = report.integer("cells", 100, 10, 5000);
+  s.rtol = report.number("rtol", 1e-6, Range::open(0.0, 1.0));
+  s.atol = report.number("atol", 1e-10, Range::positive());
+  s.bed_threshold = report.number("bed_threshold", 0.5, Range::open(0.0, 1.0));
+  if (report.has("candidates")) {
+    const Json& list = report.raw("candidates");
+    if (!list.is_array() || list.empty()) report.fail("candidates", "a non-empty array of law names", list);
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string pointer = report.pointer_of("candidates") + "/" + std::to_string(k);
+      if (!list[k].is_string()) throw InputError(pointer + ": expected a law name, got " + describe_value(list[k]));
+      const std::string name = list[k].get<std::string>();
+      bool known = false;
+      for (const auto& n : candidate_law_names()) known = known || n == name;
+      if (!known) {
+        std::string all;
+        for (const auto& n : candidate_law_names()) all += (all.empty() ? "" : ", ") + n;
+        const std::string hint = closest_name(name, candidate_law_names());
+        throw InputError(pointer + ": unknown candidate law \"" + name + "\"" +
+                         (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)") + "; known: " + all);
+      }
+      s.candidates.push_back(name);
+    }
+  }
+  s.plots = report.boolean("plots", true);
+  s.python = report.string("python", "/usr/bin/python3");
+  s.plot_script = report.string("plot_script", "");
+  report.finish();
+  return s;
+}
+
+std::string report_markdown(const std::string& case_name, const DemStageReport& dem, const BedData& bed,
+                            const Calibration& cal, const Comparison& cmp, const std::vector<StageTime>& times,
+                            const std::vector<std::string>& plots) {
+  std::ostringstream md;
+  md << "# granseg run: " << case_name << "\n\n";
+  md << "DEM -> calibrate -> continuum -> compare, all from one case file. Files in this folder: `dem.h5` "
+        "(DEM output), `closure.json` (fitted closures), `continuum.h5` (prediction of the preferred law), "
+        "`comparison.h5` (every candidate on the continuum cells at the DEM output times), `summary.json`, "
+        "and the plots below.\n\n";
+
+  md << "## Stages and wall time\n\n| stage | wall time [s] | what |\n|---|---|---|\n";
+  for (const auto& t : times) {
+    std::string what;
+    if (t.stage == "dem")
+      what = std::to_string(dem.flowing) + " flowing grains, settled in " + num(dem.settle.time) +
+             " time units, sheared to t = " + num(dem.end_time) + " (dx = " + num(dem.end_time * bed.U) + " d_S), " +
+             num(static_cast<double>(dem.particle_steps)) + " particle-steps on " + std::to_string(dem.threads) +
+             " thread(s)";
+    else if (t.stage == "calibrate")
+      what = "kinematics, diffusion (MSD), local regressions, inverse fit of " +
+             std::to_string(cal.candidates.size()) + " candidate laws on the fit window";
+    else if (t.stage == "continuum")
+      what = "free run of the preferred law from the DEM's first profile over the DEM's time span";
+    else if (t.stage == "compare")
+      what = "free runs and held-out forecasts of every candidate";
+    else if (t.stage == "plots")
+      what = "scripts/plot_report.py";
+    md << "| " << t.stage << " | " << num(t.seconds, 3) << " | " << what << " |\n";
+  }
+
+  md << "\n## Data\n\nBed: H = " << num(bed.H) << " d_S (DEM z = " << num(bed.z_offset)
+     << " is z = 0 here), R = " << num(bed.R) << ", U = " << num(bed.U) << ". " << bed.records()
+     << " DEM profile records from t = " << num(bed.times.front()) << " to " << num(bed.times.back())
+     << ". Fit window: records 0.." << cal.fit_records - 1 << " (t <= " << num(cal.fit_end_time)
+     << ", dx <= " << num(cal.fit_end_time * bed.U) << "); held-out window: the " << bed.records() - cal.fit_records
+     << " later records. Data hash " << bed.data_hash << ".\n\n";
+
+  md << "## Fitted parameters\n\nStandard errors from the Jacobian (J^T J)^-1 s^2; the residuals of "
+        "profiles are correlated, so they are lower bounds.\n\n";
+  md << "| fit | parameter | value | std. error | unit | identifiable |\n|---|---|---|---|---|---|\n";
+  parameter_rows(md, "v_x exponential", cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor
+                                                                       : cal.kinematics.velocity);
+  parameter_rows(md, "T = a gdot^n", cal.kinematics.temperature_law);
+  parameter_rows(md, "diffusion D = A gdot dbar^2", cal.diffusion.shear_rate);
+  parameter_rows(md, "diffusion D = B dbar sqrt(T)", cal.diffusion.temperature);
+  for (const auto& law : cal.laws)
+    if (law.name.rfind("omega_L", 0) == 0) parameter_rows(md, "local " + law.title, law.fit);
+  for (const auto& cand : cal.candidates) parameter_rows(md, "inverse " + cand.name + ": " + cand.terms, cand.fit);
+  md << "\nDiffusion used in every candidate: " << cal.diffusion_law << " law, coefficient "
+     << num(cal.diffusion_coefficient)
+     << (cal.diffusion_from_default ? " (the MSD fits were not identifiable: published A = 0.042 used)" : " (MSD fit)")
+     << ". Preferred segregation law by AIC on the fit window: **" << cal.preferred << "**.\n\n";
+
+  md << "## Comparison per candidate law\n\nRMS of C_L(z) on the continuum cells. Free run: from the DEM's first "
+        "profile over the whole run. Held-out forecast: from the DEM's profile at the end of the fit window. "
+        "Persistence: the DEM's profile at the end of the fit window, kept. Skill = 1 - RMS_model / "
+        "RMS_persistence (goal >= 0.7). dSI: change of SI over the held-out window (goal: within 25 % of the DEM's).\n\n";
+  md << "| law | AIC (fit) | RMS last | SI RMS | SI max err | held-out RMS | persistence RMS | skill | skill (free run) | "
+        "dSI DEM | dSI model | dSI rel. err | bottom peak |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& law : cmp.laws)
+    md << "| " << law.name << " | " << num(law.aic) << " | " << num(law.rms_last) << " | " << num(law.si_rms) << " | "
+       << num(law.si_max) << " | " << num(law.heldout_rms) << " | " << num(law.persistence_rms) << " | "
+       << num(law.skill, 3) << " | " << num(law.skill_free, 3) << " | " << num(law.dSI_dem) << " | "
+       << num(law.dSI_model) << " | " << num(law.dSI_error, 3) << " | " << (law.bottom_peak ? "yes" : "no") << " |\n";
+
+  md << "\n## Large-particle peak near the bottom\n\nThe DEM's last profile "
+     << (cmp.dem_bottom_peak ? "has" : "does not have")
+     << " a large-particle peak in the lowest quarter of the bed (a local maximum standing 0.05 above the "
+        "minimum between it and mid-height).";
+  for (const auto& law : cmp.laws)
+    if (law.name == "kinematic") {
+      md << " The kinematic inverse term " << (law.bottom_peak ? "reproduces" : "does not reproduce")
+         << " such a peak in its prediction";
+      for (const auto& cand : cal.candidates)
+        if (cand.name == "kinematic" && cand.fit.size() == 2)
+          md << " (fitted kappa = " << num(cand.fit.value("kappa")) << " +- " << num(cand.fit.error("kappa")) << ")";
+      md << (law.bottom_peak == cmp.dem_bottom_peak ? ", in agreement with the DEM." : ", unlike the DEM.");
+    }
+  md << "\n\n## Plots\n\n";
+  for (const auto& p : plots) md << "![" << p << "](" << p << ")\n\n";
+  if (plots.empty()) md << "Plots were switched off (report/plots = false).\n";
+  return md.str();
+}
+
+Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& cmp,
+                  const std::vector<StageTime>& times) {
+  Json stages = Json::object();
+  for (const auto& t : times) stages[t.stage] = t.seconds;
+  Json laws = Json::object();
+  for (const auto& law : cmp.laws) {
+    laws[law.name] = law_json(law);
+    for (const auto& cand : cal.candidates)
+      if (cand.name == law.name) laws[law.name]["fit"] = cand.fit.to_json();
+  }
+  return {{"stage_seconds", stages},
+          {"bed", {{"H", bed.H}, {"records", bed.records()}, {"t_start", bed.times.front()}, {"t_end", bed.times.back()}}},
+          {"fit_records", cal.fit_records},
+          {"fit_end_time", cal.fit_end_time},
+          {"preferred", cal.preferred},
+          {"dem_bottom_peak", cmp.dem_bottom_peak},
+          {"diffusion", {{"law", cal.diffusion_law}, {"coefficient", cal.diffusion_coefficient},
+                         {"from_default", cal.diffusion_from_default}}},
+          {"kinematics", {{"velocity", cal.kinematics.velocity.to_json()},
+                          {"temperature_law", cal.kinematics.temperature_law.to_json()}}},
+          {"laws", laws}};
+}
+
+}  // namespace granseg::app::pipeline
