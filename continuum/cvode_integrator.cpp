@@ -3,6 +3,7 @@
 #include "common/errors.hpp"
 
 #include <cvodes/cvodes.h>
+#include <cvodes/cvodes_proj.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_band.h>
@@ -34,6 +35,14 @@ int rhs_callback(realtype t, N_Vector y, N_Vector ydot, void* user) {
 int jacobian_callback(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
   return static_cast<CvodeIntegrator*>(user)->jacobian_no_throw(t, N_VGetArrayPointer(y), J);
 }
+
+int projection_callback(realtype, N_Vector y, N_Vector correction, realtype, N_Vector, void* user) {
+  return static_cast<CvodeIntegrator*>(user)->project_no_throw(N_VGetArrayPointer(y), N_VGetArrayPointer(correction));
+}
+
+// Failures are reported once, as a RunError naming the function; CVODE's own printout would
+// be a second, differently worded message.
+void silent_error_handler(int, const char*, const char*, char*, void*) {}
 
 }  // namespace
 
@@ -82,6 +91,9 @@ void CvodeIntegrator::allocate(std::size_t n, double rtol, double atol, const do
   h_->solver = check_pointer(SUNLinSol_Band(h_->y, h_->matrix, h_->context), "SUNLinSol_Band");
   check_flag(CVodeSetLinearSolver(h_->cvode, h_->solver, h_->matrix), "CVodeSetLinearSolver");
   check_flag(CVodeSetJacFn(h_->cvode, jacobian_callback), "CVodeSetJacFn");
+  check_flag(CVodeSetErrHandlerFn(h_->cvode, silent_error_handler, nullptr), "CVodeSetErrHandlerFn");
+  check_flag(CVodeSetProjFn(h_->cvode, projection_callback), "CVodeSetProjFn");
+  check_flag(CVodeSetProjErrEst(h_->cvode, SUNFALSE), "CVodeSetProjErrEst");
   n_ = n;
   lower_.assign(n, 0.0);
   diag_.assign(n, 0.0);
@@ -158,6 +170,16 @@ int CvodeIntegrator::eval_no_throw(double t, const double* y, double* ydot) noex
     return 0;
   } catch (const RecoverableEvaluationError&) {
     return 1;
+  } catch (...) {
+    pending_ = std::current_exception();
+    return -1;
+  }
+}
+
+int CvodeIntegrator::project_no_throw(const double* y, double* correction) noexcept {
+  try {
+    system_->project(y, correction);
+    return 0;
   } catch (...) {
     pending_ = std::current_exception();
     return -1;

@@ -25,6 +25,11 @@ class OdeSystem {
   virtual void eval(double t, const double* y, double* ydot) = 0;
   // d ydot_i / d y_j for j = i-1, i, i+1.
   virtual void jacobian(double t, const double* y, double* lower, double* diag, double* upper) = 0;
+  // After each step: write into `correction` what moves y back onto its invariant set (CVODE's
+  // projection, BDF only). The default leaves y as it is.
+  virtual void project(const double* y, double* correction) {
+    for (std::size_t i = 0; i < size(); ++i) correction[i] = 0.0;
+  }
 };
 
 struct IntegratorCounters {
@@ -56,6 +61,7 @@ class CvodeIntegrator {
   // Entry points of the C callbacks.
   int eval_no_throw(double t, const double* y, double* ydot) noexcept;
   int jacobian_no_throw(double t, const double* y, void* matrix) noexcept;
+  int project_no_throw(const double* y, double* correction) noexcept;
 
  private:
   struct Handles;

@@ -43,6 +43,34 @@ class ModelSystem final : public OdeSystem {
   void jacobian(double, const double* y, double* lower, double* diag, double* upper) override {
     model_.jacobian(y, lower, diag, upper);
   }
+  // The semi-discrete system keeps 0 <= c <= 1 exactly, but a BDF step may overshoot a bound by
+  // about atol where c approaches it. Such overshoots are moved back onto the bound and their
+  // mass is returned to the cells in proportion to h c (1-c), so the mass sum is unchanged.
+  void project(const double* c, double* correction) override {
+    const Grid& grid = model_.grid();
+    const std::size_t n = grid.size();
+    double moved = 0.0;
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double inside = std::clamp(c[i], 0.0, 1.0);
+      correction[i] = inside - c[i];
+      if (correction[i] != 0.0) {
+        any = true;
+        moved += grid.widths[i] * correction[i];
+      }
+    }
+    if (!any) return;
+    double weight = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double inside = c[i] + correction[i];
+      weight += grid.widths[i] * grid.widths[i] * inside * (1.0 - inside);
+    }
+    if (!(weight > 0.0)) return;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double inside = c[i] + correction[i];
+      correction[i] -= moved * grid.widths[i] * inside * (1.0 - inside) / weight;
+    }
+  }
 
  private:
   const DiscreteModel& model_;

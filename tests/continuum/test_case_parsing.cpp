@@ -1,0 +1,147 @@
+// Parsing of the continuum block: defaults resolved, and each bad input rejected with one message
+// naming the JSON pointer (and the value where there is one).
+#include "case_helpers.hpp"
+#include "common/errors.hpp"
+#include "continuum/terms.hpp"
+
+#include <gtest/gtest.h>
+
+namespace granseg::continuum {
+namespace {
+
+using nlohmann::json;
+
+TEST(CaseParsing, AnchorResolvesWithDefaults) {
+  CaseDocument doc = CaseDocument::from_json(testing::anchor_document(), "test");
+  const ContinuumCase spec = parse_continuum_case(doc.block("continuum"));
+  EXPECT_EQ(spec.grid.cells, 200);
+  EXPECT_EQ(spec.segregation.size(), 1u);
+  EXPECT_DOUBLE_EQ(spec.segregation[0].parameters[0], 0.1);
+  ASSERT_TRUE(spec.d_mean.has_value());
+  EXPECT_DOUBLE_EQ(*spec.d_mean, 1.25);
+  EXPECT_EQ(spec.time.outputs.size(), 20u);
+  EXPECT_DOUBLE_EQ(spec.time.outputs.back(), 1e8);
+  const json& resolved = doc.resolved()["continuum"];
+  EXPECT_DOUBLE_EQ(resolved["d_S"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(resolved["solver"]["max_steps"].get<double>(), 200000);
+  EXPECT_EQ(resolved["mode"], "transient");
+}
+
+TEST(CaseParsing, TermDefaultsComeFromTheMixture) {
+  json document = testing::anchor_document();
+  document["continuum"]["R"] = 2.0;
+  document["continuum"]["segregation"] = json::parse(R"([{"term": "shear_rate"}, {"term": "kinematic"}])");
+  document["continuum"]["kinematics"]["pressure"] = json::parse(R"({"kind": "hydrostatic", "load": 2})");
+  document["continuum"]["kinematics"]["solid_fraction"] = json::parse(R"({"kind": "constant"})");
+  CaseDocument doc = CaseDocument::from_json(document, "test");
+  const ContinuumCase spec = parse_continuum_case(doc.block("continuum"));
+  EXPECT_NEAR(spec.segregation[0].parameters[0], 0.26 * std::log(2.0), 1e-15);
+  EXPECT_NEAR(spec.segregation[1].parameters[1], jing_f_k(2.0) / jing_f_g(2.0), 1e-15);
+  EXPECT_NEAR(doc.resolved()["continuum"]["segregation"][1]["kappa"].get<double>(), jing_f_k(2.0) / jing_f_g(2.0), 1e-15);
+}
+
+TEST(CaseParsing, UnusedFieldsAreNotRequired) {
+  json document = testing::anchor_document();
+  EXPECT_NO_THROW(testing::parse_document(document));  // no T, p, phi given, none needed
+  document["continuum"]["segregation"][0] = json::parse(R"({"term": "temperature", "S_T": 0.1})");
+  try {
+    testing::parse_document(document);
+    FAIL() << "temperature is needed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/continuum/kinematics/temperature"), std::string::npos) << e.what();
+  }
+}
+
+struct BadInput {
+  const char* name;
+  const char* patch;  // JSON patch applied to the anchor document
+  const char* pointer;
+  const char* value;  // text the message must contain besides the pointer ("" for none)
+};
+
+class BadContinuumInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(BadContinuumInput, NamesThePointerAndTheValue) {
+  const BadInput& bad = GetParam();
+  const json document = testing::anchor_document().patch(json::parse(bad.patch));
+  try {
+    testing::parse_document(document);
+    FAIL() << "accepted: " << bad.patch;
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(bad.pointer), std::string::npos) << message;
+    EXPECT_NE(message.find(bad.value), std::string::npos) << message;
+  }
+}
+
+const BadInput bad_inputs[] = {
+    {"NegativeS", R"([{"op":"replace","path":"/continuum/segregation/0/S","value":-0.1}])", "/continuum/segregation/0/S", "-0.1"},
+    {"SizeRatioBelowOne", R"([{"op":"replace","path":"/continuum/R","value":0.9}])", "/continuum/R", "0.9"},
+    {"ZeroHeight", R"([{"op":"replace","path":"/continuum/H","value":0}])", "/continuum/H", "0"},
+    {"MeanAboveOne", R"([{"op":"replace","path":"/continuum/c_mean","value":1.2}])", "/continuum/c_mean", "1.2"},
+    {"MeanZero", R"([{"op":"replace","path":"/continuum/c_mean","value":0}])", "/continuum/c_mean", "0"},
+    {"UnknownTopKey", R"([{"op":"add","path":"/continuum/c_maen","value":3}])", "/continuum/c_maen", "did you mean 'c_mean'"},
+    {"UnknownDeepKey", R"([{"op":"add","path":"/continuum/kinematics/shear_rate/gama0","value":3}])",
+     "/continuum/kinematics/shear_rate/gama0", "did you mean 'gamma0'"},
+    {"UnknownTermKey", R"([{"op":"add","path":"/continuum/segregation/0/s","value":3}])", "/continuum/segregation/0/s", "unknown key"},
+    {"UnknownTerm", R"([{"op":"replace","path":"/continuum/segregation/0/term","value":"sheer_rate"}])",
+     "/continuum/segregation/0/term", "did you mean 'shear_rate'"},
+    {"UnknownDiffusion", R"([{"op":"replace","path":"/continuum/diffusion/term","value":"temperatur"}])",
+     "/continuum/diffusion/term", "did you mean 'temperature'"},
+    {"WrongType", R"([{"op":"replace","path":"/continuum/H","value":"25"}])", "/continuum/H", "\"25\""},
+    {"SegregationNotArray", R"([{"op":"replace","path":"/continuum/segregation","value":{"term":"shear_rate"}}])",
+     "/continuum/segregation", "array"},
+    {"EmptySegregation", R"([{"op":"replace","path":"/continuum/segregation","value":[]}])", "/continuum/segregation", "[]"},
+    {"NonIncreasingTable", R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,10,25],"value":[1,1,1,1]}}])",
+     "/continuum/kinematics/shear_rate/z/2", "10"},
+    {"TableNotCovering", R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,20],"value":[1,1,1]}}])",
+     "/continuum/kinematics/shear_rate/z", "20"},
+    {"TableLengths", R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,25],"value":[1,1]}}])",
+     "/continuum/kinematics/shear_rate/value", "got 2"},
+    {"NegativeTableValue", R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,25],"value":[1,-1,1]}}])",
+     "/continuum/kinematics/shear_rate/value/1", "-1"},
+    {"MissingDiffusion", R"([{"op":"remove","path":"/continuum/diffusion"}])", "/continuum/diffusion", "missing"},
+    {"MissingShearRate", R"([{"op":"remove","path":"/continuum/kinematics/shear_rate"}])", "/continuum/kinematics/shear_rate", "missing"},
+    {"BadMode", R"([{"op":"add","path":"/continuum/mode","value":"stedy"}])", "/continuum/mode", "did you mean 'steady'"},
+    {"FewCells", R"([{"op":"replace","path":"/continuum/grid/cells","value":2}])", "/continuum/grid/cells", "2"},
+    {"FractionalCells", R"([{"op":"replace","path":"/continuum/grid/cells","value":20.5}])", "/continuum/grid/cells", "20.5"},
+    {"RatioOnUniform", R"([{"op":"add","path":"/continuum/grid/ratio","value":1.1}])", "/continuum/grid/ratio", "unknown key"},
+    {"StepAboveImpossible", R"([{"op":"replace","path":"/continuum/initial","value":{"kind":"step","z":20,"below":1}}])",
+     "/continuum/initial/below", "outside [0, 1]"},
+    {"OutputsBeyondEnd", R"([{"op":"replace","path":"/continuum/time/outputs","value":[1,2e8]}])", "/continuum/time/outputs", "200000000"},
+    {"ZeroRtol", R"([{"op":"add","path":"/continuum/solver/rtol","value":0}])", "/continuum/solver/rtol", "0"},
+    {"AlphaAboveOne", R"([{"op":"add","path":"/continuum/factors","value":{"asymmetry":{"alpha":1.5}}}])",
+     "/continuum/factors/asymmetry/alpha", "1.5"},
+    {"PressureWithoutReference", R"([{"op":"add","path":"/continuum/factors","value":{"pressure_weakening":{}}}])",
+     "/continuum/factors/pressure_weakening/p_ref", "missing"},
+    {"CmeanWithTable", R"([{"op":"replace","path":"/continuum/initial","value":{"kind":"table","z":[0,25],"value":[1,0]}}])",
+     "/continuum/c_mean", "table"},
+    {"NegativeDmean", R"([{"op":"replace","path":"/continuum/diffusion/d_mean","value":-1}])", "/continuum/diffusion/d_mean", "-1"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Unit, BadContinuumInput, ::testing::ValuesIn(bad_inputs),
+                         [](const ::testing::TestParamInfo<BadInput>& info) { return std::string(info.param.name); });
+
+TEST(CaseParsing, TableInitialConditionSetsTheMass) {
+  json document = testing::anchor_document(100);
+  document["continuum"].erase("c_mean");
+  document["continuum"]["initial"] = json::parse(R"({"kind": "table", "z": [0, 10, 25], "value": [0.8, 0.4, 0.2]})");
+  const ContinuumCase spec = testing::parse_document(document);
+  EXPECT_GT(spec.c_mean, 0.2);
+  EXPECT_LT(spec.c_mean, 0.8);
+}
+
+TEST(CaseParsing, CheckOfCppBuiltCaseUsesTheSameMessages) {
+  ContinuumCase spec = testing::anchor_case();
+  spec.segregation[0].parameters[0] = -1.0;
+  try {
+    check_continuum_case(spec);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/continuum/segregation/0/S: expected a number >= 0, got -1"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace granseg::continuum
