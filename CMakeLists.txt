@@ -45,6 +45,10 @@ add_subdirectory(continuum)
 add_subdirectory(dem)
 add_subdirectory(calibration)
 add_subdirectory(app)
+# Benchmark drivers (bench/<stage>/), never run by the tests.
+if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
 
 enable_testing()
 add_subdirectory(tests)

@@ -1,0 +1,104 @@
+// DEM throughput driver (run by bench/dem/throughput.sh). Builds the case's scene, settles it,
+// optionally writes the settled scene as a LAMMPS deck (so LAMMPS times the very same state),
+// then times `repeats` chunks of `steps` shearing steps and prints one line per chunk and a
+// summary line:  RESULT threads T spheres N median R (M particle-steps/s, walls included).
+//
+//   OMP_NUM_THREADS=2 bench_dem CASE.json --steps 2000 --repeats 5 [--export FOLDER]
+#include "common/case_document.hpp"
+#include "common/errors.hpp"
+#include "dem/lammps_export.hpp"
+#include "dem/scene_config.hpp"
+#include "dem/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Arguments {
+  std::string case_path;
+  std::int64_t steps = 2000;
+  int repeats = 5;
+  std::string export_folder;
+};
+
+Arguments parse_arguments(int argc, char** argv) {
+  Arguments a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw granseg::InputError(arg + ": needs a value");
+      return argv[++i];
+    };
+    if (arg == "--steps") a.steps = std::stoll(value());
+    else if (arg == "--repeats") a.repeats = std::stoi(value());
+    else if (arg == "--export") a.export_folder = value();
+    else if (!arg.empty() && arg[0] == '-') throw granseg::InputError(arg + ": unknown option");
+    else a.case_path = arg;
+  }
+  if (a.case_path.empty()) throw granseg::InputError("usage: bench_dem CASE.json [--steps N] [--repeats K] [--export FOLDER]");
+  if (a.steps <= 0 || a.repeats <= 0) throw granseg::InputError("--steps and --repeats must be positive");
+  return a;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+int run(const Arguments& args) {
+  granseg::CaseDocument doc = granseg::CaseDocument::load(args.case_path);
+  const granseg::dem::SceneConfig config = granseg::dem::parse_scene_config(doc.block("dem"));
+  granseg::dem::Simulation sim(config, doc.seed());
+  const auto settle_start = std::chrono::steady_clock::now();
+  const auto settled = sim.settle();
+  std::printf("settled: t = %.2f in %.1f s wall (%lld steps, max speed %.3g%s)\n", settled.time,
+              seconds_since(settle_start), static_cast<long long>(settled.steps), settled.max_speed,
+              settled.converged ? "" : ", NOT converged");
+  if (!args.export_folder.empty()) {
+    granseg::dem::LammpsScene scene = granseg::dem::lammps_scene_of(sim);
+    scene.case_name = doc.name();
+    granseg::dem::LammpsExportOptions options;
+    options.run_steps = args.steps;
+    options.thermo_every = args.steps;
+    granseg::dem::export_lammps(scene, args.export_folder, options);
+    std::printf("exported the settled scene to %s\n", args.export_folder.c_str());
+  }
+  sim.step(200);  // warm-up: the first shearing steps rebuild lists and touch every page
+
+  const double spheres = static_cast<double>(sim.state().size());
+  std::vector<double> rates;
+  for (int r = 0; r < args.repeats; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    sim.step(args.steps);
+    const double seconds = seconds_since(start);
+    rates.push_back(spheres * static_cast<double>(args.steps) / seconds * 1e-6);
+    std::printf("chunk %d: %lld steps in %.3f s: %.3f M particle-steps/s\n", r, static_cast<long long>(args.steps),
+                seconds, rates.back());
+  }
+  std::vector<double> sorted = rates;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t n = sorted.size();
+  const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+  std::printf("RESULT threads %d spheres %.0f grains %zu dt %.6g median %.4f\n", sim.threads(), spheres,
+              sim.state().n_flowing, sim.dt(), median);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(parse_arguments(argc, argv));
+  } catch (const granseg::InputError& e) {
+    std::fprintf(stderr, "bench_dem: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_dem: run failed: %s\n", e.what());
+    return 3;
+  }
+}
