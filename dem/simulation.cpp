@@ -82,39 +82,55 @@ double Simulation::run_end_time() const {
   return config_.run.value / std::abs(config_.walls.velocity);
 }
 
-void Simulation::compute_forces() {
+void Simulation::compute_forces(bool kick) {
+  if (model_.tangential == TangentialModel::linear_history)
+    compute_forces_with<true>(kick);
+  else
+    compute_forces_with<false>(kick);
+}
+
+template <bool friction>
+void Simulation::compute_forces_with(bool kick) {
   const std::size_t n = state_.size();
   const std::size_t n_flowing = state_.n_flowing;
   const int nt = threads_;
   if (static_cast<int>(thread_force_.size()) != nt) {
     thread_force_.assign(nt, {});
     thread_torque_.assign(nt, {});
+    thread_worst_.assign(nt, 0.0);
+    thread_side_low_.assign(nt, 0.0);
+    thread_side_high_.assign(nt, 0.0);
+    thread_worst_i_.assign(nt, -1);
+    thread_worst_j_.assign(nt, -1);
   }
-  std::vector<double> worst_ratio(nt, 0.0);
-  std::vector<std::int64_t> worst_a(nt, -1), worst_b(nt, -1);
-  std::vector<double> side_low(nt, 0.0), side_high(nt, 0.0);
+  double* worst_ratio = thread_worst_.data();
+  std::int64_t* worst_a = thread_worst_i_.data();
+  std::int64_t* worst_b = thread_worst_j_.data();
+  double* side_low = thread_side_low_.data();
+  double* side_high = thread_side_high_.data();
   const ContactConstants k = constants_;
   const double dt = k.dt;
+  const double half = 0.5 * dt;
   const double mu = config_.contact.friction;
   const double mu_wall = config_.walls.wall_friction;
   const double width = config_.box.width;
-  const bool friction = model_.tangential == TangentialModel::linear_history;
   const bool settling = phase_ == Phase::settling;
   const double settle_damping = config_.settle.damping;
   const bool side_walls = config_.side_walls;
   const bool gravity = config_.gravity;
 
   const Vec3* pos = state_.position.data();
-  const Vec3* vel = state_.velocity.data();
-  const Vec3* omg = state_.omega.data();
+  Vec3* vel = state_.velocity.data();
+  Vec3* omg = state_.omega.data();
   const double* rad = state_.radius.data();
   const double* inv_m = state_.inv_mass.data();
+  const double* inv_i = state_.inv_inertia.data();
   const std::int32_t* first = list_.first.data();
   const std::int32_t* partner = list_.partner.data();
   const double* shift = list_.shift_x.data();
   Vec3* shear = list_.shear.data();
 
-#pragma omp parallel num_threads(nt)
+#pragma omp parallel num_threads(nt) if (nt > 1)
   {
     const int t = omp_get_thread_num();
     Vec3* f = t == 0 ? state_.force.data() : nullptr;
@@ -150,8 +166,7 @@ void Simulation::compute_forces() {
         const Vec3 nrm = (1.0 / r) * d;
         const double meff = 1.0 / (inv_mi + inv_m[j]);
         const Vec3 rw = rwi + rad[j] * omg[j];
-        const PairResult c = friction ? contact<true>(k, mu, meff, nrm, radsum - r, vi - vel[j], rw, shear[p], dt)
-                                      : contact<false>(k, mu, meff, nrm, radsum - r, vi - vel[j], rw, shear[p], dt);
+        const PairResult c = contact<friction>(k, mu, meff, nrm, radsum - r, vi - vel[j], rw, shear[p], dt);
         fi += c.force;
         f[j] -= c.force;
         ti -= ri * c.n_cross_ft;
@@ -187,8 +202,7 @@ void Simulation::compute_forces() {
             continue;
           }
           const Vec3 nrm{0.0, w == 0 ? 1.0 : -1.0, 0.0};
-          const PairResult c = friction ? contact<true>(k, mu_wall, m, nrm, ri - gap, vel[i], ri * omg[i], hist, dt)
-                                        : contact<false>(k, mu_wall, m, nrm, ri - gap, vel[i], ri * omg[i], hist, dt);
+          const PairResult c = contact<friction>(k, mu_wall, m, nrm, ri - gap, vel[i], ri * omg[i], hist, dt);
           fi += c.force;
           ti -= ri * c.n_cross_ft;
           (w == 0 ? low : high) -= c.force.y;
@@ -197,6 +211,10 @@ void Simulation::compute_forces() {
         }
         if (gravity) fi.z -= m;  // g = 1
         if (settling) fi -= (settle_damping * m) * vel[i];
+        if (kick) {
+          vel[i] += (half * inv_m[i]) * fi;
+          omg[i] += (half * inv_i[i]) * ti;
+        }
       }
       state_.force[i] = fi;
       state_.torque[i] = ti;
@@ -235,7 +253,7 @@ void Simulation::integrate_first_half() {
   const Vec3* tq = state_.torque.data();
   const double* inv_m = state_.inv_mass.data();
   const double* inv_i = state_.inv_inertia.data();
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1)
   for (std::size_t i = 0; i < n_flowing; ++i) {
     v[i] += (half * inv_m[i]) * f[i];
     x[i] += dt * v[i];
@@ -262,21 +280,11 @@ double Simulation::lid_net_force() const {
 }
 
 void Simulation::integrate_second_half() {
-  const double half = 0.5 * constants_.dt;
-  const std::size_t n_flowing = state_.n_flowing;
-  Vec3* v = state_.velocity.data();
-  Vec3* w = state_.omega.data();
-  const Vec3* f = state_.force.data();
-  const Vec3* tq = state_.torque.data();
-  const double* inv_m = state_.inv_mass.data();
-  const double* inv_i = state_.inv_inertia.data();
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (std::size_t i = 0; i < n_flowing; ++i) {
-    v[i] += (half * inv_m[i]) * f[i];
-    w[i] += (half * inv_i[i]) * tq[i];
-  }
+  // The grains' second half-kick is fused into compute_forces(true); only the lid is left.
   if (state_.n_top == 0) return;
+  const double half = 0.5 * constants_.dt;
   lid_.velocity += half * lid_net_force() / lid_.mass;
+  Vec3* v = state_.velocity.data();
   for (std::size_t i = state_.top_begin(); i < state_.size(); ++i) v[i].z = lid_.velocity;
 }
 
@@ -325,7 +333,7 @@ void Simulation::step(std::int64_t n) {
         side_shear_.swap(moved);
       }
     }
-    compute_forces();
+    compute_forces(true);
     integrate_second_half();
     ++step_;
     time_ = static_cast<double>(step_) * constants_.dt;

@@ -108,7 +108,11 @@ class Simulation {
 
  private:
   Simulation(SceneConfig config, std::uint64_t seed, bool build_scene);
-  void compute_forces();
+  // Forces and torques at the current positions; with `kick`, also the second half-kick of the
+  // grains (fused into the reduction loop, saving a pass over the particles).
+  void compute_forces(bool kick = false);
+  template <bool friction>
+  void compute_forces_with(bool kick);
   void integrate_first_half();
   void integrate_second_half();
   void check_stability() const;
@@ -123,6 +127,8 @@ class Simulation {
   WallForces wall_forces_;
   std::vector<Vec3> side_shear_;  // tangential history of each grain with the side walls [2 n]
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
+  std::vector<double> thread_worst_, thread_side_low_, thread_side_high_;
+  std::vector<std::int64_t> thread_worst_i_, thread_worst_j_;
   std::mt19937_64 rng_;
   Phase phase_ = Phase::settling;
   double time_ = 0.0;
