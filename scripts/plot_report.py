@@ -119,6 +119,7 @@ def load_comparison(path):
             "dem_c": dataset(h5, "/comparison/dem/c", ndim=2),
             "dem_SI": dataset(h5, "/comparison/dem/SI", ndim=1),
             "preferred": text_attribute(h5, "/comparison", "preferred"),
+            "z_offset": float(h5["/comparison"].attrs.get("z_offset_in_dem", 0.0)),
             "candidates": {},
             "fits": [],
         }
@@ -161,12 +162,15 @@ def concentration_map(ax, dx, z, c, title):
 def plot_maps(plt, dem, cmp, path):
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     t_dem, c_dem = dem["fields"]["c"]
-    concentration_map(axes[0], t_dem * dem["U"], dem["z"], c_dem, "DEM  C_L/(C_L+C_S)")
+    # The DEM's own bins, shifted to the bed coordinates of the continuum (z = 0 at the bed bottom).
+    concentration_map(axes[0], t_dem * dem["U"], dem["z"] - cmp["z_offset"], c_dem, "DEM  C_L/(C_L+C_S)")
     label = cmp["preferred"] or "continuum"
     mesh = concentration_map(axes[1], cmp["dx"], cmp["z"], cmp["candidates"][cmp["preferred"]]["c"]
                              if cmp["preferred"] in cmp["candidates"] else cmp["dem_c"], f"continuum ({label})")
+    top = cmp["z"][-1] + 0.5 * (cmp["z"][-1] - cmp["z"][-2])
     for ax in axes:
         ax.axvline(cmp["fit_end"] * dem["U"], color="k", ls=":", lw=1)
+        ax.set_ylim(0.0, top)
     axes[0].set_ylabel("height z  [d_S]")
     fig.colorbar(mesh, ax=axes, label="C_L", fraction=0.04)
     fig.savefig(path, dpi=110)
@@ -207,11 +211,11 @@ def plot_final_profiles(plt, cmp, path):
     plt.close(fig)
 
 
-def plot_kinematics(plt, dem, path):
+def plot_kinematics(plt, dem, z_offset, top, path):
     panels = [("vx", "v_x / U", 1.0 / dem["U"], True), ("phi", "solid fraction phi", 1.0, False),
               ("T", "granular temperature T", 1.0, True), ("I", "inertial number I", 1.0, True)]
     fig, axes = plt.subplots(1, 4, figsize=(13, 4.5), sharey=True)
-    z = dem["z"]
+    z = dem["z"] - z_offset
     for ax, (field, label, scale, log_x) in zip(axes, panels):
         if field not in dem["fields"]:
             ax.text(0.5, 0.5, f"{field}: not in dem.h5", ha="center", transform=ax.transAxes)
@@ -225,7 +229,8 @@ def plot_kinematics(plt, dem, path):
             positive = mean[mean > 0]
             ax.set_xlim(max(positive.min(), positive.max() * 1e-5), positive.max() * 2)
         ax.set_xlabel(label)
-    axes[0].set_ylabel("height z  [d_S]")
+    axes[0].set_ylabel("height z above the bed bottom  [d_S]")
+    axes[0].set_ylim(min(0.0, z[0]), top)
     fig.suptitle("DEM kinematic profiles, averaged over the run")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -286,7 +291,7 @@ def main(argv):
     for name, make in (("cl_maps.png", lambda p: plot_maps(plt, dem, cmp, p)),
                        ("si.png", lambda p: plot_si(plt, cmp, dem["U"], p)),
                        ("final_profiles.png", lambda p: plot_final_profiles(plt, cmp, p)),
-                       ("kinematics.png", lambda p: plot_kinematics(plt, dem, p)),
+                       ("kinematics.png", lambda p: plot_kinematics(plt, dem, cmp["z_offset"], cmp["z"][-1] * 1.05, p)),
                        ("fits.png", lambda p: plot_fits(plt, cmp["fits"], p))):
         path = os.path.join(out, name)
         make(path)

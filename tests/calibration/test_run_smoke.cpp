@@ -1,0 +1,158 @@
+// End-to-end smoke run of `granseg run` (the real executable) on a tiny DEM scene: a small box,
+// soft contacts, a short shear. It checks that the chain DEM -> calibrate -> continuum -> compare
+// -> report runs and leaves a complete report folder, and that bad input leaves none. Accuracy is
+// the benchmark's business (bench/pipeline/accuracy.sh), not this test's.
+#include "common/json_input.hpp"
+#include "continuum/case.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace granseg {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int status = -1;
+  std::string err;
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
+
+Run run_granseg(const fs::path& dir, const std::string& args) {
+  const fs::path log = dir / "stderr.txt";
+  const std::string command = "cd " + quote(dir.string()) + " && " + quote(GRANSEG_BINARY) + " " + args + " > " +
+                              quote((dir / "stdout.txt").string()) + " 2> " + quote(log.string());
+  const int raw = std::system(command.c_str());
+  Run run;
+  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  run.err = text.str();
+  return run;
+}
+
+// Tiny scene: 8 x 5 box, 220 mass units of grains (a bed of about 5.5 d), stiffness 500, a short
+// settle and a shear of 30 d from the inverse start. Profiles every 1 time unit give 16 records.
+Json tiny_case() {
+  return Json::parse(R"({
+    "schema": 1, "name": "tiny", "seed": 7,
+    "dem": {
+      "box": {"length_x": 8, "width": 5, "max_fill_height": 80},
+      "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 220, "start": "inverse"},
+      "contact": {"stiffness": 500, "dt_fraction": 0.02},
+      "settle": {"max_time": 6, "speed_tolerance": 0.05},
+      "run": {"shear_displacement": 30},
+      "output": {
+        "profiles": {"interval": 1.0},
+        "width_profiles": {"interval": 0},
+        "scalars": {"interval": 0.5},
+        "snapshots": {"interval": 10},
+        "displacements": {"sample_interval": 0.25, "lags": [1, 2, 4], "interval": 5},
+        "checkpoint": {"interval": 0},
+        "progress": {"seconds": 5}
+      }
+    },
+    "report": {"fit_fraction": 0.5, "cells": 40}
+  })");
+}
+
+class RunSmoke : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("granseg_run_smoke_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  void write_case(const Json& c) {
+    std::ofstream(dir_ / "case.json") << c.dump(2);
+  }
+  fs::path dir_;
+};
+
+TEST_F(RunSmoke, TinySceneGivesACompleteReport) {
+  write_case(tiny_case());
+  const Run run = run_granseg(dir_, "run case.json -o report --threads 2");
+  ASSERT_EQ(run.status, 0) << run.err;
+  const fs::path report = dir_ / "report";
+  for (const char* name : {"dem.h5", "closure.json", "continuum.h5", "comparison.h5", "report.md", "summary.json",
+                           "cl_maps.png", "si.png", "final_profiles.png", "kinematics.png", "fits.png"}) {
+    ASSERT_TRUE(fs::is_regular_file(report / name)) << name;
+    EXPECT_GT(fs::file_size(report / name), 0u) << name;
+  }
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();
+
+  // The closure file: every fitted parameter has a value, an error and a unit, and the preferred
+  // law's continuum block is a valid continuum case (parsed by the continuum library itself).
+  const Json closure = read_json_file((report / "closure.json").string());
+  ASSERT_TRUE(closure.contains("segregation"));
+  ASSERT_TRUE(closure.contains("preferred"));
+  ASSERT_TRUE(closure["segregation"].contains(closure["preferred"].get<std::string>()));
+  EXPECT_FALSE(closure["data_hash"].get<std::string>().empty());
+  for (const auto& [law, fit] : closure["segregation"].items())
+    for (const auto& [name, p] : fit["parameters"].items()) {
+      EXPECT_TRUE(p.contains("value") && p.contains("standard_error") && p.contains("unit")) << law << "/" << name;
+    }
+  Json resolved;
+  const JsonReader block(closure["continuum"], "/continuum", resolved);
+  const continuum::ContinuumCase spec = continuum::parse_continuum_case(block);
+  EXPECT_GT(spec.H, 4.0);
+  EXPECT_FALSE(spec.segregation.empty());
+
+  std::ifstream md(report / "report.md");
+  std::stringstream text;
+  text << md.rdbuf();
+  for (const char* stage : {"| dem |", "| calibrate |", "| continuum |", "| compare |", "| plots |"})
+    EXPECT_NE(text.str().find(stage), std::string::npos) << "report.md does not name stage " << stage;
+  EXPECT_NE(text.str().find("skill"), std::string::npos);
+  EXPECT_NE(text.str().find("bottom"), std::string::npos);
+}
+
+TEST_F(RunSmoke, BadInputLeavesNoReportFolder) {
+  Json bad = tiny_case();
+  bad["report"]["fit_fraction"] = 1.5;
+  write_case(bad);
+  Run run = run_granseg(dir_, "run case.json -o report");
+  EXPECT_EQ(run.status, 2) << run.err;
+  EXPECT_NE(run.err.find("/report/fit_fraction"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(dir_ / "report"));
+
+  bad = tiny_case();
+  bad["report"]["candidates"] = Json::array({"shear_rate", "temprature"});
+  write_case(bad);
+  run = run_granseg(dir_, "run case.json -o report");
+  EXPECT_EQ(run.status, 2) << run.err;
+  EXPECT_NE(run.err.find("/report/candidates/1"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("did you mean"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(dir_ / "report"));
+
+  bad = tiny_case();
+  bad["dem"]["mixture"]["size_ratio"] = 0.5;
+  write_case(bad);
+  run = run_granseg(dir_, "run case.json -o report");
+  EXPECT_EQ(run.status, 2) << run.err;
+  EXPECT_NE(run.err.find("/dem/mixture/size_ratio"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(dir_ / "report"));
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();
+}
+
+}  // namespace
+}  // namespace granseg
