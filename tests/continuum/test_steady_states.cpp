@@ -116,3 +116,35 @@ TEST(SteadyState, ImplicitExactSolutionWithConcentrationWeightedDiameter) {
 
 }  // namespace
 }  // namespace granseg::continuum
+
+namespace granseg::continuum {
+namespace {
+
+// The kinematic (Jing) term with a heavy overburden: q < 0 at the faces where the pressure head
+// exceeds lambda/kappa, and the steady profile has large particles gathering at the bottom there
+// (c decreasing upwards), while they still rise higher up where the head is smaller.
+TEST(SteadyState, KinematicTermGivesInverseSegregationNearTheBottom) {
+  ContinuumCase spec = testing::anchor_case(200);
+  spec.mode = ContinuumCase::Mode::steady;
+  spec.segregation = {{"kinematic", {0.1, 0.3}}};
+  spec.kinematics.shear_rate = ShearRateSpec{ShearRateSpec::Kind::exponential, 0.5, 3.0, 0.0, {}};
+  spec.kinematics.solid_fraction = SolidFractionSpec{};
+  spec.kinematics.pressure = PressureSpec{};
+  spec.kinematics.pressure->load = 0.0;
+  // l_p = (H - z) without load: q < 0 where H - z > lambda / kappa = 10, i.e. below z = 15.
+  const DiscreteModel model(spec);
+  const auto& faces = model.grid().faces;
+  for (std::size_t f = 0; f < model.segregation_scale().size(); ++f) {
+    const double z = faces[f + 1], head = (spec.H - z);
+    if (std::fabs(head - 10.0) < 0.2) continue;
+    EXPECT_EQ(model.segregation_scale()[f] < 0.0, head > 10.0) << "z = " << z;
+  }
+  const ContinuumResult r = solve(spec);
+  const std::vector<double> c = r.final_profile();
+  // Below z = 15 the profile falls with height; above it rises.
+  EXPECT_GT(c[8], c[40]);    // z ~ 1 vs z ~ 5
+  EXPECT_LT(c[150], c[190]); // z ~ 19 vs z ~ 24
+}
+
+}  // namespace
+}  // namespace granseg::continuum
