@@ -1,0 +1,259 @@
+#!/usr/bin/python3
+"""Work-precision benchmark of the granseg continuum solver on the issue-2 anchor problem.
+
+    /usr/bin/python3 bench/continuum/work_precision.py --build BUILD_DIR [--repeats 5] [--quick]
+
+Needs BUILD_DIR/granseg and BUILD_DIR/bench/bench_continuum (target bench_continuum, which the
+top-level CMakeLists builds through add_subdirectory(bench)). Runs, in this order:
+  1. granseg transient (CVODE BDF, banded analytic Jacobian) for cells 50..1600 and rtol 1e-4..1e-10,
+     each in-process `repeats` times (median wall and CPU time of continuum::solve());
+  2. granseg steady mode for the same cell counts;
+  3. the SciPy method-of-lines solver of scipy_reference.py (same grid, same flux) for a subset;
+  4. sweeps through `granseg sweep --threads 2`: 10,000 steady points and 1,000 transient points.
+Error = RMS over the cells of c(t_end) minus the exact logistic (ell = A dbar^2 / S). Prints a
+table; writes results/work_precision.{csv,json} (every run) and results/summary.json.
+
+Times: wall is what a user waits; CPU (thread CPU time of the solve for granseg, process CPU for
+SciPy) is what the solver itself costs and stays meaningful on a loaded shared machine. The load
+average is recorded with the results.
+"""
+import argparse
+import csv
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+import scipy_reference as ref  # noqa: E402
+
+ANCHOR_CASE = os.path.join(ROOT, "cases", "continuum", "anchor.json")
+CELLS = [50, 100, 200, 400, 800, 1600]
+RTOLS = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]
+SCIPY_CELLS = [50, 100, 200, 400]
+SCIPY_RTOLS = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]
+ATOL_OVER_RTOL = 1e-2  # the same absolute tolerance rule for both solvers
+
+TARGETS = dict(error=1e-6, transient_seconds=5e-3, speedup=100.0, steady_error=1e-10, steady_seconds=2e-4,
+               sweep_steady_seconds=5.0, sweep_transient_seconds=60.0)
+
+
+def rms_error(z, c):
+    z = np.asarray(z)
+    return float(np.sqrt(np.mean((np.asarray(c) - ref.exact_logistic(z)) ** 2)))
+
+
+def run_driver(driver, cells, repeats, rtol=None, steady=False):
+    args = [driver, ANCHOR_CASE, "--repeats", str(repeats), "--set", f"/continuum/grid/cells={cells}",
+            "--set", "/continuum/time/outputs=1"]
+    if steady:
+        args += ["--set", '/continuum/mode="steady"']
+    else:
+        args += ["--set", f"/continuum/solver/rtol={rtol!r}", "--set",
+                 f"/continuum/solver/atol={rtol * ATOL_OVER_RTOL!r}"]
+    proc = subprocess.run(args, capture_output=True, text=True)
+    if proc.returncode != 0:
+        return dict(solver="granseg_steady" if steady else "granseg_cvode", cells=cells, rtol=rtol,
+                    failed=proc.stderr.strip())
+    out = json.loads(proc.stdout)
+    return dict(solver="granseg_steady" if steady else "granseg_cvode", cells=cells,
+                rtol=None if steady else rtol, atol=None if steady else out["atol"],
+                error=rms_error(out["z"], out["c"]), wall=out["wall_median"], cpu=out["cpu_median"],
+                steps=out["steps"], nfev=out["rhs_evaluations"], njev=out["jacobian_evaluations"],
+                mass_drift=out["mass_drift"], c_min=out["c_min"], c_max=out["c_max"])
+
+
+def run_scipy(cells, rtol, repeats):
+    walls, cpus, last = [], [], None
+    for _ in range(repeats):
+        cpu0 = time.process_time()
+        last = ref.solve(cells, rtol, rtol * ATOL_OVER_RTOL)
+        cpus.append(time.process_time() - cpu0)
+        walls.append(last["wall"])
+    last.update(wall=statistics.median(walls), cpu=statistics.median(cpus))
+    return last
+
+
+def sweep_case(folder, steady, cells):
+    with open(ANCHOR_CASE) as f:
+        case = json.load(f)
+    block = case["continuum"]
+    block["grid"]["cells"] = cells
+    block["time"]["outputs"] = 40
+    if steady:
+        block["mode"] = "steady"
+    path = os.path.join(folder, "steady.json" if steady else "transient.json")
+    with open(path, "w") as f:
+        json.dump(case, f)
+    return path
+
+
+def run_sweep(granseg, case, sets, output):
+    args = [granseg, "sweep", case, "-o", output, "--threads", "2"]
+    for s in sets:
+        args += ["--set", s]
+    start = time.perf_counter()
+    proc = subprocess.run(args, capture_output=True, text=True)
+    wall = time.perf_counter() - start
+    if proc.returncode != 0:
+        return dict(failed=proc.stderr.strip(), wall=wall)
+    return dict(wall=wall, summary=proc.stdout.strip())
+
+
+def fmt(x, spec=".2e"):
+    return "-" if x is None else format(x, spec)
+
+
+def best_time(rows, max_error, key):
+    ok = [r for r in rows if "error" in r and r["error"] <= max_error]
+    return min(ok, key=lambda r: r[key]) if ok else None
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--build", default=os.path.join(ROOT, "build"), help="build folder")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--scipy-repeats", type=int, default=3)
+    parser.add_argument("--quick", action="store_true", help="fewer points (a smoke run)")
+    parser.add_argument("--no-sweeps", action="store_true")
+    parser.add_argument("--out", default=os.path.join(HERE, "results"))
+    args = parser.parse_args(argv)
+    granseg = os.path.join(args.build, "granseg")
+    driver = os.path.join(args.build, "bench", "bench_continuum")
+    for exe in (granseg, driver):
+        if not os.access(exe, os.X_OK):
+            print(f"work_precision: {exe} is missing; build the targets granseg and bench_continuum", file=sys.stderr)
+            return 2
+    cells = [50, 200] if args.quick else CELLS
+    rtols = [1e-4, 1e-6, 1e-8] if args.quick else RTOLS
+    load_before = os.getloadavg()[0]
+    rows = []
+
+    print("granseg transient (CVODE BDF + band Jacobian), anchor to t = 1e8")
+    print(f"{'cells':>6} {'rtol':>8} {'RMS error':>10} {'wall ms':>9} {'cpu ms':>8} {'steps':>6} {'rhs':>6} "
+          f"{'mass drift':>10}")
+    for n in cells:
+        for rtol in rtols:
+            r = run_driver(driver, n, args.repeats, rtol=rtol)
+            rows.append(r)
+            if "failed" in r:
+                print(f"{n:>6} {rtol:>8.0e} FAILED: {r['failed']}")
+                continue
+            print(f"{n:>6} {rtol:>8.0e} {r['error']:>10.2e} {r['wall'] * 1e3:>9.3f} {r['cpu'] * 1e3:>8.3f} "
+                  f"{r['steps']:>6} {r['nfev']:>6} {r['mass_drift']:>10.1e}")
+
+    print("\ngranseg steady mode")
+    print(f"{'cells':>6} {'max/RMS error':>14} {'wall ms':>9} {'cpu ms':>8}")
+    for n in cells:
+        r = run_driver(driver, n, max(args.repeats, 11), steady=True)
+        rows.append(r)
+        if "failed" in r:
+            print(f"{n:>6} FAILED: {r['failed']}")
+            continue
+        print(f"{n:>6} {r['error']:>14.2e} {r['wall'] * 1e3:>9.4f} {r['cpu'] * 1e3:>8.4f}")
+
+    print("\nSciPy solve_ivp BDF, tridiagonal jac_sparsity, same grid and flux")
+    print(f"{'cells':>6} {'rtol':>8} {'RMS error':>10} {'wall ms':>9} {'cpu ms':>8} {'nfev':>6} {'njev':>5}")
+    for n in ([50, 200] if args.quick else SCIPY_CELLS):
+        for rtol in ([1e-4, 1e-6] if args.quick else SCIPY_RTOLS):
+            r = run_scipy(n, rtol, args.scipy_repeats)
+            rows.append(r)
+            print(f"{n:>6} {rtol:>8.0e} {r['error']:>10.2e} {r['wall'] * 1e3:>9.1f} {r['cpu'] * 1e3:>8.1f} "
+                  f"{r['nfev']:>6} {r['njev']:>5}")
+
+    granseg_rows = [r for r in rows if r["solver"] == "granseg_cvode"]
+    scipy_rows = [r for r in rows if r["solver"] == "scipy_bdf"]
+    steady_rows = [r for r in rows if r["solver"] == "granseg_steady"]
+    summary = dict(load_average_before=load_before, targets=TARGETS, ratios=[])
+    print("\nspeed-up over SciPy at equal or better error (fastest granseg run with error <= SciPy's)")
+    print(f"{'scipy cells':>11} {'rtol':>7} {'error':>9} {'scipy ms':>9} {'granseg ms':>10} {'ratio wall':>10} "
+          f"{'ratio cpu':>9}")
+    for s in scipy_rows:
+        g_wall = best_time(granseg_rows, s["error"], "wall")
+        g_cpu = best_time(granseg_rows, s["error"], "cpu")
+        if g_wall is None:
+            print(f"{s['cells']:>11} {s['rtol']:>7.0e} {s['error']:>9.2e}  no granseg run reaches this error")
+            continue
+        ratio = dict(scipy_cells=s["cells"], scipy_rtol=s["rtol"], error=s["error"], scipy_wall=s["wall"],
+                     scipy_cpu=s["cpu"], granseg_wall=g_wall["wall"], granseg_cpu=g_cpu["cpu"],
+                     granseg_wall_config=[g_wall["cells"], g_wall["rtol"]],
+                     ratio_wall=s["wall"] / g_wall["wall"], ratio_cpu=s["cpu"] / g_cpu["cpu"])
+        summary["ratios"].append(ratio)
+        print(f"{s['cells']:>11} {s['rtol']:>7.0e} {s['error']:>9.2e} {s['wall'] * 1e3:>9.1f} "
+              f"{g_wall['wall'] * 1e3:>10.3f} {ratio['ratio_wall']:>10.0f} {ratio['ratio_cpu']:>9.0f}")
+
+    target = TARGETS["error"]
+    g = best_time(granseg_rows, target, "wall")
+    g_cpu = best_time(granseg_rows, target, "cpu")
+    s = best_time(scipy_rows, target, "wall")
+    st = best_time(steady_rows, TARGETS["steady_error"], "wall")
+    summary.update(
+        transient_at_target=None if g is None else dict(cells=g["cells"], rtol=g["rtol"], error=g["error"],
+                                                        wall=g["wall"], cpu=g_cpu["cpu"]),
+        scipy_at_target=None if s is None else dict(cells=s["cells"], rtol=s["rtol"], error=s["error"],
+                                                    wall=s["wall"], cpu=s["cpu"]),
+        steady_at_target=None if st is None else dict(cells=st["cells"], error=st["error"], wall=st["wall"],
+                                                      cpu=st["cpu"]))
+
+    if not args.no_sweeps:
+        print("\nsweeps through `granseg sweep --threads 2` (process wall time, HDF5 output included)")
+        with tempfile.TemporaryDirectory() as folder:
+            steady_case = sweep_case(folder, True, 200)
+            transient_case = sweep_case(folder, False, 200)
+            n_s, n_t = (10, 10) if args.quick else (100, 1000)
+            sweeps = {
+                "steady_10000": run_sweep(granseg, steady_case,
+                                          [f"/continuum/segregation/0/S=0.05:0.2:{n_s}",
+                                           f"/continuum/diffusion/A=0.02:0.08:{n_s}"],
+                                          os.path.join(folder, "s.h5")),
+                "transient_1000": run_sweep(granseg, transient_case,
+                                            [f"/continuum/segregation/0/S=log:0.02:0.5:{n_t}",
+                                             "/continuum/solver/rtol=1e-6", "/continuum/solver/atol=1e-8"],
+                                            os.path.join(folder, "t.h5")),
+            }
+        sweeps["steady_10000"]["points"] = n_s * n_s
+        sweeps["transient_1000"]["points"] = n_t
+        sweeps["steady_10000"]["setup"] = "anchor steady, 200 cells, S x A grid"
+        sweeps["transient_1000"]["setup"] = "anchor transient to 1e8, 200 cells, rtol 1e-6, 40 outputs, S log list"
+        for name, r in sweeps.items():
+            status = r.get("failed") or r["summary"].splitlines()[0]
+            print(f"  {name}: {r['points']} points, {r['wall']:.2f} s  ({status})")
+        summary["sweeps"] = sweeps
+
+    summary["load_average_after"] = os.getloadavg()[0]
+    print(f"\nload average (1 min) before {load_before:.1f}, after {summary['load_average_after']:.1f} on "
+          f"{os.cpu_count()} cores")
+    print("targets: RMS <= 1e-6 in <= 5 ms and >= 100x SciPy; steady <= 1e-10 in <= 0.2 ms; sweeps 10k steady "
+          "<= 5 s, 1k transient <= 60 s")
+    for key, label in (("transient_at_target", "granseg transient, fastest at RMS <= 1e-6"),
+                       ("scipy_at_target", "SciPy, fastest at RMS <= 1e-6"),
+                       ("steady_at_target", "granseg steady, fastest at RMS <= 1e-10")):
+        r = summary[key]
+        print(f"  {label}: " + ("none" if r is None else
+                                f"{r['cells']} cells, error {r['error']:.2e}, wall {r['wall'] * 1e3:.3f} ms, "
+                                f"cpu {r['cpu'] * 1e3:.3f} ms"))
+
+    os.makedirs(args.out, exist_ok=True)
+    fields = ["solver", "cells", "rtol", "atol", "error", "wall", "cpu", "steps", "nfev", "njev", "mass_drift",
+              "failed"]
+    with open(os.path.join(args.out, "work_precision.csv"), "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    with open(os.path.join(args.out, "work_precision.json"), "w") as f:
+        json.dump(rows, f, indent=1)
+    with open(os.path.join(args.out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=1)
+    print(f"wrote {args.out}/work_precision.csv, work_precision.json, summary.json")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
