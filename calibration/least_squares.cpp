@@ -229,6 +229,9 @@ FitResult nonlinear_fit(const ResidualFunction& residual, std::size_t n, const s
   gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
   params.trs = gsl_multifit_nlinear_trs_lm;
   params.h_df = options.fd_step;
+  // Central differences: with a noisy model (fd_step well above the noise) the forward
+  // difference's O(h) error bends the step in a correlated valley and the driver stalls.
+  params.fdtype = GSL_MULTIFIT_NLINEAR_CTRDIFF;
   gsl_multifit_nlinear_workspace* work = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, n, p);
   if (!work) throw RunError("nonlinear_fit: gsl_multifit_nlinear_alloc failed");
   gsl_vector* x = gsl_vector_alloc(p);
@@ -261,36 +264,48 @@ FitResult nonlinear_fit(const ResidualFunction& residual, std::size_t n, const s
 
   // Residual and a central-difference Jacobian at the optimum for the covariance.
   std::vector<double> r(n), rp(n), rm(n);
-  residual(best, r);
+  Matrix J(n, p);
+  try {
+    residual(best, r);
+    for (std::size_t k = 0; k < p; ++k) {
+      const double h = options.jacobian_step * std::max(std::abs(best[k]), 1.0);
+      auto bp = best, bm = best;
+      bp[k] += h;
+      bm[k] -= h;
+      residual(bp, rp);
+      residual(bm, rm);
+      for (std::size_t i = 0; i < n; ++i) J(i, k) = (rp[i] - rm[i]) / (2.0 * h);
+    }
+  } catch (const std::exception& e) {
+    fit.identifiable = false;
+    fit.reason = std::string("model evaluation failed next to the optimum: ") + e.what();
+    fit.rss = std::numeric_limits<double>::quiet_NaN();
+    fit.covariance.assign(p * p, std::numeric_limits<double>::quiet_NaN());
+    return fit;
+  }
   fit.rss = 0.0;
   for (double v : r) fit.rss += v * v;
-  Matrix J(n, p);
-  for (std::size_t k = 0; k < p; ++k) {
-    const double h = options.fd_step * std::max(std::abs(best[k]), 1e-8) * 100.0;
-    auto bp = best, bm = best;
-    bp[k] += h;
-    bm[k] -= h;
-    residual(bp, rp);
-    residual(bm, rm);
-    for (std::size_t i = 0; i < n; ++i) J(i, k) = (rp[i] - rm[i]) / (2.0 * h);
-  }
   fit.r_squared = options.total_sum_of_squares > 0 ? 1.0 - fit.rss / options.total_sum_of_squares : 0.0;
   fit.aic = akaike(fit.rss, n, p);
   double rcond = 0.0;
   fill_covariance(fit, J, rcond);
-  judge_identifiability(fit, rcond, options);
-  // At a least-squares optimum the residual is orthogonal to every Jacobian column; a driver that
-  // stopped because trial steps kept failing is not there.
-  const double rnorm = std::sqrt(fit.rss);
-  for (std::size_t k = 0; k < p && rnorm > 0; ++k) {
-    const double cosine = std::abs(J.col(k).dot(Eigen::Map<const Vector>(r.data(), n))) / (J.col(k).norm() * rnorm);
-    if (cosine > 1e-3) {
-      fit.identifiable = false;
-      fit.reason = "not converged: the residual still falls along " + fit.parameters[k].name +
-                   (call.failure.empty() ? std::string() : " (model evaluation failed at trial parameters: " + call.failure + ")");
-      return fit;
+  // At a least-squares optimum the Gauss-Newton step J^+ r vanishes; a driver that stopped
+  // because trial steps kept failing (or stalled in a narrow valley) is not there. The step in
+  // standard errors says how far: a tenth of one is finite-difference noise, more is a stop short.
+  {
+    const Vector step = J.colPivHouseholderQr().solve(Eigen::Map<const Vector>(r.data(), n));
+    for (std::size_t k = 0; k < p; ++k) {
+      const double se = fit.parameters[k].standard_error;
+      if (std::isfinite(se) && se > 0 && std::abs(step(k)) > 0.1 * se) {
+        fit.identifiable = false;
+        fit.reason = "not converged: the optimum lies " + format(std::abs(step(k)) / se) +
+                     " standard errors away along " + fit.parameters[k].name +
+                     (call.failure.empty() ? std::string() : " (model evaluation failed at trial parameters: " + call.failure + ")");
+        return fit;
+      }
     }
   }
+  judge_identifiability(fit, rcond, options);
   if (fit.identifiable && status == GSL_EMAXITER) {
     fit.identifiable = false;
     fit.reason = "no convergence in " + std::to_string(options.max_iterations) + " iterations";

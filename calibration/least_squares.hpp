@@ -64,6 +64,9 @@ struct NonlinearOptions : FitOptions {
   double f_tolerance = 1e-12;
   // Relative step of the finite-difference Jacobian (GSL's default is sqrt(eps)).
   double fd_step = 1.4901161193847656e-08;
+  // Step of the central-difference Jacobian at the optimum (for the covariance), relative to
+  // max(|b|, 1). A model with solver noise (an ODE run at rtol) needs both steps well above it.
+  double jacobian_step = 1.5e-6;
   // Total sum of squares of the data for R^2 (0: R^2 not reported, stays 0).
   double total_sum_of_squares = 0.0;
 };

@@ -1,0 +1,246 @@
+#include "calibration/inverse_fit.hpp"
+
+#include "common/errors.hpp"
+#include "continuum/model.hpp"
+#include "continuum/solver.hpp"
+#include "continuum/terms.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace granseg::calibration {
+
+namespace {
+
+// Linear interpolation of (x, y) at u, held constant beyond the ends.
+double interpolate(const std::vector<double>& x, const double* y, double u) {
+  if (u <= x.front()) return y[0];
+  if (u >= x.back()) return y[x.size() - 1];
+  const auto it = std::upper_bound(x.begin(), x.end(), u);
+  const std::size_t k = static_cast<std::size_t>(it - x.begin());
+  const double s = (u - x[k - 1]) / (x[k] - x[k - 1]);
+  return y[k - 1] + s * (y[k] - y[k - 1]);
+}
+
+std::vector<double> predict_with(continuum::TransientSolver& solver, const continuum::ContinuumCase& base,
+                                 const ObservedProfiles& data, std::size_t last) {
+  if (last >= data.records() || last < 1) throw InputError("prediction: record range outside the observed records");
+  continuum::ContinuumCase spec = base;
+  const continuum::Grid grid = continuum::make_grid(spec.grid, spec.H);
+  std::vector<double> c0(grid.size());
+  double mass = 0.0;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    c0[i] = std::clamp(interpolate(data.z, data.row(0), grid.centres[i]), 0.0, 1.0);
+    mass += grid.widths[i] * c0[i];
+  }
+  spec.initial.kind = continuum::InitialSpec::Kind::cells;
+  spec.initial.cells = c0;
+  spec.c_mean = std::clamp(mass / spec.H, 1e-9, 1.0 - 1e-9);
+  spec.mode = continuum::ContinuumCase::Mode::transient;
+  spec.time.outputs.clear();
+  for (std::size_t k = 1; k <= last; ++k) spec.time.outputs.push_back(data.times[k] - data.times[0]);
+  spec.time.t_end = spec.time.outputs.back();
+  spec.time.stop_tolerance = 0.0;
+  const continuum::ContinuumResult result = solver.run(spec, c0);
+  std::vector<double> out((last + 1) * data.bins());
+  for (std::size_t k = 0; k <= last; ++k)
+    for (std::size_t b = 0; b < data.bins(); ++b)
+      out[k * data.bins() + b] = interpolate(result.z, result.profile(k), data.z[b]);
+  return out;
+}
+
+double to_natural(ParameterDomain d, double theta) {
+  switch (d) {
+    case ParameterDomain::positive: return std::exp(theta);
+    case ParameterDomain::unit_interval: return 1.0 / (1.0 + std::exp(-theta));
+    case ParameterDomain::any: break;
+  }
+  return theta;
+}
+
+double natural_derivative(ParameterDomain d, double theta) {
+  const double v = to_natural(d, theta);
+  switch (d) {
+    case ParameterDomain::positive: return v;
+    case ParameterDomain::unit_interval: return v * (1.0 - v);
+    case ParameterDomain::any: break;
+  }
+  return 1.0;
+}
+
+double to_theta(ParameterDomain d, double v) {
+  switch (d) {
+    case ParameterDomain::positive: return std::log(std::max(v, 1e-12));
+    case ParameterDomain::unit_interval: {
+      const double u = std::clamp(v, 1e-6, 1.0 - 1e-6);
+      return std::log(u / (1.0 - u));
+    }
+    case ParameterDomain::any: break;
+  }
+  return v;
+}
+
+}  // namespace
+
+void check_observed(const ObservedProfiles& data, double H) {
+  if (data.records() < 2) throw InputError("observed C_L(z,t): need at least 2 records, got " + std::to_string(data.records()));
+  if (data.bins() < 2) throw InputError("observed C_L(z,t): need at least 2 bins, got " + std::to_string(data.bins()));
+  if (data.c.size() != data.records() * data.bins())
+    throw InputError("observed C_L(z,t): " + std::to_string(data.c.size()) + " values for " +
+                     std::to_string(data.records()) + " records x " + std::to_string(data.bins()) + " bins");
+  for (std::size_t k = 1; k < data.records(); ++k)
+    if (!(data.times[k] > data.times[k - 1]))
+      throw InputError("observed C_L(z,t): times must increase (record " + std::to_string(k) + ")");
+  for (std::size_t b = 0; b < data.bins(); ++b) {
+    if (!(data.z[b] >= 0.0 && data.z[b] <= H))
+      throw InputError("observed C_L(z,t): bin centre z = " + std::to_string(data.z[b]) + " outside [0, H]");
+    if (b > 0 && !(data.z[b] > data.z[b - 1])) throw InputError("observed C_L(z,t): bin centres must increase");
+  }
+  for (std::size_t i = 0; i < data.c.size(); ++i)
+    if (!(data.c[i] >= 0.0 && data.c[i] <= 1.0))
+      throw InputError("observed C_L(z,t): value " + std::to_string(data.c[i]) + " at record " +
+                       std::to_string(i / data.bins()) + ", bin " + std::to_string(i % data.bins()) + " outside [0, 1]");
+}
+
+continuum::ContinuumCase apply_law(const continuum::ContinuumCase& base, const SegregationLaw& law,
+                                   const std::vector<double>& values) {
+  const Json terms = law_continuum_terms(law, values);
+  continuum::ContinuumCase spec = base;
+  spec.segregation.clear();
+  for (std::size_t k = 0; k < terms["segregation"].size(); ++k) {
+    const Json& t = terms["segregation"][k];
+    const std::string pointer = "/continuum/segregation/" + std::to_string(k);
+    const auto& info = continuum::find_segregation_term(t["term"].get<std::string>(), pointer);
+    continuum::TermSpec term{info.name, {}};
+    for (const auto& p : info.parameters)
+      term.parameters.push_back(t.contains(p.name) ? t[p.name].get<double>() : p.default_value(spec.d_S, spec.R));
+    spec.segregation.push_back(term);
+  }
+  spec.factors.asymmetry_alpha =
+      terms["factors"].contains("asymmetry") ? terms["factors"]["asymmetry"]["alpha"].get<double>() : 0.0;
+  return spec;
+}
+
+std::vector<double> predict_observed(const continuum::ContinuumCase& spec, const ObservedProfiles& data,
+                                     std::size_t last) {
+  continuum::TransientSolver solver;
+  return predict_with(solver, spec, data, last);
+}
+
+InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfiles& data, const SegregationLaw& law,
+                       const InverseFitSettings& settings) {
+  check_observed(data, base.H);
+  const std::size_t records = settings.fit_records == 0 ? data.records() : settings.fit_records;
+  if (records < 2 || records > data.records())
+    throw InputError("inverse fit: the fit window needs 2.." + std::to_string(data.records()) + " records, got " +
+                     std::to_string(records));
+  const std::size_t bins = data.bins();
+  const std::size_t n = (records - 1) * bins;
+  const std::size_t p = law.parameters.size();
+  std::vector<double> start = settings.start ? *settings.start : law_start(law, base.d_S, base.R);
+  if (start.size() != p) throw InputError(std::string("inverse fit of ") + law.name + ": wrong number of start values");
+  std::vector<double> theta0(p);
+  std::vector<std::string> names, units;
+  for (std::size_t k = 0; k < p; ++k) {
+    theta0[k] = to_theta(law.parameters[k].domain, start[k]);
+    names.emplace_back(law.parameters[k].name);
+    units.emplace_back(law.parameters[k].unit);
+  }
+  const auto natural = [&](const std::vector<double>& theta) {
+    std::vector<double> v(p);
+    for (std::size_t k = 0; k < p; ++k) v[k] = to_natural(law.parameters[k].domain, theta[k]);
+    return v;
+  };
+
+  continuum::TransientSolver solver;
+  const auto residual = [&](const std::vector<double>& theta, std::vector<double>& r) {
+    const auto predicted = predict_with(solver, apply_law(base, law, natural(theta)), data, records - 1);
+    for (std::size_t i = 0; i < n; ++i) r[i] = predicted[bins + i] - data.c[bins + i];
+  };
+  NonlinearOptions options = settings.solver;
+  // The continuum is accurate to about rtol: finite-difference steps must stand well above that
+  // noise, or the Jacobian is noise and the fit stalls where it started.
+  const double noise_step = 30.0 * std::sqrt(base.solver.rtol);
+  options.fd_step = std::max(options.fd_step, noise_step);
+  options.jacobian_step = std::max(options.jacobian_step, noise_step);
+  double mean = 0.0;
+  for (std::size_t i = 0; i < n; ++i) mean += data.c[bins + i] / static_cast<double>(n);
+  options.total_sum_of_squares = 0.0;
+  for (std::size_t i = 0; i < n; ++i) options.total_sum_of_squares += (data.c[bins + i] - mean) * (data.c[bins + i] - mean);
+  // Relative errors are judged in the natural variables below, not in ln or logit.
+  FitOptions judge = options;
+  options.max_relative_error = std::numeric_limits<double>::infinity();
+  FitResult fit = nonlinear_fit(residual, n, theta0, names, units,
+                                std::string("inverse fit of ") + law.name + " to C_L(z,t)", options);
+
+  std::vector<double> dv(p);
+  for (std::size_t k = 0; k < p; ++k) {
+    const double theta = fit.parameters[k].value;
+    dv[k] = natural_derivative(law.parameters[k].domain, theta);
+    fit.parameters[k].value = to_natural(law.parameters[k].domain, theta);
+    fit.parameters[k].standard_error *= dv[k];
+  }
+  for (std::size_t a = 0; a < p; ++a)
+    for (std::size_t b = 0; b < p; ++b) fit.covariance[a * p + b] *= dv[a] * dv[b];
+  if (fit.identifiable) judge_identifiability(fit, 1.0, judge);
+
+  InverseFit out;
+  out.law = law.name;
+  for (const auto& par : fit.parameters) out.values.push_back(par.value);
+  out.rms = std::isfinite(fit.rss) ? std::sqrt(fit.rss / static_cast<double>(n)) : fit.rss;
+  out.fit = std::move(fit);
+  return out;
+}
+
+double segregation_index(const std::vector<double>& z, const double* c, double H) {
+  double mL = 0, zL = 0, mS = 0, zS = 0;
+  for (std::size_t b = 0; b < z.size(); ++b) {
+    mL += c[b];
+    zL += z[b] * c[b];
+    mS += 1.0 - c[b];
+    zS += z[b] * (1.0 - c[b]);
+  }
+  if (!(mL > 0) || !(mS > 0)) return 0.0;
+  return 2.0 * (zL / mL - zS / mS) / H;
+}
+
+HeldOutScore score_held_out(const ObservedProfiles& data, const std::vector<double>& predicted, std::size_t split,
+                            double H) {
+  const std::size_t bins = data.bins(), records = data.records();
+  if (predicted.size() != data.c.size())
+    throw InputError("held-out score: the prediction must cover every observed record");
+  if (split < 1 || split >= records)
+    throw InputError("held-out score: split record " + std::to_string(split) + " outside [1, " +
+                     std::to_string(records - 1) + "]");
+  HeldOutScore s;
+  s.split = split;
+  s.rms_per_record.assign(records, 0.0);
+  double model2 = 0, persist2 = 0, count = 0;
+  const double* last_fit = data.row(split - 1);
+  for (std::size_t k = 0; k < records; ++k) {
+    double e2 = 0;
+    for (std::size_t b = 0; b < bins; ++b) {
+      const double obs = data.c[k * bins + b];
+      const double err = predicted[k * bins + b] - obs;
+      e2 += err * err;
+      if (k >= split) {
+        model2 += err * err;
+        persist2 += (last_fit[b] - obs) * (last_fit[b] - obs);
+        count += 1;
+      }
+    }
+    s.rms_per_record[k] = std::sqrt(e2 / static_cast<double>(bins));
+  }
+  s.rms_model = std::sqrt(model2 / count);
+  s.rms_persistence = std::sqrt(persist2 / count);
+  s.skill = s.rms_persistence > 0 ? 1.0 - s.rms_model / s.rms_persistence : (s.rms_model > 0 ? -1.0 : 1.0);
+  const auto si_obs = [&](std::size_t k) { return segregation_index(data.z, data.row(k), H); };
+  const auto si_pred = [&](std::size_t k) { return segregation_index(data.z, predicted.data() + k * bins, H); };
+  s.dSI_observed = si_obs(records - 1) - si_obs(split - 1);
+  s.dSI_model = si_pred(records - 1) - si_pred(split - 1);
+  s.dSI_relative_error = std::abs(s.dSI_model - s.dSI_observed) / std::max(std::abs(s.dSI_observed), 1e-12);
+  return s;
+}
+
+}  // namespace granseg::calibration

@@ -1,0 +1,79 @@
+#pragma once
+// The global inverse fit: the closure parameters for which the continuum c(z,t), run with the
+// fitted kinematics from the DEM's own initial profile, best matches the DEM's C_L(z,t) in least
+// squares (GSL Levenberg-Marquardt, finite-difference Jacobian, standard errors from
+// (J^T J)^-1 s^2). Parameters with a domain are fitted in a transformed variable (ln for
+// positive ones, logit for those in (0,1)) so that no trial step leaves the continuum's valid
+// range; values and errors are reported in the natural variable (delta method).
+//
+// Model comparison on a held-out window: fit on records [0, split), predict the rest from the
+// same start, and score against persistence (the forecast that nothing changes after the fit
+// window): skill = 1 - RMS_model / RMS_persistence, and the error of the predicted SI change.
+#include "calibration/least_squares.hpp"
+#include "calibration/segregation_laws.hpp"
+#include "continuum/case.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace granseg::calibration {
+
+// Observed C_L(z, t) on the bed in continuum coordinates (z = 0 at the bottom, z <= H).
+// times[0] is the start; c is [times][z] row-major.
+struct ObservedProfiles {
+  std::vector<double> times;
+  std::vector<double> z;
+  std::vector<double> c;
+  std::size_t records() const { return times.size(); }
+  std::size_t bins() const { return z.size(); }
+  const double* row(std::size_t k) const { return c.data() + k * z.size(); }
+};
+
+// InputError for mismatched sizes, non-increasing times or z, values outside [0, 1].
+void check_observed(const ObservedProfiles& data, double H);
+
+// The base case with the law's terms and factors set to `values` (natural variables).
+continuum::ContinuumCase apply_law(const continuum::ContinuumCase& base, const SegregationLaw& law,
+                                   const std::vector<double>& values);
+
+// The continuum run from the observed profile at record 0, interpolated to the observed z at
+// the observed times of records [0, last]; [last+1][bins] row-major (row 0 is the start).
+std::vector<double> predict_observed(const continuum::ContinuumCase& spec, const ObservedProfiles& data,
+                                     std::size_t last);
+
+struct InverseFitSettings {
+  std::size_t fit_records = 0;  // records [0, fit_records) form the fit window (0 = all)
+  NonlinearOptions solver;      // LM settings
+  std::optional<std::vector<double>> start;  // natural variables; default: law_start
+};
+
+struct InverseFit {
+  std::string law;
+  FitResult fit;               // natural variables
+  std::vector<double> values;  // fitted values (== fit parameter values)
+  double rms = 0.0;            // C_L RMS over the fit window (records 1..fit_records-1)
+};
+
+InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfiles& data, const SegregationLaw& law,
+                       const InverseFitSettings& settings = {});
+
+// SI = 2 (COM_L - COM_S) / H of a profile on bin centres z (bins of equal share of [0, H]).
+double segregation_index(const std::vector<double>& z, const double* c, double H);
+
+struct HeldOutScore {
+  std::size_t split = 0;            // first held-out record
+  double rms_model = 0.0;           // over records [split, end), all z
+  double rms_persistence = 0.0;     // the observed profile at split-1 held for all later records
+  double skill = 0.0;               // 1 - rms_model / rms_persistence
+  double dSI_observed = 0.0;        // SI(end) - SI(split-1)
+  double dSI_model = 0.0;
+  double dSI_relative_error = 0.0;  // |dSI_model - dSI_observed| / |dSI_observed|
+  std::vector<double> rms_per_record;  // every record, 0 at record 0
+};
+
+// `predicted` is [records][bins] as predict_observed returns it for the whole record range.
+HeldOutScore score_held_out(const ObservedProfiles& data, const std::vector<double>& predicted, std::size_t split,
+                            double H);
+
+}  // namespace granseg::calibration

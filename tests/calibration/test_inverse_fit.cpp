@@ -1,0 +1,147 @@
+#include "calibration/inverse_fit.hpp"
+
+#include "common/errors.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace granseg::calibration {
+namespace {
+
+// A shear band over a 25 d bed: gdot = 0.5 exp(-z/3) + 1e-3, D = 0.042 gdot dbar^2, hydrostatic
+// pressure (for the kinematic law's pressure head), 40 cells.
+continuum::ContinuumCase base_case() {
+  continuum::ContinuumCase spec;
+  spec.H = 25.0;
+  spec.R = 1.5;
+  spec.c_mean = 0.5;
+  spec.grid.cells = 40;
+  continuum::ShearRateSpec shear;
+  shear.gamma0 = 0.5;
+  shear.length = 3.0;
+  shear.floor = 1e-3;
+  spec.kinematics.shear_rate = shear;
+  continuum::PressureSpec pressure;
+  pressure.load = 10.0;
+  spec.kinematics.pressure = pressure;
+  spec.kinematics.solid_fraction = continuum::SolidFractionSpec{};
+  spec.diffusion = {"shear_rate", {0.042}};
+  spec.solver.rtol = 1e-7;
+  spec.solver.atol = 1e-10;
+  return spec;
+}
+
+// C_L(z,t) from the continuum at known parameters, sampled on 25 bins at `records` times from a
+// mixed start with a small ripple (as a DEM start has), plus Gaussian noise.
+ObservedProfiles synthetic_data(const SegregationLaw& law, const std::vector<double>& truth, std::size_t records,
+                                double noise_level, unsigned seed) {
+  ObservedProfiles data;
+  for (std::size_t b = 0; b < 25; ++b) data.z.push_back(0.5 + static_cast<double>(b));
+  for (std::size_t k = 0; k < records; ++k) data.times.push_back(400.0 * static_cast<double>(k) / (records - 1));
+  data.c.assign(records * 25, 0.0);
+  for (std::size_t b = 0; b < 25; ++b) data.c[b] = 0.5 + 0.05 * std::sin(data.z[b]);
+  const auto clean = predict_observed(apply_law(base_case(), law, truth), data, records - 1);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_level);
+  for (std::size_t i = 25; i < data.c.size(); ++i) data.c[i] = std::clamp(clean[i] + noise(rng), 0.0, 1.0);
+  return data;
+}
+
+TEST(InverseFit, RecoversTheShearRateLawWithinThreeErrorsAndErrorsShrinkWithData) {
+  const auto& law = find_segregation_law("shear_rate", "/");
+  const std::vector<double> truth{0.12};
+  InverseFitSettings settings;
+  settings.start = std::vector<double>{0.05};
+  const InverseFit small = fit_inverse(base_case(), synthetic_data(law, truth, 6, 0.01, 1), law, settings);
+  const InverseFit large = fit_inverse(base_case(), synthetic_data(law, truth, 21, 0.01, 2), law, settings);
+  for (const auto* fit : {&small, &large}) {
+    ASSERT_TRUE(fit->fit.identifiable) << fit->fit.reason;
+    EXPECT_NEAR(fit->fit.value("S"), 0.12, 3 * fit->fit.error("S"));
+    EXPECT_NEAR(fit->rms, 0.01, 0.002);  // the residual is the noise
+  }
+  EXPECT_LT(large.fit.error("S"), 0.75 * small.fit.error("S"));
+}
+
+TEST(InverseFit, RecoversTheKinematicLawsTwoParameters) {
+  const auto& law = find_segregation_law("kinematic", "/");
+  const std::vector<double> truth{0.1, 0.25};
+  InverseFitSettings settings;
+  settings.start = std::vector<double>{0.06, 0.15};
+  const InverseFit fit = fit_inverse(base_case(), synthetic_data(law, truth, 21, 0.005, 3), law, settings);
+  ASSERT_TRUE(fit.fit.identifiable) << fit.fit.reason;
+  EXPECT_NEAR(fit.fit.value("S"), 0.1, 3 * fit.fit.error("S"));
+  EXPECT_NEAR(fit.fit.value("kappa"), 0.25, 3 * fit.fit.error("kappa"));
+  EXPECT_EQ(fit.fit.covariance.size(), 4u);
+}
+
+TEST(InverseFit, AicPrefersTheTrueLawAndHeldOutSkillBeatsPersistence) {
+  const auto& truth_law = find_segregation_law("kinematic", "/");
+  const auto data = synthetic_data(truth_law, {0.1, 0.3}, 21, 0.005, 4);
+  InverseFitSettings settings;
+  settings.fit_records = 11;  // fit on the first half, predict the rest
+  settings.start = std::vector<double>{0.06, 0.2};
+  const InverseFit kin = fit_inverse(base_case(), data, truth_law, settings);
+  settings.start = std::vector<double>{0.06};
+  const auto& shear_law = find_segregation_law("shear_rate", "/");
+  const InverseFit shear = fit_inverse(base_case(), data, shear_law, settings);
+  ASSERT_TRUE(kin.fit.identifiable) << kin.fit.reason;
+  EXPECT_LT(kin.fit.aic, shear.fit.aic - 10.0);
+  const auto predicted = predict_observed(apply_law(base_case(), truth_law, kin.values), data, data.records() - 1);
+  const HeldOutScore score = score_held_out(data, predicted, 11, 25.0);
+  EXPECT_GT(score.skill, 0.0);
+  EXPECT_LT(score.rms_model, 0.0075);  // about the noise
+  EXPECT_LT(score.dSI_relative_error, 0.25);
+}
+
+TEST(InverseFit, DataWithoutSegregationSignalIsNotIdentifiable) {
+  // A uniform mixture under uniform shear does not segregate in the bulk; with rough noise
+  // and only the start plus one early record the law's scale is not determined.
+  const auto& law = find_segregation_law("shear_rate", "/");
+  ObservedProfiles data;
+  for (std::size_t b = 0; b < 10; ++b) data.z.push_back(1.25 + 2.5 * static_cast<double>(b));
+  data.times = {0.0, 1e-3};
+  data.c.assign(20, 0.5);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (std::size_t i = 10; i < 20; ++i) data.c[i] = 0.5 + noise(rng);
+  InverseFitSettings settings;
+  settings.start = std::vector<double>{0.1};
+  const InverseFit fit = fit_inverse(base_case(), data, law, settings);
+  EXPECT_FALSE(fit.fit.identifiable);
+  EXPECT_FALSE(fit.fit.reason.empty());
+}
+
+TEST(InverseFit, BadObservationsAreInputErrors) {
+  ObservedProfiles data;
+  data.z = {1, 2};
+  data.times = {0, 1};
+  data.c = {0.5, 0.5, 0.5};
+  EXPECT_THROW(check_observed(data, 25.0), InputError);
+  data.c = {0.5, 0.5, 0.5, 1.5};
+  EXPECT_THROW(check_observed(data, 25.0), InputError);
+  data.c = {0.5, 0.5, 0.5, 0.5};
+  data.times = {1, 1};
+  EXPECT_THROW(check_observed(data, 25.0), InputError);
+}
+
+TEST(HeldOut, PersistenceScoresZeroSkillAndSIIsAntisymmetric) {
+  ObservedProfiles data;
+  data.z = {0.5, 1.5, 2.5, 3.5};
+  data.times = {0, 1, 2};
+  data.c = {0.2, 0.4, 0.6, 0.8, 0.3, 0.4, 0.6, 0.7, 0.4, 0.5, 0.5, 0.6};
+  // Predicting persistence from record 1 gives skill 0 exactly.
+  std::vector<double> persistence = data.c;
+  for (std::size_t b = 0; b < 4; ++b) persistence[8 + b] = data.c[4 + b];
+  const HeldOutScore s = score_held_out(data, persistence, 2, 4.0);
+  EXPECT_NEAR(s.skill, 0.0, 1e-14);
+  EXPECT_NEAR(s.dSI_model, 0.0, 1e-14);
+  const double si = segregation_index(data.z, data.c.data(), 4.0);
+  std::vector<double> flipped{0.8, 0.6, 0.4, 0.2};
+  EXPECT_GT(si, 0.0);  // large on top
+  EXPECT_NEAR(segregation_index(data.z, flipped.data(), 4.0), -si, 1e-14);
+}
+
+}  // namespace
+}  // namespace granseg::calibration
