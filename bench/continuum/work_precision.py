@@ -21,6 +21,7 @@ import argparse
 import csv
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -99,12 +100,15 @@ def run_sweep(granseg, case, sets, output):
     args = [granseg, "sweep", case, "-o", output, "--threads", "2"]
     for s in sets:
         args += ["--set", s]
+    children_before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     proc = subprocess.run(args, capture_output=True, text=True)
     wall = time.perf_counter() - start
+    children_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (children_after.ru_utime - children_before.ru_utime) + (children_after.ru_stime - children_before.ru_stime)
     if proc.returncode != 0:
-        return dict(failed=proc.stderr.strip(), wall=wall)
-    return dict(wall=wall, summary=proc.stdout.strip())
+        return dict(failed=proc.stderr.strip(), wall=wall, cpu=cpu)
+    return dict(wall=wall, cpu=cpu, summary=proc.stdout.strip())
 
 
 def fmt(x, spec=".2e"):
@@ -173,27 +177,32 @@ def main(argv):
     steady_rows = [r for r in rows if r["solver"] == "granseg_steady"]
     summary = dict(load_average_before=load_before, targets=TARGETS, ratios=[])
     print("\nspeed-up over SciPy at equal or better error (fastest granseg run with error <= SciPy's)")
-    print(f"{'scipy cells':>11} {'rtol':>7} {'error':>9} {'scipy ms':>9} {'granseg ms':>10} {'ratio wall':>10} "
-          f"{'ratio cpu':>9}")
+    print("(times: wall / CPU in ms; last column: CPU ratio at the same cells and rtol, whatever the error)")
+    print(f"{'scipy cells':>11} {'rtol':>7} {'error':>9} {'scipy':>13} {'granseg':>13} {'ratio wall':>10} "
+          f"{'ratio cpu':>9} {'same cfg':>8}")
     for s in scipy_rows:
-        g_wall = best_time(granseg_rows, s["error"], "wall")
-        g_cpu = best_time(granseg_rows, s["error"], "cpu")
+        g_wall = g_cpu = best_time(granseg_rows, s["error"], "cpu")
+        same = next((g for g in granseg_rows if g["cells"] == s["cells"] and g["rtol"] == s["rtol"] and "cpu" in g),
+                    None)
         if g_wall is None:
             print(f"{s['cells']:>11} {s['rtol']:>7.0e} {s['error']:>9.2e}  no granseg run reaches this error")
             continue
         ratio = dict(scipy_cells=s["cells"], scipy_rtol=s["rtol"], error=s["error"], scipy_wall=s["wall"],
                      scipy_cpu=s["cpu"], granseg_wall=g_wall["wall"], granseg_cpu=g_cpu["cpu"],
                      granseg_wall_config=[g_wall["cells"], g_wall["rtol"]],
-                     ratio_wall=s["wall"] / g_wall["wall"], ratio_cpu=s["cpu"] / g_cpu["cpu"])
+                     ratio_wall=s["wall"] / g_wall["wall"], ratio_cpu=s["cpu"] / g_cpu["cpu"],
+                     same_config_ratio_cpu=None if same is None else s["cpu"] / same["cpu"],
+                     same_config_error=None if same is None else same["error"])
         summary["ratios"].append(ratio)
-        print(f"{s['cells']:>11} {s['rtol']:>7.0e} {s['error']:>9.2e} {s['wall'] * 1e3:>9.1f} "
-              f"{g_wall['wall'] * 1e3:>10.3f} {ratio['ratio_wall']:>10.0f} {ratio['ratio_cpu']:>9.0f}")
+        same_text = "-" if same is None else f"{ratio['same_config_ratio_cpu']:.0f}"
+        print(f"{s['cells']:>11} {s['rtol']:>7.0e} {s['error']:>9.2e} {s['wall'] * 1e3:>6.1f}/{s['cpu'] * 1e3:<6.1f} "
+              f"{g_wall['wall'] * 1e3:>6.2f}/{g_cpu['cpu'] * 1e3:<6.2f} {ratio['ratio_wall']:>10.0f} "
+              f"{ratio['ratio_cpu']:>9.0f} {same_text:>8}")
 
     target = TARGETS["error"]
-    g = best_time(granseg_rows, target, "wall")
-    g_cpu = best_time(granseg_rows, target, "cpu")
-    s = best_time(scipy_rows, target, "wall")
-    st = best_time(steady_rows, TARGETS["steady_error"], "wall")
+    g = g_cpu = best_time(granseg_rows, target, "cpu")
+    s = best_time(scipy_rows, target, "cpu")
+    st = best_time(steady_rows, TARGETS["steady_error"], "cpu")
     summary.update(
         transient_at_target=None if g is None else dict(cells=g["cells"], rtol=g["rtol"], error=g["error"],
                                                         wall=g["wall"], cpu=g_cpu["cpu"]),
@@ -224,7 +233,8 @@ def main(argv):
         sweeps["transient_1000"]["setup"] = "anchor transient to 1e8, 200 cells, rtol 1e-6, 40 outputs, S log list"
         for name, r in sweeps.items():
             status = r.get("failed") or r["summary"].splitlines()[0]
-            print(f"  {name}: {r['points']} points, {r['wall']:.2f} s  ({status})")
+            print(f"  {name}: {r['points']} points, wall {r['wall']:.2f} s, CPU (both threads) {r['cpu']:.2f} s"
+                  f"  ({status})")
         summary["sweeps"] = sweeps
 
     summary["load_average_after"] = os.getloadavg()[0]
@@ -232,9 +242,9 @@ def main(argv):
           f"{os.cpu_count()} cores")
     print("targets: RMS <= 1e-6 in <= 5 ms and >= 100x SciPy; steady <= 1e-10 in <= 0.2 ms; sweeps 10k steady "
           "<= 5 s, 1k transient <= 60 s")
-    for key, label in (("transient_at_target", "granseg transient, fastest at RMS <= 1e-6"),
-                       ("scipy_at_target", "SciPy, fastest at RMS <= 1e-6"),
-                       ("steady_at_target", "granseg steady, fastest at RMS <= 1e-10")):
+    for key, label in (("transient_at_target", "granseg transient, fastest (CPU) at RMS <= 1e-6"),
+                       ("scipy_at_target", "SciPy, fastest (CPU) at RMS <= 1e-6"),
+                       ("steady_at_target", "granseg steady, fastest (CPU) at RMS <= 1e-10")):
         r = summary[key]
         print(f"  {label}: " + ("none" if r is None else
                                 f"{r['cells']} cells, error {r['error']:.2e}, wall {r['wall'] * 1e3:.3f} ms, "
