@@ -192,6 +192,8 @@ void check_table(const std::string& pointer, const Table& t, double H, Range ran
   if (t.z.front() > 0.0 || t.z.back() < H) bad(pointer + "/z", "the table must cover [0, H]");
 }
 
+void check_time(const TimeSpec& t, const std::string& root);
+
 }  // namespace
 
 std::vector<double> output_times(double t_end, long count, bool log_spacing, double first) {
@@ -365,7 +367,16 @@ void check_continuum_case(const ContinuumCase& spec) {
     check_range(root + "/factors/pressure_weakening/beta", spec.factors.pressure_exponent, Range::non_negative());
   }
   require_fields(spec, kp);
-  const auto& t = spec.time;
+  if (spec.mode == ContinuumCase::Mode::transient) check_time(spec.time, root);
+  check_range(root + "/solver/rtol", spec.solver.rtol, Range::open(0.0, 1.0));
+  check_range(root + "/solver/atol", spec.solver.atol, Range::positive());
+  if (spec.solver.max_steps < 1) bad(root + "/solver/max_steps", "expected an integer >= 1");
+  check_range(root + "/solver/max_wall_seconds", spec.solver.max_wall_seconds, Range::positive());
+}
+
+namespace {
+
+void check_time(const TimeSpec& t, const std::string& root) {
   check_range(root + "/time/t_end", t.t_end, Range::positive());
   if (t.outputs.empty() || t.outputs.back() != t.t_end) bad(root + "/time/outputs", "the last output time must be t_end");
   for (std::size_t i = 0; i < t.outputs.size(); ++i) {
@@ -374,10 +385,8 @@ void check_continuum_case(const ContinuumCase& spec) {
     }
   }
   check_range(root + "/time/stop_tolerance", t.stop_tolerance, Range::non_negative());
-  check_range(root + "/solver/rtol", spec.solver.rtol, Range::open(0.0, 1.0));
-  check_range(root + "/solver/atol", spec.solver.atol, Range::positive());
-  if (spec.solver.max_steps < 1) bad(root + "/solver/max_steps", "expected an integer >= 1");
-  check_range(root + "/solver/max_wall_seconds", spec.solver.max_wall_seconds, Range::positive());
 }
+
+}  // namespace
 
 }  // namespace granseg::continuum

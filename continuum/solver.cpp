@@ -111,6 +111,13 @@ TransientSolver::~TransientSolver() = default;
 
 ContinuumResult TransientSolver::run(const ContinuumCase& spec, const std::vector<double>& initial) {
   const auto started = Clock::now();
+  if (spec.mode != ContinuumCase::Mode::transient) {
+    ContinuumCase as_transient = spec;
+    as_transient.mode = ContinuumCase::Mode::transient;
+    check_continuum_case(as_transient);
+  } else {
+    check_continuum_case(spec);
+  }
   const DiscreteModel model(spec);
   const Grid& grid = model.grid();
   std::vector<double> c0 = initial.empty() ? model.initial_state() : initial;

@@ -221,6 +221,9 @@ std::vector<double> steady_dependent_on_c(const ContinuumCase& spec, const Grid&
 
 ContinuumResult solve_steady(const ContinuumCase& spec) {
   const auto started = std::chrono::steady_clock::now();
+  ContinuumCase as_steady = spec;
+  as_steady.mode = ContinuumCase::Mode::steady;
+  check_continuum_case(as_steady);
   const Grid grid = make_grid(spec.grid, spec.H);
   const bool independent = spec.factors.asymmetry_alpha == 0.0 && (spec.d_mean || spec.R == 1.0);
   const std::vector<double> c = independent ? steady_independent_of_c(spec, grid) : steady_dependent_on_c(spec, grid);
