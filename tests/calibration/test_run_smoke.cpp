@@ -21,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliResult {
   int status = -1;
   std::string err;
 };
@@ -32,12 +32,12 @@ std::string quote(const std::string& s) {
   return q + "'";
 }
 
-Run run_granseg(const fs::path& dir, const std::string& args) {
+CliResult run_granseg(const fs::path& dir, const std::string& args) {
   const fs::path log = dir / "stderr.txt";
   const std::string command = "cd " + quote(dir.string()) + " && " + quote(GRANSEG_BINARY) + " " + args + " > " +
                               quote((dir / "stdout.txt").string()) + " 2> " + quote(log.string());
   const int raw = std::system(command.c_str());
-  Run run;
+  CliResult run;
   run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   std::ifstream in(log);
   std::stringstream text;
@@ -88,7 +88,7 @@ class RunSmoke : public ::testing::Test {
 
 TEST_F(RunSmoke, TinySceneGivesACompleteReport) {
   write_case(tiny_case());
-  const Run run = run_granseg(dir_, "run case.json -o report --threads 2");
+  const CliResult run = run_granseg(dir_, "run case.json -o report --threads 2");
   ASSERT_EQ(run.status, 0) << run.err;
   const fs::path report = dir_ / "report";
   for (const char* name : {"dem.h5", "closure.json", "continuum.h5", "comparison.h5", "report.md", "summary.json",
@@ -129,7 +129,7 @@ TEST_F(RunSmoke, BadInputLeavesNoReportFolder) {
   Json bad = tiny_case();
   bad["report"]["fit_fraction"] = 1.5;
   write_case(bad);
-  Run run = run_granseg(dir_, "run case.json -o report");
+  CliResult run = run_granseg(dir_, "run case.json -o report");
   EXPECT_EQ(run.status, 2) << run.err;
   EXPECT_NE(run.err.find("/report/fit_fraction"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(dir_ / "report"));
