@@ -119,6 +119,7 @@ TEST(OutputRun, WritesEverySeriesAndResumesBitIdentically) {
   EXPECT_EQ(resumed.back().step, frames.back().step);
   EXPECT_EQ(resumed.back().x, frames.back().x);
   EXPECT_EQ(resumed.back().vz, frames.back().vz);
+  fs::remove_all(dir);
 }
 
 TEST(OutputRun, CommandRefusesBadOutputKeysWithOneMessageAndNoFile) {
@@ -147,4 +148,16 @@ TEST(OutputRun, CommandLeavesNoOutputWhenTheRunFails) {
   EXPECT_FALSE(fs::exists(target));
   for (const auto& entry : fs::directory_iterator(dir))
     EXPECT_EQ(entry.path().filename().string().find("never.h5"), std::string::npos) << entry.path();
+
+  // A failure after the output file was opened (the LAMMPS dump's folder is missing): one
+  // message, and the half-written HDF5 file is removed.
+  granseg::Json source = tiny_case(0.2);
+  source["dem"]["output"]["lammps_dump"] = {{"interval", 0.1}, {"path", (dir / "no" / "dump.lammpstrj").string()}};
+  const fs::path late_case = dir / "late.json", late_target = dir / "late.h5";
+  std::ofstream(late_case) << source.dump();
+  EXPECT_EQ(run_granseg("dem " + late_case.string() + " -o " + late_target.string(), log), 2) << read_text(log);
+  EXPECT_NE(read_text(log).find("does not exist"), std::string::npos) << read_text(log);
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find("late.h5"), std::string::npos) << entry.path();
+  fs::remove_all(dir);
 }
