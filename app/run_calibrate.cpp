@@ -3,10 +3,11 @@
 // segregation law is then fitted twice: by local regression of omega_L on the law (a start value
 // and a plot), and by the inverse fit that matters, in which the continuum, started from the
 // DEM's own first profile with the fitted kinematics, is matched to the DEM's C_L(z, t) over the
-// fit window by Levenberg-Marquardt. The candidate set and the inverse fit belong in the
-// calibration library once it offers them; they are here so the pipeline runs end to end.
+// fit window (calibration/inverse_fit.hpp, the laws of calibration/segregation_laws.hpp).
 #include "app/run_pipeline.hpp"
 #include "common/errors.hpp"
+#include "calibration/inverse_fit.hpp"
+#include "calibration/segregation_laws.hpp"
 #include "continuum/model.hpp"
 
 #include <algorithm>
@@ -36,13 +37,6 @@ continuum::Table bed_table(const std::vector<double>& zs, const std::vector<doub
   return t;
 }
 
-// Jing et al. 2021, as in shared/MODELS.md: the kinematic over gravity factor f_k / f_g.
-double jing_kappa(double R) {
-  const double f_g = (1 - 1.43 * std::exp(-R / 0.92)) * (1 + 3.55 * std::exp(-R / 2.94));
-  const double f_k = 0.19 * std::tanh((R - 1) / 0.59) * (1 + 3.63 * std::exp(-R / 5.48));
-  return f_k / f_g;
-}
-
 LawFit proportional_law(const std::string& name, const std::string& title, const std::string& x_label,
                         const std::vector<double>& x, const std::vector<double>& y, const std::string& parameter,
                         const std::string& unit) {
@@ -59,47 +53,10 @@ LawFit proportional_law(const std::string& name, const std::string& title, const
   return law;
 }
 
-struct CandidateShape {
-  std::vector<std::string> names, units;
-  std::vector<double> start;
-  std::string terms;
-  // Puts parameters b into the case; non-negative parameters enter as |b| so that a
-  // Levenberg-Marquardt step across zero does not leave the law's domain.
-  void (*apply)(continuum::ContinuumCase& spec, const std::vector<double>& b);
-};
-
-CandidateShape candidate_shape(const std::string& name, double S0, double ST0, double kappa0) {
-  if (name == "shear_rate")
-    return {{"S"}, {"d_S"}, {S0}, "q = S gdot", [](continuum::ContinuumCase& s, const std::vector<double>& b) {
-              s.segregation = {{"shear_rate", {std::abs(b[0])}}};
-            }};
-  if (name == "temperature")
-    return {{"S_T"}, {"1"}, {ST0}, "q = S_T sqrt(T)", [](continuum::ContinuumCase& s, const std::vector<double>& b) {
-              s.segregation = {{"temperature", {b[0]}}};
-            }};
-  if (name == "shear_rate_asymmetry")
-    return {{"S", "alpha"}, {"d_S", "1"}, {S0, 0.3}, "q = S gdot (1 - alpha c)",
-            [](continuum::ContinuumCase& s, const std::vector<double>& b) {
-              s.segregation = {{"shear_rate", {std::abs(b[0])}}};
-              s.factors.asymmetry_alpha = std::min(std::abs(b[1]), 1.0);
-            }};
-  if (name == "temperature_asymmetry")
-    return {{"S_T", "alpha"}, {"1", "1"}, {ST0, 0.3}, "q = S_T sqrt(T) (1 - alpha c)",
-            [](continuum::ContinuumCase& s, const std::vector<double>& b) {
-              s.segregation = {{"temperature", {b[0]}}};
-              s.factors.asymmetry_alpha = std::min(std::abs(b[1]), 1.0);
-            }};
-  return {{"S", "kappa"}, {"d_S", "1"}, {S0, kappa0}, "q = S gdot [1 + kappa l_p dln(gdot)/dz]",
-          [](continuum::ContinuumCase& s, const std::vector<double>& b) {
-            s.segregation = {{"kinematic", {std::abs(b[0]), std::abs(b[1])}}};
-          }};
-}
-
 }  // namespace
 
 const std::vector<std::string>& candidate_law_names() {
-  static const std::vector<std::string> names = {"shear_rate", "shear_rate_asymmetry", "temperature",
-                                                 "temperature_asymmetry", "kinematic"};
+  static const std::vector<std::string> names = calibration::segregation_law_names();
   return names;
 }
 
@@ -149,8 +106,9 @@ Calibration calibrate(const BedData& bed, const RunSettings& settings) {
   const auto omega_mean = time_average(bed.omega_L, nb, 0, cal.fit_records);
 
   {
-    LawFit v{"velocity", cal.kinematics.velocity.model, "z  [d_S]", "v_x / U", false, bed.z, {}, {},
-             cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor : cal.kinematics.velocity};
+    const calibration::FitResult& chosen =
+        cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor : cal.kinematics.velocity;
+    LawFit v{"velocity", chosen.model, "z  [d_S]", "v_x / U", false, bed.z, {}, {}, chosen};
     const bool floor = cal.kinematics.floor_preferred;
     for (std::size_t k = 0; k < nb; ++k) {
       v.y.push_back(kp.vx[k] / bed.U);
@@ -264,50 +222,30 @@ Calibration calibrate(const BedData& bed, const RunSettings& settings) {
 
   const continuum::Grid grid = continuum::make_grid(base.grid, base.H);
   const std::size_t cells = grid.size();
-  std::vector<double> target;  // DEM C_L on the cells, records 1..fit_records-1
-  for (std::size_t k = 1; k < cal.fit_records; ++k) {
-    const auto row = bed_profile_on_cells(bed, k, grid.centres);
-    target.insert(target.end(), row.begin(), row.end());
-  }
-  double mean = 0.0, tss = 0.0;
-  for (double v : target) mean += v / static_cast<double>(target.size());
-  for (double v : target) tss += (v - mean) * (v - mean);
-
+  const calibration::ObservedProfiles observed{bed.times, bed.z, bed.c};
   const auto& wanted = settings.candidates.empty() ? candidate_law_names() : settings.candidates;
   double best_aic = 1e300;
   for (const auto& name : wanted) {
-    CandidateShape shape = candidate_shape(name, S0, ST0, jing_kappa(bed.R));
-    Candidate cand{name, {}, base, shape.terms};
-    shape.apply(cand.spec, shape.start);
-    const auto residual = [&](const std::vector<double>& b, std::vector<double>& r) {
-      continuum::ContinuumCase spec = base;
-      shape.apply(spec, b);
-      continuum::ContinuumResult res;
-      try {
-        res = predict(spec, bed, 0, cal.fit_records - 1);
-      } catch (const InputError& e) {
-        throw RunError(e.what());
-      }
-      for (std::size_t k = 1; k < res.records(); ++k)
-        for (std::size_t i = 0; i < cells; ++i)
-          r[(k - 1) * cells + i] = res.profile(k)[i] - target[(k - 1) * cells + i];
-    };
-    calibration::NonlinearOptions options;
-    options.max_iterations = 60;
-    options.total_sum_of_squares = tss;
-    options.may_vanish = {"alpha", "kappa", "S_T"};
-    cand.fit = calibration::nonlinear_fit(residual, target.size(), shape.start, shape.names, shape.units,
-                                          "inverse fit of " + shape.terms + " to DEM C_L(z,t) on the fit window",
-                                          options);
-    std::vector<double> b;
-    for (auto& p : cand.fit.parameters) {
-      const bool signed_parameter = p.name == "S_T";
-      if (!signed_parameter) p.value = std::abs(p.value);
-      if (p.name == "alpha") p.value = std::min(p.value, 1.0);
-      b.push_back(p.value);
+    const calibration::SegregationLaw& law = calibration::find_segregation_law(name, "/report/candidates");
+    // Start from the local regressions where they give a usable value, else the published one.
+    std::vector<double> start = calibration::law_start(law, bed.d_S, bed.R);
+    for (std::size_t k = 0; k < law.parameters.size(); ++k) {
+      const std::string p = law.parameters[k].name;
+      if (p == "S" && S0 > 0) start[k] = S0;
+      if (p == "S_T" && ST0 != 0.0) start[k] = ST0;
     }
-    if (b.size() == shape.start.size() && std::all_of(b.begin(), b.end(), [](double v) { return std::isfinite(v); }))
-      shape.apply(cand.spec, b);
+    calibration::InverseFitSettings fit_settings;
+    fit_settings.fit_records = cal.fit_records;
+    fit_settings.solver.max_iterations = 100;
+    fit_settings.start = start;
+    const calibration::InverseFit inverse = calibration::fit_inverse(base, observed, law, fit_settings);
+    const bool usable = inverse.values.size() == start.size() &&
+                        std::all_of(inverse.values.begin(), inverse.values.end(), [](double v) { return std::isfinite(v); });
+    Candidate cand{name, inverse.fit, calibration::apply_law(base, law, usable ? inverse.values : start), law.help};
+    if (!usable) {
+      cand.fit.identifiable = false;
+      cand.fit.reason = "the inverse fit returned no finite values; the start values are used";
+    }
     // The fitted case as it runs over the whole DEM span, from the DEM's first profile.
     cand.spec.initial.kind = continuum::InitialSpec::Kind::cells;
     cand.spec.initial.cells = bed_profile_on_cells(bed, 0, grid.centres);
@@ -317,7 +255,7 @@ Calibration calibrate(const BedData& bed, const RunSettings& settings) {
     cand.spec.time.outputs.clear();
     for (std::size_t k = 1; k < records; ++k) cand.spec.time.outputs.push_back(bed.times[k] - bed.times.front());
     cand.spec.time.t_end = cand.spec.time.outputs.back();
-    if (std::isfinite(cand.fit.aic) && cand.fit.aic < best_aic) {
+    if (usable && std::isfinite(cand.fit.aic) && cand.fit.aic < best_aic) {
       best_aic = cand.fit.aic;
       cal.preferred = name;
     }

@@ -30,15 +30,18 @@ Json table_json(const continuum::Table& t) { return {{"kind", "table"}, {"z", t.
 }  // namespace
 
 bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c, double H) {
-  std::size_t top = 0, low = 0;
-  while (top < z.size() && z[top] <= 0.5 * H) ++top;
+  // The seed paper's pattern: large grains kept near the bottom below a small-rich layer, with
+  // large again above it. A monotone profile (the inverse start itself) is not a peak.
+  std::size_t mid = 0, low = 0;
+  while (mid < z.size() && z[mid] <= 0.5 * H) ++mid;
   while (low < z.size() && z[low] <= 0.25 * H) ++low;
-  if (low < 2 || top <= low) return false;
+  if (low < 2 || mid <= low || mid >= z.size()) return false;
+  const double rise = 0.05;
   for (std::size_t k = 0; k < low; ++k) {
-    const bool local_max = (k == 0 || c[k] >= c[k - 1]) && c[k] >= c[k + 1];
-    if (!local_max) continue;
-    const double valley = *std::min_element(c.begin() + static_cast<std::ptrdiff_t>(k), c.begin() + static_cast<std::ptrdiff_t>(top));
-    if (c[k] - valley > 0.05) return true;
+    if (!((k == 0 || c[k] >= c[k - 1]) && c[k] >= c[k + 1])) continue;
+    const auto valley = std::min_element(c.begin() + static_cast<std::ptrdiff_t>(k), c.begin() + static_cast<std::ptrdiff_t>(mid));
+    const double above = *std::max_element(valley, c.end());
+    if (c[k] - *valley > rise && above - *valley > rise) return true;
   }
   return false;
 }

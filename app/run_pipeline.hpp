@@ -145,7 +145,8 @@ struct Comparison {
 Comparison compare(const BedData& bed, const Calibration& cal);
 
 // Whether a profile c(z) has a large-particle peak near the bottom: a local maximum in the lowest
-// quarter that stands 0.05 above the minimum between it and the middle of the bed.
+// quarter standing 0.05 above the minimum between it and mid-height, with c rising again by 0.05
+// somewhere above that minimum (so a monotone, inversely segregated profile is not a peak).
 bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c, double H);
 
 void write_comparison_h5(const std::string& path, const BedData& bed, const Calibration& cal, const Comparison& cmp,

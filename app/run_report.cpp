@@ -140,7 +140,7 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
   md << "\n## Large-particle peak near the bottom\n\nThe DEM's last profile "
      << (cmp.dem_bottom_peak ? "has" : "does not have")
      << " a large-particle peak in the lowest quarter of the bed (a local maximum standing 0.05 above the "
-        "minimum between it and mid-height).";
+        "minimum between it and mid-height, with C_L rising again by 0.05 above that minimum).";
   for (const auto& law : cmp.laws)
     if (law.name == "kinematic") {
       md << " The kinematic inverse term " << (law.bottom_peak ? "reproduces" : "does not reproduce")
