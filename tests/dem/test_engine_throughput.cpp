@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 
@@ -19,7 +20,7 @@ TEST(EngineThroughput, DISABLED_PaperCell) {
   SceneConfig config = testing::config_from(Json{
       {"mixture", {{"size_ratio", 1.5}, {"mass_ratio", 1.0}}},
       {"contact", {{"stiffness", 1e4}, {"dt_fraction", 0.02}}},
-      {"settle", {{"max_time", 8.0}}},
+      {"settle", {{"max_time", 20.0}, {"speed_tolerance", 0.05}}},
       {"threads", threads}});
   Simulation sim(config, 7);
   const auto t0 = std::chrono::steady_clock::now();
@@ -29,8 +30,12 @@ TEST(EngineThroughput, DISABLED_PaperCell) {
   const std::int64_t steps = 3000;
   const auto builds0 = sim.neighbours().build_count();
   const auto t2 = std::chrono::steady_clock::now();
+  const std::clock_t c2 = std::clock();
   sim.step(steps);
+  const std::clock_t c3 = std::clock();
   const auto t3 = std::chrono::steady_clock::now();
+  // On a shared machine the wall clock includes waiting for a core; CPU time per thread does not.
+  const double cpu_seconds = static_cast<double>(c3 - c2) / CLOCKS_PER_SEC / sim.threads();
   const double seconds = std::chrono::duration<double>(t3 - t2).count();
   const double rate = static_cast<double>(sim.state().size()) * steps / seconds;
   std::printf("spheres %zu (grains %zu), threads %d, settle %.1f time units in %.1f s (max speed %.3g)\n",
@@ -39,7 +44,8 @@ TEST(EngineThroughput, DISABLED_PaperCell) {
   std::printf("pairs in list %zu, rebuilds %lld in %lld steps, lid at %.2f\n", sim.neighbours().pair_count(),
               static_cast<long long>(sim.neighbours().build_count() - builds0), static_cast<long long>(steps),
               sim.lid().z);
-  std::printf("throughput %.2f M particle-steps/s\n", rate * 1e-6);
+  std::printf("throughput %.2f M particle-steps/s (wall clock), %.2f M per CPU-second per thread x %d threads\n",
+              rate * 1e-6, static_cast<double>(sim.state().size()) * steps / cpu_seconds * 1e-6, sim.threads());
   EXPECT_GT(rate, 0.0);
 }
 
