@@ -1,0 +1,176 @@
+#include "calibration/frame_calibration.hpp"
+
+#include "common/errors.hpp"
+#include "common/provenance.hpp"
+#include "dem/coarse_grain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace granseg::calibration {
+
+namespace {
+
+using dem::CgField;
+
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double u) {
+  if (u <= x.front()) return y.front();
+  if (u >= x.back()) return y.back();
+  const auto k = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), u) - x.begin());
+  const double s = (u - x[k - 1]) / (x[k] - x[k - 1]);
+  return y[k - 1] + s * (y[k] - y[k - 1]);
+}
+
+}  // namespace
+
+FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const FrameCalibrationSettings& s) {
+  if (frames.size() < 2) throw InputError("calibration: need at least 2 frames, got " + std::to_string(frames.size()));
+  const dem::CellGeometry& cell = frames.front().cell;
+  const double z_lo = cell.z_bottom, z_hi = cell.z_top;
+  if (!(z_hi > z_lo)) throw InputError("calibration: the cell has no height (z_top <= z_bottom)");
+  const double H = z_hi - z_lo;
+  const dem::CgGrid grid = dem::CgGrid::with_spacing(z_lo, z_hi, s.bin_width);
+  dem::CgSettings cg;
+  cg.width = s.kernel_width;
+  dem::CgFieldSet fields;
+  for (CgField f : {CgField::c, CgField::phi, CgField::rho, CgField::vx, CgField::T, CgField::omega_L,
+                    CgField::omega_S})
+    fields.set(static_cast<std::size_t>(f));
+
+  const std::size_t nb = grid.bins, nf = frames.size();
+  std::vector<std::vector<double>> c(nf), phi(nf), om_L(nf), om_S(nf);
+  std::vector<double> vx(nb, 0.0), T(nb, 0.0), rho(nb, 0.0), phi_mean(nb, 0.0), c_mean(nb, 0.0);
+  std::ostringstream data;  // what the hash covers
+  data.precision(17);
+  double flowing_mass = 0.0;
+  for (std::size_t i = 0; i < frames.front().size(); ++i)
+    if (frames.front().species[i] != dem::Species::wall) flowing_mass += frames.front().mass[i];
+  if (!(flowing_mass > 0)) throw InputError("calibration: the frames hold no flowing particles");
+  for (std::size_t k = 0; k < nf; ++k) {
+    const dem::CgProfile p = dem::coarse_grain_profile(frames[k], dem::CgAxis::z, grid, cg, fields);
+    c[k] = p[CgField::c];
+    phi[k] = p[CgField::phi];
+    om_L[k] = p[CgField::omega_L];
+    om_S[k] = p[CgField::omega_S];
+    for (std::size_t b = 0; b < nb; ++b) {
+      vx[b] += p[CgField::vx][b] / nf;
+      T[b] += p[CgField::T][b] / nf;
+      rho[b] += p[CgField::rho][b] / nf;
+      phi_mean[b] += phi[k][b] / nf;
+      c_mean[b] += c[k][b] / nf;
+      data << frames[k].time << ' ' << c[k][b] << ' ' << p[CgField::vx][b] << ' ' << om_L[k][b] << '\n';
+    }
+  }
+
+  FrameCalibration out;
+  for (std::size_t b = 0; b < nb; ++b) out.z.push_back(grid.centre(b) - z_lo);
+  out.c_mean = c_mean;
+  // Hydrostatic pressure: the top presses with the flowing weight (the seed paper's load), plus
+  // the weight of the material above; a dump has no contact forces to measure it from.
+  const double area = cell.length_x * cell.width;
+  std::vector<double> p(nb, 0.0);
+  double above = flowing_mass * s.gravity / area;
+  for (std::size_t b = nb; b-- > 0;) {
+    above += 0.5 * rho[b] * s.gravity * grid.spacing();
+    p[b] = above;
+    above += 0.5 * rho[b] * s.gravity * grid.spacing();
+  }
+  // The kinematic fits use the bins where the kernel sees bulk material only: within a kernel
+  // width of a wall the coarse-grained fields are averages over a truncated kernel. The tables
+  // are carried to z = 0 and z = H with their end values, as the continuum needs [0, H].
+  const double phi_max = *std::max_element(phi_mean.begin(), phi_mean.end());
+  KinematicProfiles kp;
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (phi_mean[b] < s.bulk_fraction * phi_max) continue;
+    kp.z.push_back(out.z[b]);
+    kp.vx.push_back(vx[b]);
+    kp.T.push_back(T[b]);
+    kp.p.push_back(p[b]);
+    kp.phi.push_back(phi_mean[b]);
+  }
+  if (kp.z.size() < 4) throw InputError("calibration: fewer than 4 bins hold bulk material");
+  out.kinematics = fit_kinematics(kp);
+  for (Table1D* t : {&out.kinematics.shear_rate, &out.kinematics.temperature, &out.kinematics.pressure,
+                     &out.kinematics.solid_fraction}) {
+    if (t->z.empty()) continue;
+    if (t->z.front() > 0.0) {
+      t->z.insert(t->z.begin(), 0.0);
+      t->value.insert(t->value.begin(), t->value.front());
+    }
+    if (t->z.back() < H) {
+      t->z.push_back(H);
+      t->value.push_back(t->value.back());
+    }
+  }
+  std::vector<double> gdot(nb);
+  for (std::size_t b = 0; b < nb; ++b) gdot[b] = interpolate(out.kinematics.shear_rate.z, out.kinematics.shear_rate.value, out.z[b]);
+  const std::vector<double> dgdot = smoothed_derivative(out.z, gdot, 2);
+
+  std::vector<SegregationSample> samples;
+  for (std::size_t k = 0; k < nf; ++k)
+    for (std::size_t b = 0; b < nb; ++b) {
+      if (c[k][b] < s.c_margin || c[k][b] > 1.0 - s.c_margin || phi[k][b] < 0.3) continue;
+      SegregationSample smp;
+      smp.state = {c[k][b], gdot[b], dgdot[b], T[b], p[b] / (phi_mean[b] * s.density * s.gravity)};
+      smp.omega_L = om_L[k][b];
+      smp.omega_S = om_S[k][b];
+      samples.push_back(smp);
+    }
+  out.local_laws = fit_local_laws(samples, s.d_S, s.R);
+
+  DiffusionSettings ds;
+  ds.z_lo = z_lo;
+  ds.z_hi = z_hi;
+  ds.bins = s.diffusion_bins;
+  ds.lags = s.lags;
+  out.diffusion = measure_diffusion(frames, ds);
+  std::vector<double> g_d, T_d, dbar_d;
+  for (auto& zc : out.diffusion.z) {
+    zc -= z_lo;
+    g_d.push_back(interpolate(out.z, gdot, zc));
+    T_d.push_back(interpolate(out.z, T, zc));
+    const double cc = interpolate(out.z, c_mean, zc);
+    dbar_d.push_back(s.d_S * (cc * s.R + (1.0 - cc)));
+  }
+  out.diffusion_laws = fit_diffusion_laws(out.diffusion, g_d, T_d, dbar_d);
+
+  ClosureContent& cl = out.closure;
+  cl.d_S = s.d_S;
+  cl.R = s.R;
+  cl.H = H;
+  const LocalLawFit* best = nullptr;
+  for (const auto& l : out.local_laws)
+    if (l.fit.identifiable && (!best || l.fit.aic < best->fit.aic)) best = &l;
+  if (!best) best = &out.local_laws.front();
+  cl.segregation_law = best->law;
+  cl.segregation = best->fit;
+  cl.diffusion_law = out.diffusion_laws.preferred.empty() ? "shear_rate" : out.diffusion_laws.preferred;
+  cl.diffusion = cl.diffusion_law == "temperature" ? out.diffusion_laws.temperature : out.diffusion_laws.shear_rate;
+  cl.shear_rate = out.kinematics.shear_rate;
+  cl.temperature = out.kinematics.temperature;
+  cl.pressure = out.kinematics.pressure;
+  cl.solid_fraction = out.kinematics.solid_fraction;
+  for (auto& v : cl.solid_fraction.value) v = std::clamp(v, 1e-3, 1.0 - 1e-3);
+  Json laws = Json::object();
+  for (const auto& l : out.local_laws) {
+    Json j = l.fit.to_json();
+    j["delta_aic"] = std::isfinite(l.delta_aic) ? Json(l.delta_aic) : Json(nullptr);
+    laws[l.law] = j;
+  }
+  cl.fits = {{"velocity", out.kinematics.velocity.to_json()},
+             {"velocity_with_floor", out.kinematics.velocity_floor.to_json()},
+             {"temperature_law", out.kinematics.temperature_law.to_json()},
+             {"diffusion_shear_rate", out.diffusion_laws.shear_rate.to_json()},
+             {"diffusion_temperature", out.diffusion_laws.temperature.to_json()},
+             {"local_segregation", laws}};
+  cl.data_hash = hash_text(data.str());
+  cl.settings = {{"R", s.R},           {"d_S", s.d_S},         {"bin_width", s.bin_width},
+                 {"kernel_width", s.kernel_width}, {"diffusion_bins", s.diffusion_bins}, {"lags", s.lags},
+                 {"density", s.density}, {"gravity", s.gravity}, {"c_margin", s.c_margin}, {"bulk_fraction", s.bulk_fraction},
+                 {"frames", nf},       {"z_bottom", z_lo},     {"z_top", z_hi}};
+  return out;
+}
+
+}  // namespace granseg::calibration
