@@ -4,6 +4,7 @@
 #include "common/errors.hpp"
 #include "dem/lammps_export.hpp"
 #include "dem/scene_builder.hpp"
+#include "dem/simulation.hpp"
 #include "dem/scene_config.hpp"
 
 #include <gtest/gtest.h>
@@ -359,6 +360,32 @@ TEST(LammpsExport, DeckRunsInDebiansLammps) {
   const double expected_drop = 0.5 * scene.lid_load / scene.lid_mass * t * t;
   EXPECT_NEAR(scene.frame.cell.z_top - row[2], expected_drop, 1e-6 + 1e-3 * expected_drop);
   fs::remove_all(folder);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(LammpsExport, SceneOfASimulationKeepsItsWallsAndLid) {
+  const SceneConfig config = small_config();
+  const Simulation sim(config, 11);
+  const LammpsScene scene = lammps_scene_of(sim);
+  ASSERT_EQ(scene.frame.size(), sim.state().size());
+  std::size_t bottom = 0, lid = 0, grains = 0;
+  for (std::size_t i = 0; i < scene.frame.size(); ++i) {
+    if (scene.frame.species[i] != Species::wall) ++grains;
+    else if (is_bottom_wall_sphere(scene.frame, i)) ++bottom;
+    else ++lid;
+  }
+  EXPECT_EQ(grains, sim.state().n_flowing);
+  EXPECT_EQ(bottom, sim.state().n_bottom);
+  EXPECT_EQ(lid, sim.state().n_top);
+  EXPECT_EQ(scene.lid_mass, sim.lid().mass);
+  EXPECT_EQ(scene.lid_load, sim.lid().load);
+  EXPECT_EQ(scene.constants.dt, sim.dt());
+  const std::string deck = lammps_input_deck(scene, {});
+  EXPECT_EQ(group_ids(deck, "bottom").size(), sim.state().n_bottom);
+  EXPECT_EQ(group_ids(deck, "lid").size(), sim.state().n_top);
 }
 
 }  // namespace
