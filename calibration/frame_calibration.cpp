@@ -78,12 +78,20 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
     above += 0.5 * rho[b] * s.gravity * grid.spacing();
   }
   // The kinematic fits use the bins where the kernel sees bulk material only: within a kernel
-  // width of a wall the coarse-grained fields are averages over a truncated kernel. The tables
+  // width of the lowest or highest flowing particle the coarse-grained fields are averages over
+  // a truncated kernel. The tables
   // are carried to z = 0 and z = H with their end values, as the continuum needs [0, H].
-  const double phi_max = *std::max_element(phi_mean.begin(), phi_mean.end());
+  double lowest = std::numeric_limits<double>::infinity(), highest = -lowest;
+  for (const auto& fr : frames)
+    for (std::size_t i = 0; i < fr.size(); ++i)
+      if (fr.species[i] != dem::Species::wall) {
+        lowest = std::min(lowest, fr.z[i]);
+        highest = std::max(highest, fr.z[i]);
+      }
   KinematicProfiles kp;
   for (std::size_t b = 0; b < nb; ++b) {
-    if (phi_mean[b] < s.bulk_fraction * phi_max) continue;
+    const double zc = grid.centre(b);
+    if (zc < lowest + s.kernel_width || zc > highest - s.kernel_width) continue;
     kp.z.push_back(out.z[b]);
     kp.vx.push_back(vx[b]);
     kp.T.push_back(T[b]);
@@ -168,7 +176,7 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
   cl.data_hash = hash_text(data.str());
   cl.settings = {{"R", s.R},           {"d_S", s.d_S},         {"bin_width", s.bin_width},
                  {"kernel_width", s.kernel_width}, {"diffusion_bins", s.diffusion_bins}, {"lags", s.lags},
-                 {"density", s.density}, {"gravity", s.gravity}, {"c_margin", s.c_margin}, {"bulk_fraction", s.bulk_fraction},
+                 {"density", s.density}, {"gravity", s.gravity}, {"c_margin", s.c_margin},
                  {"frames", nf},       {"z_bottom", z_lo},     {"z_top", z_hi}};
   return out;
 }

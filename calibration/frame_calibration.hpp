@@ -25,8 +25,6 @@ struct FrameCalibrationSettings {
   double gravity = 1.0;
   // Samples enter the local regression only where both species are present.
   double c_margin = 0.02;
-  // Kinematic fits use the bins whose solid fraction is at least this share of its maximum.
-  double bulk_fraction = 0.9;
 };
 
 struct FrameCalibration {
