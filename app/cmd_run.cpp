@@ -6,6 +6,7 @@
 // is checked before the DEM starts, so bad input costs nothing and leaves nothing behind.
 #include "app/commands.hpp"
 #include "app/run_pipeline.hpp"
+#include "calibration/closure_file.hpp"
 #include "common/atomic_output.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
@@ -111,7 +112,7 @@ void run_pipeline(const RunOptions& options) {
   clock.start("calibrate");
   const BedData bed = load_bed_data((dir / "dem.h5").string(), scene, settings);
   const Calibration cal = calibrate(bed, settings);
-  write_text(dir / "closure.json", closure_json(bed, cal, resolved["report"]).dump(2) + "\n");
+  calibration::write_closure_file((dir / "closure.json").string(), closure_json(bed, cal, resolved["report"]));
   clock.stop();
 
   clock.start("continuum");

@@ -4,6 +4,7 @@
 // competes with persistence (the forecast that nothing changes after the fit window) on equal
 // footing. Skill = 1 - RMS_model / RMS_persistence over the held-out records.
 #include "app/run_pipeline.hpp"
+#include "calibration/closure_file.hpp"
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"
@@ -187,38 +188,49 @@ Json continuum_block(const continuum::ContinuumCase& spec) {
 }
 
 Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolved_settings) {
-  Json laws = Json::object();
+  const Candidate* best = nullptr;
+  for (const auto& cand : cal.candidates)
+    if (cand.name == cal.preferred) best = &cand;
+  if (!best) throw RunError("no fitted candidate named '" + cal.preferred + "'");
+  calibration::ClosureContent content;
+  content.d_S = bed.d_S;
+  content.R = bed.R;
+  content.H = bed.H;
+  content.segregation_law = best->name;
+  content.segregation = best->fit;
+  content.diffusion_law = cal.diffusion_law;
+  content.diffusion = cal.diffusion_law == "temperature" ? cal.diffusion.temperature : cal.diffusion.shear_rate;
+  if (cal.diffusion_from_default) {
+    content.diffusion.identifiable = false;
+    content.diffusion.reason = "the MSD fits were not identifiable; the run used the published A = 0.042";
+  }
+  const auto& k = best->spec.kinematics;
+  const auto table = [](const continuum::Table& t) { return calibration::Table1D{t.z, t.value}; };
+  if (k.shear_rate) content.shear_rate = table(k.shear_rate->table);
+  if (k.temperature) content.temperature = table(k.temperature->table);
+  if (k.pressure) content.pressure = table(k.pressure->table);
+  if (k.solid_fraction) content.solid_fraction = table(k.solid_fraction->table);
+  Json candidates = Json::object();
   for (const auto& cand : cal.candidates) {
-    laws[cand.name] = cand.fit.to_json();
-    laws[cand.name]["law"] = cand.terms;
+    candidates[cand.name] = cand.fit.to_json();
+    candidates[cand.name]["law"] = cand.terms;
   }
   Json local = Json::object();
   for (const auto& law : cal.laws) local[law.name] = law.fit.to_json();
-  Json diffusion = {{"shear_rate", cal.diffusion.shear_rate.to_json()},
-                    {"temperature", cal.diffusion.temperature.to_json()},
-                    {"preferred", cal.diffusion.preferred},
-                    {"used", {{"law", cal.diffusion_law}, {"coefficient", cal.diffusion_coefficient},
-                              {"from_default", cal.diffusion_from_default}}}};
-  Json best;
-  for (const auto& cand : cal.candidates)
-    if (cand.name == cal.preferred) best = continuum_block(cand.spec);
-  return {{"schema", 1},
-          {"kind", "granseg closure"},
-          {"data_hash", bed.data_hash},
-          {"fit_window", {{"records", cal.fit_records}, {"t_start", bed.times.front()}, {"t_end", cal.fit_end_time}}},
-          {"bed", {{"H", bed.H}, {"z_offset_in_dem", bed.z_offset}, {"R", bed.R}, {"d_S", bed.d_S}, {"U", bed.U}}},
-          {"kinematics",
-           {{"velocity", cal.kinematics.velocity.to_json()},
-            {"velocity_with_floor", cal.kinematics.velocity_floor.to_json()},
-            {"floor_preferred", cal.kinematics.floor_preferred},
-            {"temperature_law", cal.kinematics.temperature_law.to_json()}}},
-          {"diffusion", diffusion},
-          {"segregation", laws},
-          {"local_regressions", local},
-          {"preferred", cal.preferred},
-          {"continuum", best},
-          {"settings", resolved_settings},
-          {"provenance", provenance_json()}};
+  content.fits = {
+      {"fit_window", {{"records", cal.fit_records}, {"t_start", bed.times.front()}, {"t_end", cal.fit_end_time}}},
+      {"bed", {{"z_offset_in_dem", bed.z_offset}, {"U", bed.U}}},
+      {"velocity", cal.kinematics.velocity.to_json()},
+      {"velocity_with_floor", cal.kinematics.velocity_floor.to_json()},
+      {"temperature_law", cal.kinematics.temperature_law.to_json()},
+      {"diffusion_shear_rate", cal.diffusion.shear_rate.to_json()},
+      {"diffusion_temperature", cal.diffusion.temperature.to_json()},
+      {"candidates", candidates},
+      {"local_regressions", local},
+      {"continuum", continuum_block(best->spec)}};
+  content.data_hash = bed.data_hash;
+  content.settings = resolved_settings;
+  return calibration::make_closure_json(content);
 }
 
 }  // namespace granseg::app::pipeline

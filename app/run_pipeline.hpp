@@ -107,7 +107,8 @@ struct Calibration {
 };
 Calibration calibrate(const BedData& bed, const RunSettings& settings);
 
-// The closure file's JSON (values, errors, units, covariance, quality, data hash, settings).
+// The closure file (calibration/closure_file.hpp) of the preferred law; every candidate, the
+// local regressions and the preferred law's runnable continuum block go under "fits".
 Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolved_settings);
 // A continuum block (continuum/CASE.md) for a candidate: the closure as a runnable case.
 Json continuum_block(const continuum::ContinuumCase& spec);

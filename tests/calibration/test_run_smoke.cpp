@@ -2,6 +2,7 @@
 // soft contacts, a short shear. It checks that the chain DEM -> calibrate -> continuum -> compare
 // -> report runs and leaves a complete report folder, and that bad input leaves none. Accuracy is
 // the benchmark's business (bench/pipeline/accuracy.sh), not this test's.
+#include "calibration/closure_file.hpp"
 #include "common/json_input.hpp"
 #include "continuum/case.hpp"
 
@@ -99,19 +100,15 @@ TEST_F(RunSmoke, TinySceneGivesACompleteReport) {
   for (const auto& entry : fs::directory_iterator(dir_))
     EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();
 
-  // The closure file: every fitted parameter has a value, an error and a unit, and the preferred
-  // law's continuum block is a valid continuum case (parsed by the continuum library itself).
-  const Json closure = read_json_file((report / "closure.json").string());
-  ASSERT_TRUE(closure.contains("segregation"));
-  ASSERT_TRUE(closure.contains("preferred"));
-  ASSERT_TRUE(closure["segregation"].contains(closure["preferred"].get<std::string>()));
+  // The closure file passes the calibration library's validator, names the preferred law with
+  // every parameter's value, error and unit, and its continuum block is a valid continuum case.
+  const Json closure = calibration::read_closure_file((report / "closure.json").string());
   EXPECT_FALSE(closure["data_hash"].get<std::string>().empty());
-  for (const auto& [law, fit] : closure["segregation"].items())
-    for (const auto& [name, p] : fit["parameters"].items()) {
-      EXPECT_TRUE(p.contains("value") && p.contains("standard_error") && p.contains("unit")) << law << "/" << name;
-    }
+  for (const auto& [name, p] : closure["segregation"]["parameters"].items())
+    EXPECT_TRUE(p.contains("value") && p.contains("standard_error") && p.contains("unit")) << name;
+  ASSERT_TRUE(closure["fits"]["candidates"].contains(closure["segregation"]["law"].get<std::string>()));
   Json resolved;
-  const JsonReader block(closure["continuum"], "/continuum", resolved);
+  const JsonReader block(closure["fits"]["continuum"], "/continuum", resolved);
   const continuum::ContinuumCase spec = continuum::parse_continuum_case(block);
   EXPECT_GT(spec.H, 4.0);
   EXPECT_FALSE(spec.segregation.empty());
