@@ -255,11 +255,16 @@ Calibration calibrate(const BedData& bed, const RunSettings& settings) {
     cand.spec.time.outputs.clear();
     for (std::size_t k = 1; k < records; ++k) cand.spec.time.outputs.push_back(bed.times[k] - bed.times.front());
     cand.spec.time.t_end = cand.spec.time.outputs.back();
-    if (usable && std::isfinite(cand.fit.aic) && cand.fit.aic < best_aic) {
-      best_aic = cand.fit.aic;
-      cal.preferred = name;
-    }
     cal.candidates.push_back(std::move(cand));
+  }
+  // Preferred: the smallest AIC among the identifiable fits; among all finite fits when none is.
+  for (bool need_identifiable : {true, false}) {
+    for (const auto& cand : cal.candidates)
+      if ((cand.fit.identifiable || !need_identifiable) && std::isfinite(cand.fit.aic) && cand.fit.aic < best_aic) {
+        best_aic = cand.fit.aic;
+        cal.preferred = cand.name;
+      }
+    if (!cal.preferred.empty()) break;
   }
   if (cal.preferred.empty()) cal.preferred = cal.candidates.front().name;
   return cal;

@@ -123,7 +123,7 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
   md << "\nDiffusion used in every candidate: " << cal.diffusion_law << " law, coefficient "
      << num(cal.diffusion_coefficient)
      << (cal.diffusion_from_default ? " (the MSD fits were not identifiable: published A = 0.042 used)" : " (MSD fit)")
-     << ". Preferred segregation law by AIC on the fit window: **" << cal.preferred << "**.\n\n";
+     << ". Preferred segregation law (smallest AIC on the fit window among the identifiable inverse fits): **" << cal.preferred << "**.\n\n";
 
   md << "## Comparison per candidate law\n\nRMS of C_L(z) on the continuum cells. Free run: from the DEM's first "
         "profile over the whole run. Held-out forecast: from the DEM's profile at the end of the fit window. "
