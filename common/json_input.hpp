@@ -90,6 +90,9 @@ Json read_json_file(const std::string& path);
 // The closest candidate by edit distance, for "did you mean" hints (empty when none is close).
 std::string closest_name(const std::string& name, const std::vector<std::string>& candidates);
 
+// A number as messages print it: shortest form at `precision` significant digits.
+std::string format_number(double v, int precision = 12);
+
 // Text of a value for messages: numbers as written, strings quoted, long values shortened.
 std::string describe_value(const Json& value);
 

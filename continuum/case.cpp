@@ -11,13 +11,6 @@ namespace granseg::continuum {
 
 namespace {
 
-std::string text(double v) {
-  std::ostringstream out;
-  out.precision(12);
-  out << v;
-  return out.str();
-}
-
 [[noreturn]] void bad(const std::string& pointer, const std::string& message) {
   throw InputError(pointer + ": " + message);
 }
@@ -32,8 +25,8 @@ Table read_table(const JsonReader& reader, double H, Range value_range) {
                                         " values (one per z), got " + std::to_string(table.value.size()));
   }
   if (table.z.front() > 0.0 || table.z.back() < H) {
-    bad(reader.pointer_of("z"), "the table must cover [0, H] = [0, " + text(H) + "], got [" +
-                                    text(table.z.front()) + ", " + text(table.z.back()) + "]");
+    bad(reader.pointer_of("z"), "the table must cover [0, H] = [0, " + format_number(H) + "], got [" +
+                                    format_number(table.z.front()) + ", " + format_number(table.z.back()) + "]");
   }
   return table;
 }
@@ -139,9 +132,9 @@ TimeSpec read_time(const JsonReader& reader) {
   if (reader.has("outputs") && reader.raw("outputs").is_array()) {
     time.outputs = reader.increasing("outputs", 1);
     if (time.outputs.front() <= 0.0 || time.outputs.back() > time.t_end) {
-      bad(reader.pointer_of("outputs"), "output times must lie in (0, t_end = " + text(time.t_end) +
-                                            "], got [" + text(time.outputs.front()) + ", " +
-                                            text(time.outputs.back()) + "]");
+      bad(reader.pointer_of("outputs"), "output times must lie in (0, t_end = " + format_number(time.t_end) +
+                                            "], got [" + format_number(time.outputs.front()) + ", " +
+                                            format_number(time.outputs.back()) + "]");
     }
     if (time.outputs.back() < time.t_end) time.outputs.push_back(time.t_end);
   } else {
@@ -176,7 +169,7 @@ void require_fields(const ContinuumCase& spec, const std::string& kinematics_poi
 }
 
 void check_range(const std::string& pointer, double value, Range range) {
-  if (!range.contains(value)) bad(pointer, "expected " + range.describe() + ", got " + text(value));
+  if (!range.contains(value)) bad(pointer, "expected " + range.describe() + ", got " + format_number(value));
 }
 
 void check_table(const std::string& pointer, const Table& t, double H, Range range) {
@@ -185,7 +178,7 @@ void check_table(const std::string& pointer, const Table& t, double H, Range ran
   }
   for (std::size_t i = 0; i < t.z.size(); ++i) {
     if (!std::isfinite(t.z[i]) || (i > 0 && !(t.z[i] > t.z[i - 1]))) {
-      bad(pointer + "/z/" + std::to_string(i), "values must be finite and strictly increase, got " + text(t.z[i]));
+      bad(pointer + "/z/" + std::to_string(i), "values must be finite and strictly increase, got " + format_number(t.z[i]));
     }
     check_range(pointer + "/value/" + std::to_string(i), t.value[i], range);
   }
@@ -265,7 +258,7 @@ ContinuumCase parse_continuum_case(const JsonReader& block) {
   if (spec.initial.kind == InitialSpec::Kind::table) {
     spec.c_mean = DiscreteModel::initial_mean(spec);
     if (!(spec.c_mean > 0.0 && spec.c_mean < 1.0)) {
-      bad(block.pointer() + "/initial/value", "the table's mean concentration must lie in (0, 1), got " + text(spec.c_mean));
+      bad(block.pointer() + "/initial/value", "the table's mean concentration must lie in (0, 1), got " + format_number(spec.c_mean));
     }
   }
   check_continuum_case(spec);
@@ -284,7 +277,7 @@ void check_continuum_case(const ContinuumCase& spec) {
     const double smallest_share = std::pow(std::min(spec.grid.ratio, 1.0 / spec.grid.ratio),
                                            static_cast<double>(spec.grid.cells));
     if (!(smallest_share > 1e-12)) {
-      bad(root + "/grid/ratio", "cells of ratio " + text(spec.grid.ratio) + " over " + std::to_string(spec.grid.cells) +
+      bad(root + "/grid/ratio", "cells of ratio " + format_number(spec.grid.ratio) + " over " + std::to_string(spec.grid.cells) +
                                     " cells span more than 12 decades");
     }
   }
@@ -294,8 +287,8 @@ void check_continuum_case(const ContinuumCase& spec) {
     check_range(root + "/initial/below", init.step_below, Range::closed(0.0, 1.0));
     const double above = (spec.c_mean * spec.H - init.step_below * init.step_z) / (spec.H - init.step_z);
     if (!(above >= 0.0 && above <= 1.0)) {
-      bad(root + "/initial/below", "with c_mean = " + text(spec.c_mean) + " the concentration above z would be " +
-                                       text(above) + ", outside [0, 1]; got below = " + text(init.step_below));
+      bad(root + "/initial/below", "with c_mean = " + format_number(spec.c_mean) + " the concentration above z would be " +
+                                       format_number(above) + ", outside [0, 1]; got below = " + format_number(init.step_below));
     }
   }
   if (init.kind == InitialSpec::Kind::table) check_table(root + "/initial", init.table, spec.H, Range::closed(0.0, 1.0));
@@ -381,7 +374,7 @@ void check_time(const TimeSpec& t, const std::string& root) {
   if (t.outputs.empty() || t.outputs.back() != t.t_end) bad(root + "/time/outputs", "the last output time must be t_end");
   for (std::size_t i = 0; i < t.outputs.size(); ++i) {
     if (!(t.outputs[i] > (i == 0 ? 0.0 : t.outputs[i - 1]))) {
-      bad(root + "/time/outputs/" + std::to_string(i), "output times must be > 0 and strictly increase, got " + text(t.outputs[i]));
+      bad(root + "/time/outputs/" + std::to_string(i), "output times must be > 0 and strictly increase, got " + format_number(t.outputs[i]));
     }
   }
   check_range(root + "/time/stop_tolerance", t.stop_tolerance, Range::non_negative());

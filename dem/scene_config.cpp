@@ -16,12 +16,7 @@ double sphere_mass(double diameter) { return diameter * diameter * diameter; }
 
 namespace {
 
-std::string format(double v) {
-  std::ostringstream out;
-  out.precision(6);
-  out << v;
-  return out.str();
-}
+std::string format(double v) { return format_number(v, 6); }
 
 StartPattern parse_start(const std::string& name) {
   if (name == "inverse") return StartPattern::inverse;
