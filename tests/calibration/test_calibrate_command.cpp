@@ -60,8 +60,11 @@ void write_dumps(const fs::path& dir, std::size_t steps) {
 
 class CalibrateCommand : public ::testing::Test {
  protected:
-  fs::path dir = fs::temp_directory_path() / "granseg_calibrate_command";
+  // One folder per test: CTest runs the tests of this fixture concurrently.
+  fs::path dir;
   void SetUp() override {
+    dir = fs::temp_directory_path() /
+          ("granseg_calibrate_command_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     write_dumps(dir, 10);

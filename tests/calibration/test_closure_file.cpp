@@ -50,8 +50,11 @@ ClosureContent content() {
 
 class ClosureFile : public ::testing::Test {
  protected:
-  fs::path dir = fs::temp_directory_path() / "granseg_closure_test";
+  // One folder per test: CTest runs the tests of this fixture concurrently.
+  fs::path dir;
   void SetUp() override {
+    dir = fs::temp_directory_path() /
+          ("granseg_closure_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir);
     fs::create_directories(dir);
   }
