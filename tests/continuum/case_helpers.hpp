@@ -2,6 +2,12 @@
 // Builders of continuum cases for the tests: the benchmark anchor as JSON, parsed like a file.
 #include "common/case_document.hpp"
 #include "continuum/case.hpp"
+#include "continuum/solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -38,6 +44,25 @@ inline double logistic_profile(double z, double H, double c_mean, double ell) {
   const double log_a = ell * 0 + std::log(std::expm1(H / ell) - std::expm1(c_mean * H / ell)) - std::log(std::expm1(c_mean * H / ell));
   const double z0 = ell * log_a;
   return 1.0 / (1.0 + std::exp(-(z - z0) / ell));
+}
+
+// Every record of `r` keeps the initial mass (relative) and 0 <= c <= 1, within the tolerances.
+inline void expect_mass_and_bounds(const ContinuumResult& r, double mass_tolerance, double bound_tolerance,
+                                   const std::string& label = "") {
+  double m0 = 0.0;
+  for (std::size_t i = 0; i < r.cells(); ++i) m0 += r.widths[i] * r.profile(0)[i];
+  for (std::size_t k = 0; k < r.records(); ++k) {
+    double m = 0.0, lo = 1.0, hi = 0.0;
+    for (std::size_t i = 0; i < r.cells(); ++i) {
+      const double c = r.profile(k)[i];
+      m += r.widths[i] * c;
+      lo = std::min(lo, c);
+      hi = std::max(hi, c);
+    }
+    EXPECT_LT(std::fabs(m - m0) / m0, mass_tolerance) << label << " record " << k;
+    EXPECT_GE(lo, -bound_tolerance) << label << " record " << k;
+    EXPECT_LE(hi, 1.0 + bound_tolerance) << label << " record " << k;
+  }
 }
 
 }  // namespace granseg::continuum::testing

@@ -59,20 +59,7 @@ TEST(StressMatrix, EveryRunFinishesWithMassAndBoundsOrFailsClearly) {
     try {
       const ContinuumResult r = solve(spec);
       EXPECT_NO_THROW(check_finite(r)) << label;
-      double m0 = 0.0;
-      for (std::size_t i = 0; i < r.cells(); ++i) m0 += r.widths[i] * r.profile(0)[i];
-      for (std::size_t k = 0; k < r.records(); ++k) {
-        double m = 0.0, lo = 1.0, hi = 0.0;
-        for (std::size_t i = 0; i < r.cells(); ++i) {
-          const double c = r.profile(k)[i];
-          m += r.widths[i] * c;
-          lo = std::min(lo, c);
-          hi = std::max(hi, c);
-        }
-        EXPECT_LT(std::fabs(m - m0) / m0, 1e-12) << label << " record " << k;
-        EXPECT_GE(lo, -1e-14) << label << " record " << k;
-        EXPECT_LE(hi, 1.0 + 1e-14) << label << " record " << k;
-      }
+      testing::expect_mass_and_bounds(r, 1e-12, 1e-14, label);
       std::printf("%s: %ld steps, %.1f ms\n", label.c_str(), r.stats.steps, 1e3 * r.stats.wall_seconds);
     } catch (const RunError& e) {
       const std::string message = e.what();

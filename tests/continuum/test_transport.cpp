@@ -54,23 +54,6 @@ TEST(Transport, FrontsFollowRankineHugoniotWithoutDiffusion) {
   }
 }
 
-void expect_mass_and_bounds(const ContinuumResult& r, double mass_tolerance, double bound_tolerance) {
-  double m0 = 0.0;
-  for (std::size_t i = 0; i < r.cells(); ++i) m0 += r.widths[i] * r.profile(0)[i];
-  for (std::size_t k = 0; k < r.records(); ++k) {
-    double m = 0.0, lo = 1.0, hi = 0.0;
-    for (std::size_t i = 0; i < r.cells(); ++i) {
-      const double c = r.profile(k)[i];
-      m += r.widths[i] * c;
-      lo = std::min(lo, c);
-      hi = std::max(hi, c);
-    }
-    EXPECT_LT(std::fabs(m - m0) / m0, mass_tolerance) << "record " << k;
-    EXPECT_GE(lo, -bound_tolerance) << "record " << k;
-    EXPECT_LE(hi, 1.0 + bound_tolerance) << "record " << k;
-  }
-}
-
 TEST(Transport, MassIsConservedAndBoundsHeld) {
   for (const double c_mean : {0.05, 0.5, 0.9}) {
     ContinuumCase spec = testing::anchor_case(200);
@@ -78,7 +61,7 @@ TEST(Transport, MassIsConservedAndBoundsHeld) {
     spec.d_mean.reset();
     spec.factors.asymmetry_alpha = 0.4;
     const ContinuumResult r = solve(spec);
-    expect_mass_and_bounds(r, 1e-12, 1e-14);
+    testing::expect_mass_and_bounds(r, 1e-12, 1e-14);
   }
 }
 
