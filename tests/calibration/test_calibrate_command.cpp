@@ -1,5 +1,6 @@
 // `granseg calibrate` through the real executable: a LAMMPS dump in, a valid closure file out;
 // bad input gives exit 2, one message naming the file and line, and no closure file.
+#include "temp_folder_test.hpp"
 #include "calibration/closure_file.hpp"
 
 #include <gtest/gtest.h>
@@ -58,18 +59,13 @@ void write_dumps(const fs::path& dir, std::size_t steps) {
   }
 }
 
-class CalibrateCommand : public ::testing::Test {
+class CalibrateCommand : public testing::TempFolderTest {
  protected:
-  // One folder per test: CTest runs the tests of this fixture concurrently.
-  fs::path dir;
+  CalibrateCommand() : TempFolderTest("granseg_calibrate_command_") {}
   void SetUp() override {
-    dir = fs::temp_directory_path() /
-          ("granseg_calibrate_command_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    TempFolderTest::SetUp();
     write_dumps(dir, 10);
   }
-  void TearDown() override { fs::remove_all(dir); }
 };
 
 TEST_F(CalibrateCommand, WritesAClosureThatValidates) {

@@ -1,3 +1,4 @@
+#include "temp_folder_test.hpp"
 #include "calibration/closure_file.hpp"
 
 #include "common/case_document.hpp"
@@ -48,17 +49,9 @@ ClosureContent content() {
   return c;
 }
 
-class ClosureFile : public ::testing::Test {
+class ClosureFile : public testing::TempFolderTest {
  protected:
-  // One folder per test: CTest runs the tests of this fixture concurrently.
-  fs::path dir;
-  void SetUp() override {
-    dir = fs::temp_directory_path() /
-          ("granseg_closure_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
+  ClosureFile() : TempFolderTest("granseg_closure_test_") {}
 
   // The edited closure must fail validation with a message naming `pointer`.
   void expect_invalid(const std::function<void(Json&)>& edit, const std::string& pointer) {

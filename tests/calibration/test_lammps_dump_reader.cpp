@@ -1,3 +1,4 @@
+#include "temp_folder_test.hpp"
 #include "calibration/lammps_dump_reader.hpp"
 
 #include "common/errors.hpp"
@@ -13,16 +14,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class DumpFiles : public ::testing::Test {
+class DumpFiles : public testing::TempFolderTest {
  protected:
-  fs::path dir;
-  void SetUp() override {
-    dir = fs::temp_directory_path() /
-          ("granseg_dump_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
+  DumpFiles() : TempFolderTest("granseg_dump_") {}
 
   std::string write(const std::string& name, const std::string& text) {
     const auto path = (dir / name).string();

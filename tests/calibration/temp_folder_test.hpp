@@ -1,0 +1,28 @@
+#pragma once
+// A fixture that gives each test its own empty folder, removed afterwards. One folder per test,
+// named after the test, because CTest runs the tests of one fixture concurrently.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace granseg::calibration::testing {
+
+class TempFolderTest : public ::testing::Test {
+ protected:
+  explicit TempFolderTest(std::string prefix) : prefix_(std::move(prefix)) {}
+  void SetUp() override {
+    dir = std::filesystem::temp_directory_path() /
+          (prefix_ + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir); }
+
+  std::filesystem::path dir;
+
+ private:
+  std::string prefix_;
+};
+
+}  // namespace granseg::calibration::testing
