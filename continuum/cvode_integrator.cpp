@@ -1,6 +1,7 @@
 #include "continuum/cvode_integrator.hpp"
 
 #include "common/errors.hpp"
+#include "continuum/sundials_kernels.hpp"
 
 #include <cvodes/cvodes.h>
 #include <cvodes/cvodes_proj.h>
@@ -74,21 +75,32 @@ struct CvodeIntegrator::Handles {
   }
 };
 
-CvodeIntegrator::CvodeIntegrator() : h_(std::make_unique<Handles>()) {}
+CvodeIntegrator::CvodeIntegrator(Kernels kernels) : h_(std::make_unique<Handles>()), kernels_(kernels) {}
 CvodeIntegrator::~CvodeIntegrator() = default;
 
-void CvodeIntegrator::allocate(std::size_t n, double rtol, double atol, const double* y0, double t0) {
+void CvodeIntegrator::allocate(std::size_t n, const double* y0, double t0) {
   h_->release();
   const auto length = static_cast<sunindextype>(n);
+  const bool own_kernels = kernels_ == Kernels::granseg;
   h_->y = check_pointer(N_VNew_Serial(length, h_->context), "N_VNew_Serial");
   h_->dky = check_pointer(N_VNew_Serial(length, h_->context), "N_VNew_Serial");
+  // Before CVodeInit, so that every work vector CVODE clones from y carries the same kernels.
+  if (own_kernels) {
+    sundials_kernels::install_vector_kernels(h_->y);
+    sundials_kernels::install_vector_kernels(h_->dky);
+  }
   std::copy(y0, y0 + n, N_VGetArrayPointer(h_->y));
   h_->cvode = check_pointer(CVodeCreate(CV_BDF, h_->context), "CVodeCreate");
   check_flag(CVodeInit(h_->cvode, rhs_callback, t0, h_->y), "CVodeInit");
   check_flag(CVodeSetUserData(h_->cvode, this), "CVodeSetUserData");
-  check_flag(CVodeSStolerances(h_->cvode, rtol, atol), "CVodeSStolerances");
   h_->matrix = check_pointer(SUNBandMatrix(length, 1, 1, h_->context), "SUNBandMatrix");
-  h_->solver = check_pointer(SUNLinSol_Band(h_->y, h_->matrix, h_->context), "SUNLinSol_Band");
+  if (own_kernels) {
+    sundials_kernels::install_band_matrix_kernels(h_->matrix);
+    h_->solver = check_pointer(sundials_kernels::make_tridiagonal_solver(h_->y, h_->matrix, h_->context),
+                               "make_tridiagonal_solver");
+  } else {
+    h_->solver = check_pointer(SUNLinSol_Band(h_->y, h_->matrix, h_->context), "SUNLinSol_Band");
+  }
   check_flag(CVodeSetLinearSolver(h_->cvode, h_->solver, h_->matrix), "CVodeSetLinearSolver");
   check_flag(CVodeSetJacFn(h_->cvode, jacobian_callback), "CVodeSetJacFn");
   check_flag(CVodeSetErrHandlerFn(h_->cvode, silent_error_handler, nullptr), "CVodeSetErrHandlerFn");
@@ -100,18 +112,31 @@ void CvodeIntegrator::allocate(std::size_t n, double rtol, double atol, const do
   upper_.assign(n, 0.0);
 }
 
-void CvodeIntegrator::initialize(OdeSystem& system, double t0, const double* y0, double rtol, double atol) {
+void CvodeIntegrator::initialize(OdeSystem& system, double t0, const double* y0, const IntegratorSettings& settings) {
   system_ = &system;
   pending_ = nullptr;
   hit_step_limit_ = false;
   const std::size_t n = system.size();
   if (h_->cvode == nullptr || n != n_) {
-    allocate(n, rtol, atol, y0, t0);
-    return;
+    allocate(n, y0, t0);
+  } else {
+    std::copy(y0, y0 + n, N_VGetArrayPointer(h_->y));
+    check_flag(CVodeReInit(h_->cvode, t0, h_->y), "CVodeReInit");
   }
-  std::copy(y0, y0 + n, N_VGetArrayPointer(h_->y));
-  check_flag(CVodeReInit(h_->cvode, t0, h_->y), "CVodeReInit");
-  check_flag(CVodeSStolerances(h_->cvode, rtol, atol), "CVodeSStolerances");
+  apply(settings);
+}
+
+// Set on every (re)start: a reused integrator may run a case with other settings.
+void CvodeIntegrator::apply(const IntegratorSettings& settings) {
+  check_flag(CVodeSStolerances(h_->cvode, settings.rtol, settings.atol), "CVodeSStolerances");
+  check_flag(CVodeSetMaxOrd(h_->cvode, settings.max_order), "CVodeSetMaxOrd");
+  // The analytic tridiagonal Jacobian costs about one right-hand side, so it is re-evaluated at
+  // every Newton-matrix update by default (CVODE's default reuses it for 51 steps): with a
+  // current Jacobian the corrections, and with them CVODE's error estimate, are those of the
+  // converged corrector, which on the anchor halves the steps and removes most error-test
+  // failures at loose tolerances.
+  check_flag(CVodeSetJacEvalFrequency(h_->cvode, settings.jacobian_frequency), "CVodeSetJacEvalFrequency");
+  check_flag(CVodeSetLSetupFrequency(h_->cvode, settings.setup_frequency), "CVodeSetLSetupFrequency");
 }
 
 void CvodeIntegrator::set_stop_time(double t) { check_flag(CVodeSetStopTime(h_->cvode, t), "CVodeSetStopTime"); }
@@ -153,6 +178,8 @@ void CvodeIntegrator::derivative(double t, std::vector<double>& dydt) {
 IntegratorCounters CvodeIntegrator::counters() const {
   IntegratorCounters c;
   long jac = 0, rhs_ls = 0;
+  check_flag(CVodeGetNumLinSolvSetups(h_->cvode, &c.linear_setups), "CVodeGetNumLinSolvSetups");
+  check_flag(CVodeGetNumNonlinSolvIters(h_->cvode, &c.nonlinear_iterations), "CVodeGetNumNonlinSolvIters");
   check_flag(CVodeGetNumSteps(h_->cvode, &c.steps), "CVodeGetNumSteps");
   check_flag(CVodeGetNumRhsEvals(h_->cvode, &c.rhs_evaluations), "CVodeGetNumRhsEvals");
   check_flag(CVodeGetNumJacEvals(h_->cvode, &jac), "CVodeGetNumJacEvals");

@@ -32,20 +32,34 @@ class OdeSystem {
   }
 };
 
+// CVODE's tolerances and the optional inputs granseg sets (continuum/CASE.md, "solver").
+struct IntegratorSettings {
+  double rtol = 1e-8, atol = 1e-12;
+  int max_order = 5;             // BDF order limit (CVodeSetMaxOrd), 1..5
+  long setup_frequency = 5;      // steps between Newton-matrix updates (CVodeSetLSetupFrequency)
+  long jacobian_frequency = 1;   // steps between Jacobian evaluations (CVodeSetJacEvalFrequency)
+};
+
+// Which implementation of the vector, band-matrix and band-solver kernels CVODE runs on:
+// granseg's compiled ones (continuum/sundials_kernels.hpp, the default) or the library's own.
+// Both give bit-identical results; the choice exists so that tests can show it.
+enum class Kernels { granseg, sundials };
+
 struct IntegratorCounters {
   long steps = 0, rhs_evaluations = 0, jacobian_evaluations = 0;
   long nonlinear_failures = 0, error_test_failures = 0;
+  long linear_setups = 0, nonlinear_iterations = 0;
 };
 
 class CvodeIntegrator {
  public:
-  CvodeIntegrator();
+  explicit CvodeIntegrator(Kernels kernels = Kernels::granseg);
   ~CvodeIntegrator();
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
   // (Re)starts at t0 from y0; memory is reused when the size is unchanged (CVodeReInit).
-  void initialize(OdeSystem& system, double t0, const double* y0, double rtol, double atol);
+  void initialize(OdeSystem& system, double t0, const double* y0, const IntegratorSettings& settings);
   void set_stop_time(double t);
   void set_max_steps(long steps);
   // One CVode call towards t_out (CV_ONE_STEP or CV_NORMAL); returns the time reached. With a
@@ -66,12 +80,14 @@ class CvodeIntegrator {
  private:
   struct Handles;
   std::unique_ptr<Handles> h_;
+  Kernels kernels_;
   OdeSystem* system_ = nullptr;
   std::size_t n_ = 0;
   std::vector<double> lower_, diag_, upper_;
   std::exception_ptr pending_;
   bool hit_step_limit_ = false;
-  void allocate(std::size_t n, double rtol, double atol, const double* y0, double t0);
+  void allocate(std::size_t n, const double* y0, double t0);
+  void apply(const IntegratorSettings& settings);
 };
 
 }  // namespace granseg::continuum
