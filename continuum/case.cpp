@@ -152,6 +152,9 @@ SolverSpec read_solver(const JsonReader& reader) {
   solver.atol = reader.number("atol", 1e-12, Range::positive());
   solver.max_steps = reader.integer("max_steps", 200000, 1, 1000000000);
   solver.max_wall_seconds = reader.number("max_wall_seconds", 600.0, Range::positive());
+  solver.max_order = reader.integer("max_order", 5, 1, 5);
+  solver.setup_frequency = reader.integer("setup_frequency", 5, 1, 1000000);
+  solver.jacobian_frequency = reader.integer("jacobian_frequency", 1, 1, 1000000);
   reader.finish();
   return solver;
 }
@@ -365,6 +368,9 @@ void check_continuum_case(const ContinuumCase& spec) {
   check_range(root + "/solver/atol", spec.solver.atol, Range::positive());
   if (spec.solver.max_steps < 1) bad(root + "/solver/max_steps", "expected an integer >= 1");
   check_range(root + "/solver/max_wall_seconds", spec.solver.max_wall_seconds, Range::positive());
+  if (spec.solver.max_order < 1 || spec.solver.max_order > 5) bad(root + "/solver/max_order", "expected an integer in [1, 5]");
+  if (spec.solver.setup_frequency < 1) bad(root + "/solver/setup_frequency", "expected an integer >= 1");
+  if (spec.solver.jacobian_frequency < 1) bad(root + "/solver/jacobian_frequency", "expected an integer >= 1");
 }
 
 namespace {

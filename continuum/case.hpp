@@ -97,6 +97,9 @@ struct SolverSpec {
   double atol = 1e-12;
   long max_steps = 200000;      // over the whole run
   double max_wall_seconds = 600;
+  long max_order = 5;           // BDF order limit
+  long setup_frequency = 5;     // steps between Newton-matrix updates
+  long jacobian_frequency = 1;  // steps between Jacobian evaluations
 };
 
 struct ContinuumCase {

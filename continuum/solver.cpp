@@ -134,7 +134,13 @@ ContinuumResult TransientSolver::run(const ContinuumCase& spec, const std::vecto
 
   ModelSystem system(model, spec.solver.max_wall_seconds);
   CvodeIntegrator& integrator = impl_->integrator;
-  integrator.initialize(system, 0.0, c0.data(), spec.solver.rtol, spec.solver.atol);
+  IntegratorSettings settings;
+  settings.rtol = spec.solver.rtol;
+  settings.atol = spec.solver.atol;
+  settings.max_order = static_cast<int>(spec.solver.max_order);
+  settings.setup_frequency = spec.solver.setup_frequency;
+  settings.jacobian_frequency = spec.solver.jacobian_frequency;
+  integrator.initialize(system, 0.0, c0.data(), settings);
   const bool watch_rate = spec.time.stop_tolerance > 0.0;
   std::vector<double> rate;
   double t = 0.0;
