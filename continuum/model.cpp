@@ -82,7 +82,6 @@ std::vector<double> initial_profile(const ContinuumCase& spec, const Grid& grid)
 
 ClosureScales closure_scales(const ContinuumCase& spec, const std::vector<double>& z) {
   const FieldNeeds needs = required_fields(spec);
-  const std::vector<PointKinematics> points = evaluate_kinematics(spec, needs, z);
   const auto& diffusion = find_diffusion_term(spec.diffusion.name, "/continuum/diffusion/term");
   std::vector<const SegregationTermInfo*> terms;
   for (const auto& term : spec.segregation) terms.push_back(&find_segregation_term(term.name, "/continuum/segregation"));
@@ -90,19 +89,31 @@ ClosureScales closure_scales(const ContinuumCase& spec, const std::vector<double
   scales.dbar_exponent = diffusion.dbar_exponent;
   scales.q0.resize(z.size());
   scales.K.resize(z.size());
-  for (std::size_t f = 0; f < z.size(); ++f) {
-    double q = 0.0;
-    for (std::size_t t = 0; t < terms.size(); ++t) q += terms[t]->q(spec.segregation[t].parameters.data(), points[f]);
-    if (spec.factors.pressure_reference) {
-      q *= pressure_weakening(points[f].p, *spec.factors.pressure_reference, spec.factors.pressure_exponent);
+  // The kinematics in blocks: the per-point fields of every height at once would be a temporary
+  // of 56 bytes per point, which from about 2400 points on (the steady solver's 3 (N-1) heights
+  // at N = 800) crosses glibc's mmap threshold and costs fresh, zeroed pages on every call.
+  constexpr std::size_t block = 512;
+  std::vector<double> heights;
+  heights.reserve(std::min(block, z.size()));
+  for (std::size_t start = 0; start < z.size(); start += block) {
+    const std::size_t end = std::min(z.size(), start + block);
+    heights.assign(z.begin() + static_cast<std::ptrdiff_t>(start), z.begin() + static_cast<std::ptrdiff_t>(end));
+    const std::vector<PointKinematics> points = evaluate_kinematics(spec, needs, heights);
+    for (std::size_t f = start; f < end; ++f) {
+      const PointKinematics& point = points[f - start];
+      double q = 0.0;
+      for (std::size_t t = 0; t < terms.size(); ++t) q += terms[t]->q(spec.segregation[t].parameters.data(), point);
+      if (spec.factors.pressure_reference) {
+        q *= pressure_weakening(point.p, *spec.factors.pressure_reference, spec.factors.pressure_exponent);
+      }
+      const double K = diffusion.coefficient(spec.diffusion.parameters.data(), point);
+      if (!std::isfinite(q) || !std::isfinite(K) || K < 0.0) {
+        throw InputError("/continuum: the closures give q = " + std::to_string(q) + ", D/dbar^m = " + std::to_string(K) +
+                         " at z = " + std::to_string(z[f]) + " (check the kinematic fields and term parameters)");
+      }
+      scales.q0[f] = q;
+      scales.K[f] = K;
     }
-    const double K = diffusion.coefficient(spec.diffusion.parameters.data(), points[f]);
-    if (!std::isfinite(q) || !std::isfinite(K) || K < 0.0) {
-      throw InputError("/continuum: the closures give q = " + std::to_string(q) + ", D/dbar^m = " + std::to_string(K) +
-                       " at z = " + std::to_string(z[f]) + " (check the kinematic fields and term parameters)");
-    }
-    scales.q0[f] = q;
-    scales.K[f] = K;
   }
   return scales;
 }

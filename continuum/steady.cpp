@@ -39,6 +39,10 @@ double find_shift(Mass mass, double lo, double hi, double start) {
     const MassMismatch m = mass(s);
     if (m.value == 0.0) return s;
     if (m.value < 0.0) lo = s; else hi = s;
+    // Converged when the Newton step is below the tolerance. Tested before the bracket check:
+    // a step under half an ulp leaves next == s == lo (or hi), which the check would otherwise
+    // turn into a bisection of the whole remaining bracket (about 20 more mass evaluations).
+    if (m.slope > 0.0 && std::fabs(m.value / m.slope) <= 1e-15 * (1.0 + std::fabs(s))) return s - m.value / m.slope;
     double next = m.slope > 0.0 ? s - m.value / m.slope : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
     if (std::fabs(next - s) <= 1e-15 * (1.0 + std::fabs(s)) || hi - lo <= 1e-15 * (1.0 + std::fabs(s))) return next;
@@ -59,42 +63,51 @@ double ratio(double q, double D) {
   return q > 0.0 ? HUGE_VAL : -HUGE_VAL;
 }
 
-// Logit increments between neighbouring centres for q/D independent of c (3-point Gauss-Legendre).
-std::vector<double> logit_increments(const ContinuumCase& spec, const Grid& grid) {
+// U_i = u_i - u_0 for q/D independent of c: the logit increments between neighbouring centres
+// (3-point Gauss-Legendre of q/D), summed upwards. The closures are evaluated for a block of
+// intervals at a time, so the only array of the grid's size is U itself.
+std::vector<double> relative_logits(const ContinuumCase& spec, const Grid& grid) {
   const std::size_t n = grid.size();
   static const double node = std::sqrt(0.6);
-  std::vector<double> z;
-  z.reserve(3 * (n - 1));
-  for (std::size_t i = 0; i + 1 < n; ++i) {
-    const double mid = 0.5 * (grid.centres[i] + grid.centres[i + 1]);
-    const double half = 0.5 * (grid.centres[i + 1] - grid.centres[i]);
-    z.push_back(mid - node * half);
-    z.push_back(mid);
-    z.push_back(mid + node * half);
-  }
-  const ClosureScales scales = closure_scales(spec, z);
+  constexpr std::size_t block = 128;  // intervals per closure evaluation
   const double d = dbar_of(spec, 0.0);
-  const double dm = scales.dbar_exponent == 2 ? d * d : d;
-  std::vector<double> dU(n - 1);
-  for (std::size_t i = 0; i + 1 < n; ++i) {
-    const double half = 0.5 * (grid.centres[i + 1] - grid.centres[i]);
-    const double r0 = ratio(scales.q0[3 * i], scales.K[3 * i] * dm);
-    const double r1 = ratio(scales.q0[3 * i + 1], scales.K[3 * i + 1] * dm);
-    const double r2 = ratio(scales.q0[3 * i + 2], scales.K[3 * i + 2] * dm);
-    double step = half * (5.0 * r0 + 8.0 * r1 + 5.0 * r2) / 9.0;
-    if (std::isnan(step)) step = 0.0;
-    dU[i] = std::clamp(step, -saturated_logit, saturated_logit);
+  std::vector<double> U(n, 0.0);
+  std::vector<double> z;
+  z.reserve(3 * block);
+  for (std::size_t start = 0; start + 1 < n; start += block) {
+    const std::size_t end = std::min(n - 1, start + block);
+    z.clear();
+    for (std::size_t i = start; i < end; ++i) {
+      const double mid = 0.5 * (grid.centres[i] + grid.centres[i + 1]);
+      const double half = 0.5 * (grid.centres[i + 1] - grid.centres[i]);
+      z.push_back(mid - node * half);
+      z.push_back(mid);
+      z.push_back(mid + node * half);
+    }
+    const ClosureScales scales = closure_scales(spec, z);
+    const double dm = scales.dbar_exponent == 2 ? d * d : d;
+    for (std::size_t i = start; i < end; ++i) {
+      const std::size_t k = 3 * (i - start);
+      const double half = 0.5 * (grid.centres[i + 1] - grid.centres[i]);
+      const double r0 = ratio(scales.q0[k], scales.K[k] * dm);
+      const double r1 = ratio(scales.q0[k + 1], scales.K[k + 1] * dm);
+      const double r2 = ratio(scales.q0[k + 2], scales.K[k + 2] * dm);
+      double step = half * (5.0 * r0 + 8.0 * r1 + 5.0 * r2) / 9.0;
+      if (std::isnan(step)) step = 0.0;
+      U[i + 1] = U[i] + std::clamp(step, -saturated_logit, saturated_logit);
+    }
   }
-  return dU;
+  return U;
 }
 
-void fill_result(ContinuumResult& result, const Grid& grid, const std::vector<double>& c) {
-  result.z = grid.centres;
-  result.faces = grid.faces;
-  result.widths = grid.widths;
-  result.times = {0.0};
-  result.profiles = c;
+// The grid and the profile are moved into the result: no copies of grid-sized arrays.
+void fill_result(ContinuumResult& result, Grid&& grid, std::vector<double>&& c) {
   const Segregation s = segregation_index(grid, c.data());
+  result.z = std::move(grid.centres);
+  result.faces = std::move(grid.faces);
+  result.widths = std::move(grid.widths);
+  result.times = {0.0};
+  result.profiles = std::move(c);
   result.SI = {s.SI};
   result.COM_L = {s.COM_L};
   result.COM_S = {s.COM_S};
@@ -103,9 +116,7 @@ void fill_result(ContinuumResult& result, const Grid& grid, const std::vector<do
 
 std::vector<double> steady_independent_of_c(const ContinuumCase& spec, const Grid& grid) {
   const std::size_t n = grid.size();
-  const std::vector<double> dU = logit_increments(spec, grid);
-  std::vector<double> U(n, 0.0);
-  for (std::size_t i = 1; i < n; ++i) U[i] = U[i - 1] + dU[i - 1];
+  std::vector<double> U = relative_logits(spec, grid);
   const double target = spec.c_mean * spec.H;
   const auto [min_it, max_it] = std::minmax_element(U.begin(), U.end());
   double weighted = 0.0;
@@ -122,9 +133,8 @@ std::vector<double> steady_independent_of_c(const ContinuumCase& spec, const Gri
         return m;
       },
       -*max_it - saturated_logit, -*min_it + saturated_logit, start);
-  std::vector<double> c(n);
-  for (std::size_t i = 0; i < n; ++i) c[i] = logistic(s + U[i]);
-  return c;
+  for (double& u : U) u = logistic(s + u);  // U becomes the profile
+  return U;
 }
 
 // q/D depends on c (asymmetry or concentration-weighted dbar): RK4 in u with steps small enough
@@ -224,14 +234,14 @@ ContinuumResult solve_steady(const ContinuumCase& spec) {
   ContinuumCase as_steady = spec;
   as_steady.mode = ContinuumCase::Mode::steady;
   check_continuum_case(as_steady);
-  const Grid grid = make_grid(spec.grid, spec.H);
+  Grid grid = make_grid(spec.grid, spec.H);
   const bool independent = spec.factors.asymmetry_alpha == 0.0 && (spec.d_mean || spec.R == 1.0);
-  const std::vector<double> c = independent ? steady_independent_of_c(spec, grid) : steady_dependent_on_c(spec, grid);
+  std::vector<double> c = independent ? steady_independent_of_c(spec, grid) : steady_dependent_on_c(spec, grid);
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!std::isfinite(c[i])) throw RunError("steady solver: non-finite concentration in cell " + std::to_string(i));
   }
   ContinuumResult result;
-  fill_result(result, grid, c);
+  fill_result(result, std::move(grid), std::move(c));
   result.stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
 }
