@@ -21,6 +21,9 @@ class NeighbourList {
 
   // True when some sphere moved more than half the skin since the last build.
   bool needs_rebuild(const ParticleState& state) const;
+  // The same test from the largest squared displacement since the last build, when the caller
+  // has it already (the integrator measures it while it moves the spheres).
+  bool drift_needs_rebuild(double max_drift2) const { return !(max_drift2 <= 0.25 * skin_ * skin_); }
 
   // Wraps x into [0, L), optionally re-orders the grains along a space-filling order of the
   // cell grid (permuting every per-particle array of `state`), and rebuilds the list, carrying

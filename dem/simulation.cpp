@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace granseg::dem {
@@ -102,6 +103,7 @@ void Simulation::compute_forces_with(bool kick) {
     thread_side_high_.assign(nt, 0.0);
     thread_worst_i_.assign(nt, -1);
     thread_worst_j_.assign(nt, -1);
+    thread_non_finite_.assign(nt, -1);
   }
   double* worst_ratio = thread_worst_.data();
   std::int64_t* worst_a = thread_worst_i_.data();
@@ -171,8 +173,10 @@ void Simulation::compute_forces_with(bool kick) {
         f[j] -= c.force;
         ti -= ri * c.n_cross_ft;
         tq[j] -= rad[j] * c.n_cross_ft;
-        const double ratio = c.delta / (2.0 * std::min(ri, rad[j]));
-        if (ratio > worst) worst = ratio, wa = static_cast<std::int64_t>(i), wb = j;
+        // Overlap watch without a division per contact: the ratio is formed only when it grows.
+        const double smaller_diameter = 2.0 * std::min(ri, rad[j]);
+        if (c.delta > worst * smaller_diameter)
+          worst = c.delta / smaller_diameter, wa = static_cast<std::int64_t>(i), wb = j;
       }
       f[i] += fi;
       tq[i] += ti;
@@ -182,7 +186,9 @@ void Simulation::compute_forces_with(bool kick) {
     worst_b[t] = wb;
 #pragma omp barrier
     // Fixed-order reduction of the per-thread buffers, then side walls, gravity and damping.
+    // The finiteness watch rides along here, where every grain is touched anyway.
     double low = 0.0, high = 0.0;
+    std::int64_t first_bad = -1;
     const std::size_t rb = n * t / nt, re = n * (t + 1) / nt;
     for (std::size_t i = rb; i < re; ++i) {
       Vec3 fi = state_.force[i];
@@ -215,16 +221,21 @@ void Simulation::compute_forces_with(bool kick) {
           vel[i] += (half * inv_m[i]) * fi;
           omg[i] += (half * inv_i[i]) * ti;
         }
+        const Vec3 p = pos[i], v = vel[i], w = omg[i];
+        if (first_bad < 0 && !std::isfinite(p.x + p.y + p.z + v.x + v.y + v.z + w.x + w.y + w.z))
+          first_bad = static_cast<std::int64_t>(i);
       }
       state_.force[i] = fi;
       state_.torque[i] = ti;
     }
     side_low[t] = low;
     side_high[t] = high;
+    thread_non_finite_[t] = first_bad;
   }
 
   max_overlap_ratio_ = 0.0;
   worst_i_ = worst_j_ = -1;
+  non_finite_ = -1;
   wall_forces_ = WallForces{};
   for (int t = 0; t < nt; ++t) {
     if (worst_ratio[t] > max_overlap_ratio_) {
@@ -234,6 +245,7 @@ void Simulation::compute_forces_with(bool kick) {
     }
     wall_forces_.side_low_y += side_low[t];
     wall_forces_.side_high_y += side_high[t];
+    if (non_finite_ < 0) non_finite_ = thread_non_finite_[t];
   }
   for (std::size_t i = state_.bottom_begin(); i < state_.top_begin(); ++i) wall_forces_.bottom += state_.force[i];
   double lid_force = 0.0;
@@ -253,17 +265,26 @@ void Simulation::integrate_first_half() {
   const Vec3* tq = state_.torque.data();
   const double* inv_m = state_.inv_mass.data();
   const double* inv_i = state_.inv_inertia.data();
-#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1)
+  // The largest squared drift since the last list build comes out of the same pass, so the
+  // rebuild test needs no serial sweep over the particles.
+  const Vec3* ref = list_.reference.size() == state_.size() ? list_.reference.data() : nullptr;
+  double drift2 = ref ? 0.0 : std::numeric_limits<double>::infinity();
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1) reduction(max : drift2)
   for (std::size_t i = 0; i < n_flowing; ++i) {
     v[i] += (half * inv_m[i]) * f[i];
     x[i] += dt * v[i];
     w[i] += (half * inv_i[i]) * tq[i];
+    if (ref) drift2 = std::max(drift2, norm2(x[i] - ref[i]));
   }
   const double u = bottom_velocity();
   for (std::size_t i = state_.bottom_begin(); i < state_.top_begin(); ++i) {
     v[i] = {u, 0.0, 0.0};
     x[i].x += dt * u;
   }
+  // Wall spheres move rigidly: one of each wall stands for all.
+  if (ref && state_.n_bottom > 0)
+    drift2 = std::max(drift2, norm2(x[state_.bottom_begin()] - ref[state_.bottom_begin()]));
+  max_drift2_ = drift2;
   if (state_.n_top == 0) return;
   lid_.velocity += half * lid_net_force() / lid_.mass;
   lid_.z += dt * lid_.velocity;
@@ -271,6 +292,7 @@ void Simulation::integrate_first_half() {
     v[i] = {0.0, 0.0, lid_.velocity};
     x[i].z = lid_.z;
   }
+  if (ref) max_drift2_ = std::max(max_drift2_, norm2(x[state_.top_begin()] - ref[state_.top_begin()]));
 }
 
 double Simulation::lid_net_force() const {
@@ -300,16 +322,12 @@ void Simulation::check_stability() const {
         << " (now " << config_.contact.dt_fraction << ") or raise /dem/contact/stiffness";
     throw RunError(out.str());
   }
-  const std::size_t n_flowing = state_.n_flowing;
-  for (std::size_t i = 0; i < n_flowing; ++i) {
-    const Vec3 p = state_.position[i], v = state_.velocity[i], w = state_.omega[i];
-    if (!std::isfinite(p.x + p.y + p.z + v.x + v.y + v.z + w.x + w.y + w.z)) {
-      std::ostringstream out;
-      out << "DEM unstable at step " << step_ << " (t = " << time_ << "): particle " << state_.id[i]
-          << " has a non-finite position or velocity; reduce /dem/contact/dt_fraction (now "
-          << config_.contact.dt_fraction << ")";
-      throw RunError(out.str());
-    }
+  if (non_finite_ >= 0) {
+    std::ostringstream out;
+    out << "DEM unstable at step " << step_ << " (t = " << time_ << "): particle " << state_.id[non_finite_]
+        << " has a non-finite position or velocity; reduce /dem/contact/dt_fraction (now "
+        << config_.contact.dt_fraction << ")";
+    throw RunError(out.str());
   }
   if (!std::isfinite(lid_.z + lid_.velocity))
     throw RunError("DEM unstable at step " + std::to_string(step_) +
@@ -319,7 +337,7 @@ void Simulation::check_stability() const {
 void Simulation::step(std::int64_t n) {
   for (std::int64_t s = 0; s < n; ++s) {
     integrate_first_half();
-    if (list_.needs_rebuild(state_)) {
+    if (list_.drift_needs_rebuild(max_drift2_)) {
       const bool sort = ++rebuilds_since_sort_ >= rebuilds_per_sort;
       if (sort) rebuilds_since_sort_ = 0;
       list_.rebuild(state_, sort, threads_);

@@ -128,7 +128,7 @@ class Simulation {
   std::vector<Vec3> side_shear_;  // tangential history of each grain with the side walls [2 n]
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
   std::vector<double> thread_worst_, thread_side_low_, thread_side_high_;
-  std::vector<std::int64_t> thread_worst_i_, thread_worst_j_;
+  std::vector<std::int64_t> thread_worst_i_, thread_worst_j_, thread_non_finite_;
   std::mt19937_64 rng_;
   Phase phase_ = Phase::settling;
   double time_ = 0.0;
@@ -138,6 +138,8 @@ class Simulation {
   int threads_ = 1;
   double max_overlap_ratio_ = 0.0;
   std::int64_t worst_i_ = -1, worst_j_ = -1;
+  std::int64_t non_finite_ = -1;  // lowest grain index with a non-finite state at the last force pass
+  double max_drift2_ = 0.0;       // largest squared displacement since the last list build
   bool nonfinite_ = false;
   std::int64_t nonfinite_id_ = -1;
 };

@@ -3,7 +3,10 @@
 // then times `repeats` chunks of `steps` shearing steps and prints one line per chunk and a
 // summary line:  RESULT threads T spheres N median R (M particle-steps/s, walls included).
 //
-//   OMP_NUM_THREADS=2 bench_dem CASE.json --steps 2000 --repeats 5 [--export FOLDER]
+//   OMP_NUM_THREADS=2 bench_dem CASE.json --steps 2000 --repeats 5 [--export FOLDER] [--settled FILE]
+//
+// --settled FILE keeps the settled state as a checkpoint: the first run settles and writes it,
+// later runs (same case) resume from it and skip settling, for quick profiling rounds.
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 #include "dem/lammps_export.hpp"
@@ -15,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -25,6 +29,7 @@ struct Arguments {
   std::int64_t steps = 2000;
   int repeats = 5;
   std::string export_folder;
+  std::string settled_cache;
 };
 
 Arguments parse_arguments(int argc, char** argv) {
@@ -38,6 +43,7 @@ Arguments parse_arguments(int argc, char** argv) {
     if (arg == "--steps") a.steps = std::stoll(value());
     else if (arg == "--repeats") a.repeats = std::stoi(value());
     else if (arg == "--export") a.export_folder = value();
+    else if (arg == "--settled") a.settled_cache = value();
     else if (!arg.empty() && arg[0] == '-') throw granseg::InputError(arg + ": unknown option");
     else a.case_path = arg;
   }
@@ -53,12 +59,19 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 int run(const Arguments& args) {
   granseg::CaseDocument doc = granseg::CaseDocument::load(args.case_path);
   const granseg::dem::SceneConfig config = granseg::dem::parse_scene_config(doc.block("dem"));
-  granseg::dem::Simulation sim(config, doc.seed());
-  const auto settle_start = std::chrono::steady_clock::now();
-  const auto settled = sim.settle();
-  std::printf("settled: t = %.2f in %.1f s wall (%lld steps, max speed %.3g%s)\n", settled.time,
-              seconds_since(settle_start), static_cast<long long>(settled.steps), settled.max_speed,
-              settled.converged ? "" : ", NOT converged");
+  const bool cached = !args.settled_cache.empty() && std::filesystem::exists(args.settled_cache);
+  granseg::dem::Simulation sim = cached ? granseg::dem::Simulation::resume(args.settled_cache, config)
+                                        : granseg::dem::Simulation(config, doc.seed());
+  if (cached) {
+    std::printf("settled state read from %s\n", args.settled_cache.c_str());
+  } else {
+    const auto settle_start = std::chrono::steady_clock::now();
+    const auto settled = sim.settle();
+    std::printf("settled: t = %.2f in %.1f s wall (%lld steps, max speed %.3g%s)\n", settled.time,
+                seconds_since(settle_start), static_cast<long long>(settled.steps), settled.max_speed,
+                settled.converged ? "" : ", NOT converged");
+    if (!args.settled_cache.empty()) sim.save_checkpoint(args.settled_cache, doc.resolved());
+  }
   if (!args.export_folder.empty()) {
     granseg::dem::LammpsScene scene = granseg::dem::lammps_scene_of(sim);
     scene.case_name = doc.name();
