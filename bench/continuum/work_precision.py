@@ -8,10 +8,19 @@ top-level CMakeLists builds through add_subdirectory(bench)). Runs, in this orde
   1. granseg transient (CVODE BDF, banded analytic Jacobian) for cells 50..1600 and rtol 1e-4..1e-10,
      each in-process `repeats` times (median wall and CPU time of continuum::solve());
   2. granseg steady mode for the same cell counts;
-  3. the SciPy method-of-lines solver of scipy_reference.py (same grid, same flux) for a subset;
+  3. the SciPy method-of-lines solvers of scipy_reference.py, solve_ivp BDF with a tridiagonal
+     jac_sparsity, in two variants:
+       textbook  - central face flux q c_f (1 - c_f) - D (c_j - c_i)/h, the discretisation a user
+                   would write (second order; needs 3200 cells for RMS <= 1e-6). The issue's
+                   "at least 100x faster than SciPy at equal or better error" is judged on it;
+       same_flux - granseg's exponentially fitted flux, which is exact at steady state here, so it
+                   compares the time integrators alone (reported beside it);
+     plus the observed order of the textbook scheme on its exact discrete steady state;
   4. sweeps through `granseg sweep --threads 2`: 10,000 steady points and 1,000 transient points.
 Error = RMS over the cells of c(t_end) minus the exact logistic (ell = A dbar^2 / S). Prints a
 table; writes results/work_precision.{csv,json} (every run) and results/summary.json.
+Speed-up at equal or better error: for each SciPy run, the fastest granseg run whose error is at
+most the SciPy run's; the headline ratio uses the fastest SciPy run with RMS <= 1e-6.
 
 Times: wall is what a user waits; CPU (thread CPU time of the solve for granseg, process CPU for
 SciPy) is what the solver itself costs and stays meaningful on a loaded shared machine. The load
@@ -38,8 +47,10 @@ import scipy_reference as ref  # noqa: E402
 ANCHOR_CASE = os.path.join(ROOT, "cases", "continuum", "anchor.json")
 CELLS = [50, 100, 200, 400, 800, 1600]
 RTOLS = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]
-SCIPY_CELLS = [50, 100, 200, 400]
 SCIPY_RTOLS = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]
+SCIPY_CELLS = dict(textbook=[50, 100, 200, 400, 800, 1600, 3200], same_flux=[50, 100, 200, 400])
+SCIPY_LABEL = dict(textbook="SciPy textbook MOL (central flux; the issue's reference)",
+                   same_flux="SciPy MOL with granseg's exponentially fitted flux (time integrators alone)")
 ATOL_OVER_RTOL = 1e-2  # the same absolute tolerance rule for both solvers
 
 TARGETS = dict(error=1e-6, transient_seconds=5e-3, speedup=100.0, steady_error=1e-10, steady_seconds=2e-4,
@@ -71,14 +82,19 @@ def run_driver(driver, cells, repeats, rtol=None, steady=False):
                 mass_drift=out["mass_drift"], c_min=out["c_min"], c_max=out["c_max"])
 
 
-def run_scipy(cells, rtol, repeats):
+def run_scipy(scheme, cells, rtol, repeats):
     walls, cpus, last = [], [], None
     for _ in range(repeats):
         cpu0 = time.process_time()
-        last = ref.solve(cells, rtol, rtol * ATOL_OVER_RTOL)
+        last = ref.solve(cells, rtol, rtol * ATOL_OVER_RTOL, scheme=scheme)
         cpus.append(time.process_time() - cpu0)
         walls.append(last["wall"])
+        if not last["success"]:
+            break
     last.update(wall=statistics.median(walls), cpu=statistics.median(cpus))
+    if not last["success"]:
+        last["failed"] = last.pop("message")
+        del last["error"]
     return last
 
 
@@ -116,8 +132,43 @@ def fmt(x, spec=".2e"):
 
 
 def best_time(rows, max_error, key):
-    ok = [r for r in rows if "error" in r and r["error"] <= max_error]
+    ok = [r for r in rows if r.get("error") is not None and r["error"] <= max_error]
     return min(ok, key=lambda r: r[key]) if ok else None
+
+
+def speedups(scipy_rows, granseg_rows):
+    """For each SciPy run, the fastest granseg runs (by wall and by CPU) with error <= SciPy's."""
+    ratios = []
+    for s in scipy_rows:
+        if s.get("error") is None:
+            continue
+        g_wall = best_time(granseg_rows, s["error"], "wall")
+        g_cpu = best_time(granseg_rows, s["error"], "cpu")
+        same = next((g for g in granseg_rows if g["cells"] == s["cells"] and g["rtol"] == s["rtol"] and "cpu" in g),
+                    None)
+        r = dict(scheme=s["scheme"], scipy_cells=s["cells"], scipy_rtol=s["rtol"], error=s["error"],
+                 scipy_wall=s["wall"], scipy_cpu=s["cpu"], granseg_error=None, granseg_wall=None, granseg_cpu=None,
+                 granseg_config=None, ratio_wall=None, ratio_cpu=None,
+                 same_config_ratio_cpu=None if same is None else s["cpu"] / same["cpu"],
+                 same_config_error=None if same is None else same["error"])
+        if g_cpu is not None:
+            r.update(granseg_error=g_cpu["error"], granseg_wall=g_wall["wall"], granseg_cpu=g_cpu["cpu"],
+                     granseg_config=[g_cpu["cells"], g_cpu["rtol"]], ratio_wall=s["wall"] / g_wall["wall"],
+                     ratio_cpu=s["cpu"] / g_cpu["cpu"])
+        ratios.append(r)
+    return ratios
+
+
+def headline(ratios, target):
+    """The ratio at the fastest SciPy run (CPU) reaching the target error, and the range over all runs."""
+    ok = [r for r in ratios if r["ratio_cpu"] is not None]
+    at_target = [r for r in ok if r["error"] <= target]
+    best = min(at_target, key=lambda r: r["scipy_cpu"]) if at_target else None
+    cpu = sorted(r["ratio_cpu"] for r in ok)
+    wall = sorted(r["ratio_wall"] for r in ok)
+    return dict(at_target=best, ratio_cpu_min=cpu[0] if cpu else None, ratio_cpu_median=statistics.median(cpu) if cpu
+                else None, ratio_cpu_max=cpu[-1] if cpu else None, ratio_wall_min=wall[0] if wall else None,
+                ratio_wall_max=wall[-1] if wall else None, runs_compared=len(ok))
 
 
 def main(argv):
@@ -163,53 +214,61 @@ def main(argv):
             continue
         print(f"{n:>6} {r['error']:>14.2e} {r['wall'] * 1e3:>9.4f} {r['cpu'] * 1e3:>8.4f}")
 
-    print("\nSciPy solve_ivp BDF, tridiagonal jac_sparsity, same grid and flux")
-    print(f"{'cells':>6} {'rtol':>8} {'RMS error':>10} {'wall ms':>9} {'cpu ms':>8} {'nfev':>6} {'njev':>5}")
-    for n in ([50, 200] if args.quick else SCIPY_CELLS):
-        for rtol in ([1e-4, 1e-6] if args.quick else SCIPY_RTOLS):
-            r = run_scipy(n, rtol, args.scipy_repeats)
-            rows.append(r)
-            print(f"{n:>6} {rtol:>8.0e} {r['error']:>10.2e} {r['wall'] * 1e3:>9.1f} {r['cpu'] * 1e3:>8.1f} "
-                  f"{r['nfev']:>6} {r['njev']:>5}")
+    print("\ntextbook scheme: RMS error of its exact discrete steady state (no time stepping), observed order")
+    order_rows = ref.textbook_order()
+    for r in order_rows:
+        print(f"{r['cells']:>6} cells  {r['steady_error']:>10.3e}  order {r.get('order', float('nan')):>5.2f}")
+
+    for scheme in ref.SCHEMES:
+        print(f"\n{SCIPY_LABEL[scheme]}: solve_ivp BDF, tridiagonal jac_sparsity")
+        print(f"{'cells':>6} {'rtol':>8} {'RMS error':>10} {'wall ms':>9} {'cpu ms':>8} {'nfev':>6} {'njev':>5}")
+        for n in ([50, 200] if args.quick else SCIPY_CELLS[scheme]):
+            for rtol in ([1e-4, 1e-6] if args.quick else SCIPY_RTOLS):
+                r = run_scipy(scheme, n, rtol, args.scipy_repeats)
+                rows.append(r)
+                if "failed" in r:
+                    print(f"{n:>6} {rtol:>8.0e} FAILED: {r['failed']}")
+                    continue
+                print(f"{n:>6} {rtol:>8.0e} {r['error']:>10.2e} {r['wall'] * 1e3:>9.1f} {r['cpu'] * 1e3:>8.1f} "
+                      f"{r['nfev']:>6} {r['njev']:>5}")
 
     granseg_rows = [r for r in rows if r["solver"] == "granseg_cvode"]
-    scipy_rows = [r for r in rows if r["solver"] == "scipy_bdf"]
     steady_rows = [r for r in rows if r["solver"] == "granseg_steady"]
-    summary = dict(load_average_before=load_before, targets=TARGETS, ratios=[])
-    print("\nspeed-up over SciPy at equal or better error (fastest granseg run with error <= SciPy's)")
-    print("(times: wall / CPU in ms; last column: CPU ratio at the same cells and rtol, whatever the error)")
-    print(f"{'scipy cells':>11} {'rtol':>7} {'error':>9} {'scipy':>13} {'granseg':>13} {'ratio wall':>10} "
-          f"{'ratio cpu':>9} {'same cfg':>8}")
-    for s in scipy_rows:
-        g_wall = g_cpu = best_time(granseg_rows, s["error"], "cpu")
-        same = next((g for g in granseg_rows if g["cells"] == s["cells"] and g["rtol"] == s["rtol"] and "cpu" in g),
-                    None)
-        if g_wall is None:
-            print(f"{s['cells']:>11} {s['rtol']:>7.0e} {s['error']:>9.2e}  no granseg run reaches this error")
-            continue
-        ratio = dict(scipy_cells=s["cells"], scipy_rtol=s["rtol"], error=s["error"], scipy_wall=s["wall"],
-                     scipy_cpu=s["cpu"], granseg_wall=g_wall["wall"], granseg_cpu=g_cpu["cpu"],
-                     granseg_wall_config=[g_wall["cells"], g_wall["rtol"]],
-                     ratio_wall=s["wall"] / g_wall["wall"], ratio_cpu=s["cpu"] / g_cpu["cpu"],
-                     same_config_ratio_cpu=None if same is None else s["cpu"] / same["cpu"],
-                     same_config_error=None if same is None else same["error"])
-        summary["ratios"].append(ratio)
-        same_text = "-" if same is None else f"{ratio['same_config_ratio_cpu']:.0f}"
-        print(f"{s['cells']:>11} {s['rtol']:>7.0e} {s['error']:>9.2e} {s['wall'] * 1e3:>6.1f}/{s['cpu'] * 1e3:<6.1f} "
-              f"{g_wall['wall'] * 1e3:>6.2f}/{g_cpu['cpu'] * 1e3:<6.2f} {ratio['ratio_wall']:>10.0f} "
-              f"{ratio['ratio_cpu']:>9.0f} {same_text:>8}")
-
     target = TARGETS["error"]
-    g = g_cpu = best_time(granseg_rows, target, "cpu")
-    s = best_time(scipy_rows, target, "cpu")
+    summary = dict(load_average_before=load_before, targets=TARGETS, textbook_order=order_rows, speedup={})
+    for scheme in ref.SCHEMES:
+        scipy_rows = [r for r in rows if r["solver"] == "scipy_bdf_" + scheme]
+        ratios = speedups(scipy_rows, granseg_rows)
+        print(f"\nspeed-up over {SCIPY_LABEL[scheme]}")
+        print("at equal or better error (fastest granseg run with error <= SciPy's; times wall / CPU in ms;")
+        print("last column: CPU ratio against granseg at the same cells and rtol, whatever its error)")
+        print(f"{'scipy cells':>11} {'rtol':>7} {'error':>9} {'scipy':>15} {'granseg':>13} {'cells,rtol':>12} "
+              f"{'ratio wall':>10} {'ratio cpu':>9} {'same cfg':>8}")
+        for r in ratios:
+            if r["ratio_cpu"] is None:
+                print(f"{r['scipy_cells']:>11} {r['scipy_rtol']:>7.0e} {r['error']:>9.2e}  no granseg run reaches "
+                      "this error")
+                continue
+            same_text = "-" if r["same_config_ratio_cpu"] is None else f"{r['same_config_ratio_cpu']:.0f}"
+            config = f"{r['granseg_config'][0]},{r['granseg_config'][1]:.0e}"
+            print(f"{r['scipy_cells']:>11} {r['scipy_rtol']:>7.0e} {r['error']:>9.2e} "
+                  f"{r['scipy_wall'] * 1e3:>7.1f}/{r['scipy_cpu'] * 1e3:<7.1f} "
+                  f"{r['granseg_wall'] * 1e3:>6.2f}/{r['granseg_cpu'] * 1e3:<6.2f} {config:>12} "
+                  f"{r['ratio_wall']:>10.0f} {r['ratio_cpu']:>9.0f} {same_text:>8}")
+        summary["speedup"][scheme] = dict(label=SCIPY_LABEL[scheme], judged_on=scheme == "textbook",
+                                          **headline(ratios, target), ratios=ratios)
+        best = next((x for x in scipy_rows if x.get("error") is not None and x["error"] <= target), None)
+        summary["speedup"][scheme]["scipy_reaches_target"] = best is not None
+
+    g = best_time(granseg_rows, target, "cpu")
     st = best_time(steady_rows, TARGETS["steady_error"], "cpu")
     summary.update(
         transient_at_target=None if g is None else dict(cells=g["cells"], rtol=g["rtol"], error=g["error"],
-                                                        wall=g["wall"], cpu=g_cpu["cpu"]),
-        scipy_at_target=None if s is None else dict(cells=s["cells"], rtol=s["rtol"], error=s["error"],
-                                                    wall=s["wall"], cpu=s["cpu"]),
+                                                        wall=g["wall"], cpu=g["cpu"], steps=g["steps"]),
         steady_at_target=None if st is None else dict(cells=st["cells"], error=st["error"], wall=st["wall"],
-                                                      cpu=st["cpu"]))
+                                                      cpu=st["cpu"]),
+        steady_by_cells=[dict(cells=r["cells"], error=r["error"], wall=r["wall"], cpu=r["cpu"]) for r in steady_rows
+                         if "error" in r])
 
     if not args.no_sweeps:
         print("\nsweeps through `granseg sweep --threads 2` (process wall time, HDF5 output included)")
@@ -242,13 +301,31 @@ def main(argv):
           f"{os.cpu_count()} cores")
     print("targets: RMS <= 1e-6 in <= 5 ms and >= 100x SciPy; steady <= 1e-10 in <= 0.2 ms; sweeps 10k steady "
           "<= 5 s, 1k transient <= 60 s")
-    for key, label in (("transient_at_target", "granseg transient, fastest (CPU) at RMS <= 1e-6"),
-                       ("scipy_at_target", "SciPy, fastest (CPU) at RMS <= 1e-6"),
-                       ("steady_at_target", "granseg steady, fastest (CPU) at RMS <= 1e-10")):
-        r = summary[key]
-        print(f"  {label}: " + ("none" if r is None else
-                                f"{r['cells']} cells, error {r['error']:.2e}, wall {r['wall'] * 1e3:.3f} ms, "
-                                f"cpu {r['cpu'] * 1e3:.3f} ms"))
+    r = summary["transient_at_target"]
+    print("  granseg transient, fastest (CPU) at RMS <= 1e-6: " + ("none" if r is None else
+          f"{r['cells']} cells, rtol {r['rtol']:.0e}, error {r['error']:.2e}, wall {r['wall'] * 1e3:.3f} ms, "
+          f"cpu {r['cpu'] * 1e3:.3f} ms, {r['steps']} steps"))
+    for scheme in ref.SCHEMES:
+        h = summary["speedup"][scheme]
+        b = h["at_target"]
+        tag = "TARGET JUDGED ON THIS" if h["judged_on"] else "reported beside it"
+        if b is None:
+            reason = ("no SciPy run reached RMS <= 1e-6" if not h["scipy_reaches_target"] else
+                      "no granseg run matches the SciPy runs that reached RMS <= 1e-6")
+            print(f"  speed-up vs {scheme} ({tag}): {reason}")
+        else:
+            print(f"  speed-up vs {scheme} ({tag}): fastest SciPy run with RMS <= 1e-6 is {b['scipy_cells']} cells "
+                  f"rtol {b['scipy_rtol']:.0e}, error {b['error']:.2e}, cpu {b['scipy_cpu'] * 1e3:.1f} ms -> "
+                  f"{b['ratio_cpu']:.0f}x CPU, {b['ratio_wall']:.0f}x wall")
+        if h["ratio_cpu_min"] is not None:
+            print(f"      over all {h['runs_compared']} SciPy runs: CPU ratio {h['ratio_cpu_min']:.0f}x .. "
+                  f"{h['ratio_cpu_max']:.0f}x (median {h['ratio_cpu_median']:.0f}x), wall {h['ratio_wall_min']:.0f}x .. "
+                  f"{h['ratio_wall_max']:.0f}x")
+    r = summary["steady_at_target"]
+    print("  granseg steady, fastest (CPU) at RMS <= 1e-10: " + ("none" if r is None else
+          f"{r['cells']} cells, error {r['error']:.2e}, wall {r['wall'] * 1e3:.4f} ms, cpu {r['cpu'] * 1e3:.4f} ms"))
+    print("  granseg steady by cells (CPU ms): " + ", ".join(f"{x['cells']}: {x['cpu'] * 1e3:.4f}"
+                                                           for x in summary["steady_by_cells"]))
 
     os.makedirs(args.out, exist_ok=True)
     fields = ["solver", "cells", "rtol", "atol", "error", "wall", "cpu", "steps", "nfev", "njev", "mass_drift",
