@@ -1,19 +1,19 @@
 // `granseg dem CASE.json [-o out.h5] [--resume CHECKPOINT] [--threads N]`: build the shear cell
 // of the case, settle it, shear it for the requested displacement or time, and write what the
-// `dem/output` block asks for into one HDF5 file (dem/dem_run.hpp does the work). Ctrl-C stops
-// the run cleanly: checkpoint, complete output up to that step, and a --resume hint.
+// `dem/output` block asks for into one HDF5 file (dem/dem_run.hpp does the work). Ctrl-C or
+// SIGTERM (common/interrupt.hpp) stops the run cleanly: checkpoint, complete output up to that
+// step, and a --resume hint.
 // Sub-commands of `dem` (export-lammps) live in their own files: their entry comes after "dem"
 // in main.cpp's command_table and attaches to parent.get_subcommand("dem").
 #include "app/commands.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
+#include "common/interrupt.hpp"
 #include "dem/coarse_grain.hpp"
 #include "dem/dem_run.hpp"
 #include "dem/output_config.hpp"
 #include "dem/scene_config.hpp"
 
-#include <atomic>
-#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -31,21 +31,6 @@ struct DemOptions {
   std::string resume;
   int threads = -1;
   bool list_fields = false;
-};
-
-std::atomic<bool> interrupted{false};
-extern "C" void on_interrupt(int) { interrupted = true; }
-
-// Restores the previous SIGINT handler however the run ends.
-class InterruptGuard {
- public:
-  InterruptGuard() : previous_(std::signal(SIGINT, on_interrupt)) { interrupted = false; }
-  ~InterruptGuard() { std::signal(SIGINT, previous_); }
-  InterruptGuard(const InterruptGuard&) = delete;
-  InterruptGuard& operator=(const InterruptGuard&) = delete;
-
- private:
-  void (*previous_)(int);
 };
 
 // The folder must exist before a possibly long run starts, not only when the file is written.
@@ -86,14 +71,14 @@ void run_dem(const DemOptions& options) {
   request.target = checked_output_path(options.output, doc.name());
   request.resume = options.resume;
   request.log = &std::cerr;
-  request.stop = &interrupted;
+  request.stop = &interrupt_flag();
 
-  InterruptGuard guard;
+  InterruptGuard interrupts;
   const dem::DemRunReport report = dem::run_dem_case(request);
   std::cerr << "granseg dem: " << report.particle_steps << " particle-steps in " << report.wall_seconds << " s on "
             << report.threads << " thread(s)\n";
   if (report.interrupted)
-    throw RunError("interrupted at step " + std::to_string(report.end_step) + "; the output up to there is in " +
+    throw RunError("interrupted by " + interrupt_signal_name() + " at step " + std::to_string(report.end_step) + "; the output up to there is in " +
                    request.target.string() + "; continue with --resume " + report.checkpoint);
 }
 
