@@ -4,12 +4,16 @@
 // folder (report.md, plots, every intermediate file), written under a temporary name and renamed
 // into place only when everything succeeded. Every input (case blocks, plot script, interpreter)
 // is checked before the DEM starts, so bad input costs nothing and leaves nothing behind.
+// Ctrl-C (or SIGTERM) stops the DEM at its next chunk, or the pipeline at the next stage; the
+// command then fails and the temporary report folder is removed.
 #include "app/commands.hpp"
 #include "app/run_pipeline.hpp"
 #include "calibration/closure_file.hpp"
 #include "common/atomic_output.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
+#include "common/h5file.hpp"
+#include "common/interrupt.hpp"
 #include "continuum/output.hpp"
 
 #include <chrono>
@@ -24,6 +28,7 @@ namespace granseg::app {
 
 namespace fs = std::filesystem;
 using namespace granseg::app::pipeline;
+using namespace granseg::calibration;
 
 namespace {
 
@@ -55,6 +60,17 @@ void write_text(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
   out << text;
   if (!out) throw RunError(path.string() + ": cannot write");
+}
+
+// The DEM output this run just wrote: a problem with it is the run's failure (exit 3), not the
+// user's input, as it would be for `granseg calibrate` or `granseg compare`.
+BedData bed_of_own_run(const std::string& dem_path, const dem::SceneConfig& scene,
+                       const BedCalibrationSettings& settings) {
+  try {
+    return load_bed_data(dem_path, bed_scene(scene), settings.bed_threshold, settings.fit_fraction);
+  } catch (const InputError& e) {
+    throw RunError(e.what());
+  }
 }
 
 class StageClock {
@@ -101,20 +117,23 @@ void run_pipeline(const RunOptions& options) {
       throw InputError("/report/python: interpreter '" + settings.python + "' not found");
   }
   const fs::path target = options.output.empty() ? fs::path("report_" + doc.name()) : fs::path(options.output);
+  InterruptGuard interrupts;
   AtomicOutput folder(target, /*is_directory=*/true);
   const fs::path dir = folder.temporary();
   StageClock clock;
 
   clock.start("dem");
-  const DemStageReport dem = run_dem_stage(scene, dem_output, resolved, doc.seed(), dir / "dem.h5");
+  const DemStageReport dem = run_dem_stage(scene, dem_output, resolved, doc.seed(), dir / "dem.h5", &interrupt_flag());
   clock.stop();
 
+  throw_if_interrupted("after the DEM stage; no report folder was written");
   clock.start("calibrate");
-  const BedData bed = load_bed_data((dir / "dem.h5").string(), scene, settings);
-  const Calibration cal = calibrate(bed, settings);
-  calibration::write_closure_file((dir / "closure.json").string(), closure_json(bed, cal, resolved["report"]));
+  const BedData bed = bed_of_own_run((dir / "dem.h5").string(), scene, settings.calibration);
+  const Calibration cal = calibrate(bed, settings.calibration);
+  write_closure_file((dir / "closure.json").string(), closure_json(bed, cal, resolved["report"]));
   clock.stop();
 
+  throw_if_interrupted("after the calibration; no report folder was written");
   clock.start("continuum");
   for (const auto& cand : cal.candidates) {
     if (cand.name != cal.preferred) continue;
@@ -125,22 +144,31 @@ void run_pipeline(const RunOptions& options) {
   }
   clock.stop();
 
+  throw_if_interrupted("after the continuum stage; no report folder was written");
   clock.start("compare");
-  const Comparison cmp = compare(bed, cal);
-  write_comparison_h5((dir / "comparison.h5").string(), bed, cal, cmp, resolved, doc.seed());
+  const Comparison cmp = compare_predictions(bed, prediction_laws(cal), cal.fit_records);
+  const std::string comparison_path = (dir / "comparison.h5").string();
+  write_comparison_h5(comparison_path, bed, cmp, cal.preferred, resolved, doc.seed());
+  {
+    H5File file = H5File::open_write(comparison_path);
+    write_law_fits(file, cal.laws);
+  }
   clock.stop();
 
   std::vector<std::string> plots;
+  throw_if_interrupted("after the comparison; no report folder was written");
   if (settings.plots) {
     clock.start("plots");
     const std::string command = quoted(settings.python) + " " + quoted(script.string()) + " " + quoted(dir.string()) +
                                 " > " + quoted((dir / "plots.log").string()) + " 2>&1";
     if (std::system(command.c_str()) != 0) {
+      throw_if_interrupted("while plotting; no report folder was written");  // Ctrl-C reaches the script too
       std::ifstream log(dir / "plots.log");
       std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
       throw RunError("plot script failed: " + script.string() + "\n" + text);
     }
     fs::remove(dir / "plots.log");
+    throw_if_interrupted("while plotting; no report folder was written");
     plots = {"cl_maps.png", "si.png", "final_profiles.png", "kinematics.png", "fits.png"};
     clock.stop();
   }

@@ -1,7 +1,10 @@
 // Stage 1 of `granseg run`: the DEM, through the DEM library's own run loop (the one behind
 // `granseg dem`), with the profile fields the calibration reads switched on whatever the case's
-// field list says.
+// field list says. An interrupt stops the loop at its next chunk; the stage then fails, so the
+// report folder (DEM output and checkpoint included) is removed as a whole.
 #include "app/run_pipeline.hpp"
+#include "common/errors.hpp"
+#include "common/interrupt.hpp"
 #include "dem/dem_run.hpp"
 
 #include <iostream>
@@ -21,7 +24,8 @@ dem::CgFieldSet calibration_fields() {
 }  // namespace
 
 DemStageReport run_dem_stage(const dem::SceneConfig& scene, dem::DemOutputConfig output, const Json& resolved_case,
-                             std::uint64_t seed, const std::filesystem::path& target) {
+                             std::uint64_t seed, const std::filesystem::path& target,
+                             const std::atomic<bool>* stop) {
   if (output.profiles.interval <= 0.0) output.profiles.interval = 2.5;
   output.profiles.fields |= calibration_fields();
   dem::DemRunRequest request;
@@ -31,7 +35,11 @@ DemStageReport run_dem_stage(const dem::SceneConfig& scene, dem::DemOutputConfig
   request.seed = seed;
   request.target = target;
   request.log = &std::cerr;
+  request.stop = stop;
   const dem::DemRunReport run = dem::run_dem_case(request);
+  if (run.interrupted)
+    throw RunError("interrupted by " + interrupt_signal_name() + " during the DEM stage (at step " +
+                   std::to_string(run.end_step) + "); no report folder was written");
   DemStageReport report;
   report.settle = run.settle;
   report.particle_steps = run.particle_steps;

@@ -1,6 +1,6 @@
-// Stage 5 of `granseg run`: report.md (fitted parameters with errors and units, the comparison
-// per candidate law, the bottom-peak verdict, stage wall times) and summary.json (the same
-// numbers for scripts such as bench/pipeline/accuracy.sh). Also the case's `report` block.
+// The last stage of `granseg run`: report.md (fitted parameters with errors and units, the
+// comparison per candidate law, the bottom-peak verdict, stage wall times) and summary.json (the
+// same numbers for scripts such as bench/pipeline/accuracy.sh). Also the case's `report` block.
 #include "app/run_pipeline.hpp"
 #include "common/errors.hpp"
 
@@ -9,6 +9,11 @@
 #include <sstream>
 
 namespace granseg::app::pipeline {
+
+using calibration::BedData;
+using calibration::Calibration;
+using calibration::Comparison;
+using calibration::LawComparison;
 
 namespace {
 
@@ -27,7 +32,7 @@ void parameter_rows(std::ostringstream& md, const std::string& what, const calib
     md << "| " << what << " | - | - | - | - | " << (fit.reason.empty() ? "not fitted" : fit.reason) << " |\n";
 }
 
-Json law_json(const LawComparison& law) {
+Json law_scores_json(const LawComparison& law) {
   return {{"rms_last", law.rms_last},         {"rms", law.rms},
           {"si_rms", law.si_rms},             {"si_max", law.si_max},
           {"heldout_rms", law.heldout_rms},   {"heldout_rms_free_run", law.heldout_rms_free},
@@ -41,35 +46,17 @@ Json law_json(const LawComparison& law) {
 
 RunSettings parse_run_settings(const JsonReader& report) {
   RunSettings s;
-  s.fit_fraction = report.number("fit_fraction", 0.5, Range::open(0.0, 1.0));
-  s.cells = report.integer("cells", 100, 10, 5000);
-  s.rtol = report.number("rtol", 1e-6, Range::open(0.0, 1.0));
-  s.atol = report.number("atol", 1e-10, Range::positive());
-  s.bed_threshold = report.number("bed_threshold", 0.5, Range::open(0.0, 1.0));
-  if (report.has("candidates")) {
-    const Json& list = report.raw("candidates");
-    if (!list.is_array() || list.empty()) report.fail("candidates", "a non-empty array of law names", list);
-    for (std::size_t k = 0; k < list.size(); ++k) {
-      const std::string pointer = report.pointer_of("candidates") + "/" + std::to_string(k);
-      if (!list[k].is_string()) throw InputError(pointer + ": expected a law name, got " + describe_value(list[k]));
-      const std::string name = list[k].get<std::string>();
-      bool known = false;
-      for (const auto& n : candidate_law_names()) known = known || n == name;
-      if (!known) {
-        std::string all;
-        for (const auto& n : candidate_law_names()) all += (all.empty() ? "" : ", ") + n;
-        const std::string hint = closest_name(name, candidate_law_names());
-        throw InputError(pointer + ": unknown candidate law \"" + name + "\"" +
-                         (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)") + "; known: " + all);
-      }
-      s.candidates.push_back(name);
-    }
-  }
+  s.calibration = calibration::parse_bed_calibration_settings(report);
   s.plots = report.boolean("plots", true);
   s.python = report.string("python", "/usr/bin/python3");
   s.plot_script = report.string("plot_script", "");
   report.finish();
   return s;
+}
+
+RunSettings read_report_block(const Json& report_block, const std::string& pointer, Json& resolved) {
+  resolved = Json::object();
+  return parse_run_settings(JsonReader(report_block, pointer, resolved));
 }
 
 std::string report_markdown(const std::string& case_name, const DemStageReport& dem, const BedData& bed,
@@ -162,7 +149,7 @@ Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& 
   for (const auto& t : times) stages[t.stage] = t.seconds;
   Json laws = Json::object();
   for (const auto& law : cmp.laws) {
-    laws[law.name] = law_json(law);
+    laws[law.name] = law_scores_json(law);
     for (const auto& cand : cal.candidates)
       if (cand.name == law.name) laws[law.name]["fit"] = cand.fit.to_json();
   }

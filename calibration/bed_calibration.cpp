@@ -1,0 +1,384 @@
+#include "calibration/bed_calibration.hpp"
+
+#include "calibration/closure_file.hpp"
+#include "calibration/inverse_fit.hpp"
+#include "calibration/segregation_laws.hpp"
+#include "common/errors.hpp"
+#include "continuum/model.hpp"
+#include "continuum/terms.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace granseg::calibration {
+
+namespace {
+
+Json table_json(const continuum::Table& t) { return {{"kind", "table"}, {"z", t.z}, {"value", t.value}}; }
+
+// A table covering [0, H] exactly (the continuum requires it), values clamped to [lo, hi].
+continuum::Table bed_table(const std::vector<double>& zs, const std::vector<double>& vs, double H, double lo,
+                           double hi) {
+  continuum::Table t;
+  t.z.push_back(0.0);
+  for (double z : zs)
+    if (z > 1e-9 && z < H - 1e-9) t.z.push_back(z);
+  t.z.push_back(H);
+  for (double z : t.z) t.value.push_back(std::clamp(interpolate_clamped(zs, vs, z), lo, hi));
+  return t;
+}
+
+LawFit proportional_law(const std::string& name, const std::string& title, const std::string& x_label,
+                        const std::vector<double>& x, const std::vector<double>& y, const std::string& parameter,
+                        const std::string& unit) {
+  LawFit law{name, title, x_label, "omega_L  [sqrt(g d_S)]", false, x, y, {}, {}};
+  if (x.size() >= 3) {
+    law.fit = linear_fit(x, y, {}, {parameter}, {unit}, title);
+    const double b = law.fit.size() == 1 ? law.fit.parameters[0].value : 0.0;
+    for (double v : x) law.model.push_back(b * v);
+  } else {
+    law.fit.model = title;
+    law.fit.reason = "fewer than 3 bins inside the mixture";
+    law.model.assign(x.size(), 0.0);
+  }
+  return law;
+}
+
+}  // namespace
+
+BedCalibrationSettings parse_bed_calibration_settings(const JsonReader& report) {
+  BedCalibrationSettings s;
+  s.fit_fraction = report.number("fit_fraction", 0.5, Range::open(0.0, 1.0));
+  s.cells = report.integer("cells", 100, 10, 5000);
+  s.rtol = report.number("rtol", 1e-6, Range::open(0.0, 1.0));
+  s.atol = report.number("atol", 1e-10, Range::positive());
+  s.bed_threshold = report.number("bed_threshold", 0.5, Range::open(0.0, 1.0));
+  if (report.has("candidates")) {
+    const Json& list = report.raw("candidates");
+    if (!list.is_array() || list.empty()) report.fail("candidates", "a non-empty array of law names", list);
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string pointer = report.pointer_of("candidates") + "/" + std::to_string(k);
+      if (!list[k].is_string()) throw InputError(pointer + ": expected a law name, got " + describe_value(list[k]));
+      const std::string name = list[k].get<std::string>();
+      bool known = false;
+      for (const auto& n : segregation_law_names()) known = known || n == name;
+      if (!known) {
+        std::string all;
+        for (const auto& n : segregation_law_names()) all += (all.empty() ? "" : ", ") + n;
+        const std::string hint = closest_name(name, segregation_law_names());
+        throw InputError(pointer + ": unknown candidate law \"" + name + "\"" +
+                         (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)") + "; known: " + all);
+      }
+      s.candidates.push_back(name);
+    }
+  }
+  return s;
+}
+
+std::size_t fit_window_records(const std::vector<double>& times, double fit_fraction) {
+  const std::size_t records = times.size();
+  if (records < 3) throw InputError("the fit window needs at least 3 records, got " + std::to_string(records));
+  std::size_t n = 0;
+  const double fit_end = times.front() + fit_fraction * (times.back() - times.front());
+  while (n < records && times[n] <= fit_end * (1 + 1e-12)) ++n;
+  return std::clamp<std::size_t>(n, 2, records - 1);
+}
+
+std::vector<PredictionLaw> prediction_laws(const Calibration& cal) {
+  std::vector<PredictionLaw> laws;
+  for (const auto& cand : cal.candidates) laws.push_back({cand.name, cand.spec, cand.fit.aic});
+  return laws;
+}
+
+void write_law_fits(H5File& f, const std::vector<LawFit>& laws) {
+  for (const auto& law : laws) {
+    if (law.x.empty()) continue;
+    const std::string base = "/fits/" + law.name;
+    f.write(base + "/x", law.x);
+    f.write(base + "/y", law.y);
+    f.write(base + "/model", law.model);
+    f.set_attribute(base, "title", law.title);
+    f.set_attribute(base, "x_label", law.x_label);
+    f.set_attribute(base, "y_label", law.y_label);
+    f.set_attribute(base, "log_x", law.log_x ? "yes" : "no");
+  }
+}
+
+Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings) {
+  Calibration cal;
+  const std::size_t records = bed.records(), nb = bed.bins();
+  cal.fit_records = fit_window_records(bed.times, settings.fit_fraction);
+  cal.fit_end_time = bed.times[cal.fit_records - 1];
+
+  // Kinematics: averages over the fit window (what is known when the forecast starts).
+  KinematicProfiles kp;
+  kp.z = bed.z;
+  kp.vx = time_average(bed.vx, nb, 0, cal.fit_records);
+  kp.T = time_average(bed.T, nb, 0, cal.fit_records);
+  kp.p = time_average(bed.p, nb, 0, cal.fit_records);
+  kp.phi = time_average(bed.phi, nb, 0, cal.fit_records);
+  kp.shear_rate = time_average(bed.shear_rate, nb, 0, cal.fit_records);
+  cal.kinematics = fit_kinematics(kp);
+  const auto& gdot = cal.kinematics.shear_rate.value;
+  const auto c_mean = time_average(bed.c, nb, 0, cal.fit_records);
+  const auto omega_mean = time_average(bed.omega_L, nb, 0, cal.fit_records);
+
+  {
+    const FitResult& chosen =
+        cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor : cal.kinematics.velocity;
+    LawFit v{"velocity", chosen.model, "z  [d_S]", "v_x / U", false, bed.z, {}, {}, chosen};
+    const bool floor = cal.kinematics.floor_preferred;
+    for (std::size_t k = 0; k < nb; ++k) {
+      v.y.push_back(kp.vx[k] / bed.U);
+      double m = 0.0;
+      if (v.fit.size() >= 2 && v.fit.identifiable)
+        m = v.fit.value("v_slip") * std::exp(-bed.z[k] / v.fit.value("lambda")) + (floor ? v.fit.value("v_floor") : 0.0);
+      v.model.push_back(m / bed.U);
+    }
+    cal.laws.push_back(v);
+    LawFit t{"temperature_law", cal.kinematics.temperature_law.model, "shear rate gdot", "T  [g d_S]", true,
+             gdot, kp.T, {}, cal.kinematics.temperature_law};
+    for (double g : gdot)
+      t.model.push_back(t.fit.identifiable && t.fit.size() == 2 ? t.fit.value("a") * std::pow(g, t.fit.value("n")) : 0.0);
+    cal.laws.push_back(t);
+  }
+
+  // Diffusion: the MSD profile on the bed, then the two laws.
+  DiffusionProfile dp;
+  std::vector<double> g_d, T_d, dbar_d;
+  for (std::size_t b = 0; b < bed.diffusion.z.size(); ++b) {
+    const double z = bed.diffusion.z[b];
+    if (z < 0 || z > bed.H) continue;
+    dp.z.push_back(z);
+    dp.fits.push_back(bed.diffusion.fits[b]);
+    dp.D.push_back(bed.diffusion.D[b]);
+    dp.D_error.push_back(bed.diffusion.D_error[b]);
+    dp.drift_L.push_back(bed.diffusion.drift_L[b]);
+    dp.drift_S.push_back(bed.diffusion.drift_S[b]);
+    dp.identifiable.push_back(bed.diffusion.identifiable[b]);
+    dp.samples.push_back(bed.diffusion.samples[b]);
+    g_d.push_back(interpolate_clamped(bed.z, gdot, z));
+    T_d.push_back(std::max(interpolate_clamped(bed.z, kp.T, z), 0.0));
+    const double c = std::clamp(interpolate_clamped(bed.z, c_mean, z), 0.0, 1.0);
+    dbar_d.push_back(c * bed.R * bed.d_S + (1 - c) * bed.d_S);
+  }
+  if (!dp.z.empty()) cal.diffusion = fit_diffusion_laws(dp, g_d, T_d, dbar_d);
+  if (cal.diffusion.preferred == "temperature") {
+    cal.diffusion_law = "temperature";
+    cal.diffusion_coefficient = cal.diffusion.temperature.value("B");
+  } else if (cal.diffusion.preferred == "shear_rate") {
+    cal.diffusion_law = "shear_rate";
+    cal.diffusion_coefficient = cal.diffusion.shear_rate.value("A");
+  } else {
+    cal.diffusion_law = "shear_rate";
+    cal.diffusion_coefficient = 0.042;  // Utter & Behringer; stated in the report
+    cal.diffusion_from_default = true;
+  }
+  for (const auto* law : {&cal.diffusion.shear_rate, &cal.diffusion.temperature}) {
+    if (dp.z.empty()) break;
+    const bool shear = law == &cal.diffusion.shear_rate;
+    LawFit d{shear ? "diffusion_shear_rate" : "diffusion_temperature", law->model, "z  [d_S]", "D  [d_S sqrt(g d_S)]",
+             false, {}, {}, {}, *law};
+    for (std::size_t b = 0; b < dp.z.size(); ++b) {
+      if (!dp.identifiable[b]) continue;
+      d.x.push_back(dp.z[b]);
+      d.y.push_back(dp.D[b]);
+      const double coef = law->identifiable && law->size() == 1 ? law->parameters[0].value : 0.0;
+      d.model.push_back(shear ? coef * g_d[b] * dbar_d[b] * dbar_d[b] : coef * dbar_d[b] * std::sqrt(T_d[b]));
+    }
+    if (!d.x.empty()) cal.laws.push_back(d);
+  }
+
+  // Local regression of omega_L = q (1 - c) on the shear-rate and temperature laws.
+  std::vector<double> x_shear, x_temp, y_omega;
+  for (std::size_t k = 0; k < nb; ++k) {
+    if (c_mean[k] < 0.02 || c_mean[k] > 0.98) continue;
+    x_shear.push_back(gdot[k] * (1 - c_mean[k]));
+    x_temp.push_back(std::sqrt(std::max(kp.T[k], 0.0)) * (1 - c_mean[k]));
+    y_omega.push_back(omega_mean[k]);
+  }
+  cal.laws.push_back(proportional_law("omega_L_shear_rate", "omega_L = S gdot (1 - c)", "gdot (1 - c)", x_shear,
+                                      y_omega, "S", "d_S"));
+  cal.laws.push_back(proportional_law("omega_L_temperature", "omega_L = S_T sqrt(T) (1 - c)", "sqrt(T) (1 - c)",
+                                      x_temp, y_omega, "S_T", "1"));
+  const auto local = [&](const std::string& name) {
+    for (const auto& l : cal.laws)
+      if (l.name == name && l.fit.size() == 1) return l.fit.parameters[0].value;
+    return 0.0;
+  };
+  const double S0 = local("omega_L_shear_rate") > 0 ? local("omega_L_shear_rate") : 0.26 * bed.d_S * std::log(bed.R);
+  double ST0 = local("omega_L_temperature");
+  if (ST0 == 0.0) ST0 = 0.1;
+
+  // The continuum case every candidate shares.
+  continuum::ContinuumCase base;
+  base.H = bed.H;
+  base.R = bed.R;
+  base.d_S = bed.d_S;
+  base.grid.kind = continuum::GridSpec::Kind::uniform;
+  base.grid.cells = settings.cells;
+  continuum::ShearRateSpec shear;
+  shear.kind = continuum::ShearRateSpec::Kind::table;
+  shear.table = bed_table(bed.z, gdot, bed.H, 0.0, 1e300);
+  base.kinematics.shear_rate = shear;
+  continuum::TemperatureSpec temperature;
+  temperature.kind = continuum::TemperatureSpec::Kind::table;
+  temperature.table = bed_table(bed.z, kp.T, bed.H, 0.0, 1e300);
+  base.kinematics.temperature = temperature;
+  continuum::PressureSpec pressure;
+  pressure.kind = continuum::PressureSpec::Kind::table;
+  pressure.table = bed_table(bed.z, kp.p, bed.H, 0.0, 1e300);
+  base.kinematics.pressure = pressure;
+  continuum::SolidFractionSpec phi;
+  phi.kind = continuum::SolidFractionSpec::Kind::table;
+  phi.table = bed_table(bed.z, kp.phi, bed.H, 0.05, 0.95);
+  base.kinematics.solid_fraction = phi;
+  base.diffusion = {cal.diffusion_law, {cal.diffusion_coefficient}};
+  base.solver.rtol = settings.rtol;
+  base.solver.atol = settings.atol;
+  base.solver.max_wall_seconds = 120;
+
+  const continuum::Grid grid = continuum::make_grid(base.grid, base.H);
+  const std::size_t cells = grid.size();
+  const ObservedProfiles observed{bed.times, bed.z, bed.c};
+  const auto& wanted = settings.candidates.empty() ? segregation_law_names() : settings.candidates;
+  double best_aic = 1e300;
+  for (const auto& name : wanted) {
+    const SegregationLaw& law = find_segregation_law(name, "/report/candidates");
+    // Start from the local regressions where they give a usable value, else the published one.
+    std::vector<double> start = law_start(law, bed.d_S, bed.R);
+    for (std::size_t k = 0; k < law.parameters.size(); ++k) {
+      const std::string p = law.parameters[k].name;
+      if (p == "S" && S0 > 0) start[k] = S0;
+      if (p == "S_T" && ST0 != 0.0) start[k] = ST0;
+    }
+    InverseFitSettings fit_settings;
+    fit_settings.fit_records = cal.fit_records;
+    fit_settings.solver.max_iterations = 100;
+    fit_settings.start = start;
+    const InverseFit inverse = fit_inverse(base, observed, law, fit_settings);
+    const bool usable = inverse.values.size() == start.size() &&
+                        std::all_of(inverse.values.begin(), inverse.values.end(), [](double v) { return std::isfinite(v); });
+    const std::vector<double> values = usable ? inverse.values : start;
+    Candidate cand{name, inverse.fit, apply_law(base, law, values), values, law.help};
+    if (!usable) {
+      cand.fit.identifiable = false;
+      cand.fit.reason = "the inverse fit returned no finite values; the start values are used";
+    }
+    // The fitted case as it runs over the whole DEM span, from the DEM's first profile.
+    cand.spec.initial.kind = continuum::InitialSpec::Kind::cells;
+    cand.spec.initial.cells = bed_profile_on_cells(bed, 0, grid.centres);
+    double mass = 0.0;
+    for (std::size_t i = 0; i < cells; ++i) mass += grid.widths[i] * cand.spec.initial.cells[i];
+    cand.spec.c_mean = std::clamp(mass / bed.H, 1e-6, 1 - 1e-6);
+    cand.spec.time.outputs.clear();
+    for (std::size_t k = 1; k < records; ++k) cand.spec.time.outputs.push_back(bed.times[k] - bed.times.front());
+    cand.spec.time.t_end = cand.spec.time.outputs.back();
+    cal.candidates.push_back(std::move(cand));
+  }
+  // Preferred: the smallest AIC among the identifiable fits; among all finite fits when none is.
+  for (bool need_identifiable : {true, false}) {
+    for (const auto& cand : cal.candidates)
+      if ((cand.fit.identifiable || !need_identifiable) && std::isfinite(cand.fit.aic) && cand.fit.aic < best_aic) {
+        best_aic = cand.fit.aic;
+        cal.preferred = cand.name;
+      }
+    if (!cal.preferred.empty()) break;
+  }
+  if (cal.preferred.empty()) cal.preferred = cal.candidates.front().name;
+  return cal;
+}
+
+Json continuum_block(const continuum::ContinuumCase& spec) {
+  const continuum::Grid grid = continuum::make_grid(spec.grid, spec.H);
+  continuum::Table initial;
+  initial.z.push_back(0.0);
+  initial.value.push_back(spec.initial.cells.empty() ? spec.c_mean : spec.initial.cells.front());
+  for (std::size_t i = 0; i < grid.size() && !spec.initial.cells.empty(); ++i) {
+    initial.z.push_back(grid.centres[i]);
+    initial.value.push_back(spec.initial.cells[i]);
+  }
+  initial.z.push_back(spec.H);
+  initial.value.push_back(initial.value.back());
+  Json segregation = Json::array();
+  for (const auto& term : spec.segregation) {
+    Json t = {{"term", term.name}};
+    const auto& info = continuum::find_segregation_term(term.name, "/continuum/segregation");
+    for (std::size_t p = 0; p < info.parameters.size(); ++p) t[info.parameters[p].name] = term.parameters[p];
+    segregation.push_back(t);
+  }
+  const auto& d_info = continuum::find_diffusion_term(spec.diffusion.name, "/continuum/diffusion");
+  Json diffusion = {{"term", spec.diffusion.name}, {std::string(d_info.parameters[0].name), spec.diffusion.parameters[0]}};
+  Json kinematics = Json::object();
+  if (spec.kinematics.shear_rate) kinematics["shear_rate"] = table_json(spec.kinematics.shear_rate->table);
+  if (spec.kinematics.temperature) kinematics["temperature"] = table_json(spec.kinematics.temperature->table);
+  if (spec.kinematics.pressure) kinematics["pressure"] = table_json(spec.kinematics.pressure->table);
+  if (spec.kinematics.solid_fraction) kinematics["solid_fraction"] = table_json(spec.kinematics.solid_fraction->table);
+  Json block = {{"H", spec.H},
+                {"d_S", spec.d_S},
+                {"R", spec.R},
+                {"grid", {{"kind", "uniform"}, {"cells", spec.grid.cells}}},
+                {"initial", table_json(initial)},
+                {"kinematics", kinematics},
+                {"segregation", segregation},
+                {"diffusion", diffusion},
+                {"time", {{"t_end", spec.time.t_end}, {"outputs", spec.time.outputs}}},
+                {"solver", {{"rtol", spec.solver.rtol}, {"atol", spec.solver.atol}}}};
+  if (spec.factors.asymmetry_alpha > 0) block["factors"] = {{"asymmetry", {{"alpha", spec.factors.asymmetry_alpha}}}};
+  return block;
+}
+
+Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolved_settings) {
+  const Candidate* best = nullptr;
+  for (const auto& cand : cal.candidates)
+    if (cand.name == cal.preferred) best = &cand;
+  if (!best) throw RunError("no fitted candidate named '" + cal.preferred + "'");
+  ClosureContent content;
+  content.d_S = bed.d_S;
+  content.R = bed.R;
+  content.H = bed.H;
+  content.segregation_law = best->name;
+  content.segregation = best->fit;
+  content.diffusion_law = cal.diffusion_law;
+  content.diffusion = cal.diffusion_law == "temperature" ? cal.diffusion.temperature : cal.diffusion.shear_rate;
+  if (cal.diffusion_from_default) {
+    content.diffusion.identifiable = false;
+    content.diffusion.reason = "the MSD fits were not identifiable; the run used the published A = 0.042";
+  }
+  const auto& k = best->spec.kinematics;
+  const auto table = [](const continuum::Table& t) { return Table1D{t.z, t.value}; };
+  if (k.shear_rate) content.shear_rate = table(k.shear_rate->table);
+  if (k.temperature) content.temperature = table(k.temperature->table);
+  if (k.pressure) content.pressure = table(k.pressure->table);
+  if (k.solid_fraction) content.solid_fraction = table(k.solid_fraction->table);
+  Json candidates = Json::object();
+  for (const auto& cand : cal.candidates) {
+    candidates[cand.name] = cand.fit.to_json();
+    candidates[cand.name]["law"] = cand.terms;
+    // What the prediction runs with: the fitted values, or the start values of a failed fit (so
+    // `granseg compare` reruns exactly what `granseg run` compared).
+    const SegregationLaw& law = find_segregation_law(cand.name, "/fits/candidates");
+    Json used = Json::object();
+    for (std::size_t p = 0; p < law.parameters.size() && p < cand.values.size(); ++p)
+      used[law.parameters[p].name] = cand.values[p];
+    candidates[cand.name]["values_used"] = used;
+  }
+  Json local = Json::object();
+  for (const auto& law : cal.laws) local[law.name] = law.fit.to_json();
+  content.fits = {
+      {"fit_window", {{"records", cal.fit_records}, {"t_start", bed.times.front()}, {"t_end", cal.fit_end_time}}},
+      {"bed", {{"z_offset_in_dem", bed.z_offset}, {"U", bed.U}}},
+      {"velocity", cal.kinematics.velocity.to_json()},
+      {"velocity_with_floor", cal.kinematics.velocity_floor.to_json()},
+      {"temperature_law", cal.kinematics.temperature_law.to_json()},
+      {"diffusion_shear_rate", cal.diffusion.shear_rate.to_json()},
+      {"diffusion_temperature", cal.diffusion.temperature.to_json()},
+      {"candidates", candidates},
+      {"local_regressions", local},
+      {"continuum", continuum_block(best->spec)}};
+  content.data_hash = bed.data_hash;
+  content.settings = resolved_settings;
+  return make_closure_json(content);
+}
+
+}  // namespace granseg::calibration

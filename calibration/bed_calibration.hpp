@@ -1,0 +1,84 @@
+#pragma once
+// Closures from the bed data of a granseg DEM output (dem_profiles.hpp), on the fit window (the
+// first part of the run): kinematics and diffusion from their fits, and each candidate
+// segregation law fitted twice: by local regression of omega_L on the law (a start value and a
+// plot), and by the inverse fit that matters, in which the continuum, started from the DEM's own
+// first profile with the fitted kinematics, is matched to the DEM's C_L(z, t) over the fit window
+// (inverse_fit.hpp, the laws of segregation_laws.hpp). The preferred law has the smallest AIC
+// among the identifiable inverse fits. This is what `granseg run` and `granseg calibrate` on a
+// granseg HDF5 file share; closure_json() turns it into the closure file.
+#include "calibration/comparison.hpp"
+#include "calibration/dem_profiles.hpp"
+#include "calibration/kinematics_fit.hpp"
+#include "calibration/least_squares.hpp"
+#include "common/h5file.hpp"
+#include "common/json_input.hpp"
+#include "continuum/case.hpp"
+
+#include <string>
+#include <vector>
+
+namespace granseg::calibration {
+
+// The calibration and comparison keys of a case's "report" block (all have defaults).
+struct BedCalibrationSettings {
+  double fit_fraction = 0.5;     // the fit window is the first fraction of the DEM's shear time
+  long cells = 100;              // continuum cells over the bed
+  double rtol = 1e-6, atol = 1e-10;
+  double bed_threshold = 0.5;    // bed edges: where the mean solid fraction crosses this share of its peak
+  std::vector<std::string> candidates;  // subset of segregation_law_names(), default all
+};
+// Reads those keys; leaves the reader unfinished (the app reads its own keys of the block).
+BedCalibrationSettings parse_bed_calibration_settings(const JsonReader& report);
+
+// One law fitted to data, with the data, for the report and its plot.
+struct LawFit {
+  std::string name;       // e.g. "velocity", "omega_L_shear_rate"
+  std::string title;
+  std::string x_label, y_label;
+  bool log_x = false;
+  std::vector<double> x, y, model;
+  FitResult fit;
+};
+
+struct Candidate {
+  std::string name;
+  FitResult fit;                       // inverse fit on the fit window
+  continuum::ContinuumCase spec;       // with the fitted parameters (time span: the whole run)
+  std::vector<double> values;          // the parameter values spec runs with (the start values when the fit failed)
+  std::string terms;                   // human-readable law
+};
+
+struct Calibration {
+  std::size_t fit_records = 0;         // DEM records 0..fit_records-1 form the fit window
+  double fit_end_time = 0.0;
+  KinematicsFit kinematics;
+  DiffusionLawFits diffusion;
+  std::string diffusion_law;           // the law used in every candidate
+  double diffusion_coefficient = 0.0;
+  bool diffusion_from_default = false; // the MSD fit was not identifiable; the published A is used
+  std::vector<LawFit> laws;            // local fits with their data
+  std::vector<Candidate> candidates;
+  std::string preferred;               // smallest AIC on the fit window
+};
+
+// The number of records [0, n) of the fit window: those up to the first fit_fraction of the
+// time span, at least 2 and leaving at least one held-out record.
+std::size_t fit_window_records(const std::vector<double>& times, double fit_fraction);
+
+Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings);
+
+// The candidates as the comparison runs them.
+std::vector<PredictionLaw> prediction_laws(const Calibration& cal);
+
+// The closure file (closure_file.hpp) of the preferred law; every candidate (with the values its
+// prediction runs with), the local regressions, the fit window, the bed and the preferred law's
+// runnable continuum block go under "fits".
+Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolved_settings);
+// A continuum block (continuum/CASE.md) for a candidate: the closure as a runnable case.
+Json continuum_block(const continuum::ContinuumCase& spec);
+
+// The local fits with their data under /fits/<name>/{x,y,model} (for the report's plots).
+void write_law_fits(H5File& file, const std::vector<LawFit>& laws);
+
+}  // namespace granseg::calibration

@@ -1,0 +1,169 @@
+#include "calibration/comparison.hpp"
+
+#include "common/errors.hpp"
+#include "common/h5file.hpp"
+#include "common/output_stamp.hpp"
+#include "continuum/model.hpp"
+#include "continuum/output.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace granseg::calibration {
+
+namespace {
+
+double rms_between(const double* a, const double* b, std::size_t n) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < n; ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
+  return std::sqrt(s / static_cast<double>(n));
+}
+
+}  // namespace
+
+continuum::ContinuumResult predict(const continuum::ContinuumCase& spec, const BedData& bed, std::size_t from,
+                                   std::size_t to) {
+  continuum::ContinuumCase run = spec;
+  const continuum::Grid grid = continuum::make_grid(run.grid, run.H);
+  run.initial.kind = continuum::InitialSpec::Kind::cells;
+  run.initial.cells = bed_profile_on_cells(bed, from, grid.centres);
+  double mass = 0.0;
+  for (std::size_t i = 0; i < grid.size(); ++i) mass += grid.widths[i] * run.initial.cells[i];
+  run.c_mean = std::clamp(mass / run.H, 1e-6, 1 - 1e-6);
+  run.time.outputs.clear();
+  for (std::size_t k = from + 1; k <= to; ++k) run.time.outputs.push_back(bed.times[k] - bed.times[from]);
+  run.time.t_end = run.time.outputs.back();
+  return continuum::solve_transient(run);
+}
+
+bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c, double H) {
+  // The seed paper's pattern: large grains kept near the bottom below a small-rich layer, with
+  // large again above it. A monotone profile (the inverse start itself) is not a peak.
+  std::size_t mid = 0, low = 0;
+  while (mid < z.size() && z[mid] <= 0.5 * H) ++mid;
+  while (low < z.size() && z[low] <= 0.25 * H) ++low;
+  if (low < 2 || mid <= low || mid >= z.size()) return false;
+  const double rise = 0.05;
+  for (std::size_t k = 0; k < low; ++k) {
+    if (!((k == 0 || c[k] >= c[k - 1]) && c[k] >= c[k + 1])) continue;
+    const auto valley =
+        std::min_element(c.begin() + static_cast<std::ptrdiff_t>(k), c.begin() + static_cast<std::ptrdiff_t>(mid));
+    const double above = *std::max_element(valley, c.end());
+    if (c[k] - *valley > rise && above - *valley > rise) return true;
+  }
+  return false;
+}
+
+Comparison compare_predictions(const BedData& bed, const std::vector<PredictionLaw>& laws, std::size_t fit_records) {
+  Comparison cmp;
+  const std::size_t records = bed.records();
+  if (laws.empty()) throw RunError("no candidate law to compare");
+  if (fit_records < 2 || fit_records + 1 > records)
+    throw InputError(bed.source + ": the fit window holds " + std::to_string(fit_records) + " of " +
+                     std::to_string(records) + " records; the comparison needs at least 2 in it and 1 after it");
+  cmp.fit_records = fit_records;
+  cmp.fit_end_time = bed.times[fit_records - 1];
+  const std::size_t from = fit_records - 1;
+  const continuum::Grid grid = continuum::make_grid(laws.front().spec.grid, laws.front().spec.H);
+  const std::size_t n = grid.size();
+  cmp.z = grid.centres;
+  for (std::size_t k = 0; k < records; ++k) {
+    const auto row = bed_profile_on_cells(bed, k, grid.centres);
+    cmp.dem_c.insert(cmp.dem_c.end(), row.begin(), row.end());
+    cmp.dem_SI.push_back(continuum::segregation_index(grid, row.data()).SI);
+  }
+  const auto dem_row = [&](std::size_t k) { return cmp.dem_c.data() + k * n; };
+  cmp.dem_bottom_peak =
+      has_bottom_peak(cmp.z, std::vector<double>(dem_row(records - 1), dem_row(records - 1) + n), laws.front().spec.H);
+
+  double persistence = 0.0;
+  for (std::size_t k = from + 1; k < records; ++k) {
+    const double e = rms_between(dem_row(from), dem_row(k), n);
+    persistence += e * e;
+  }
+  const double held = static_cast<double>(records - 1 - from);
+  persistence = std::sqrt(persistence / held);
+
+  for (const auto& candidate : laws) {
+    if (candidate.spec.grid.cells != laws.front().spec.grid.cells || candidate.spec.H != laws.front().spec.H)
+      throw RunError("law '" + candidate.name + "' is not on the grid of '" + laws.front().name + "'");
+    LawComparison law;
+    law.name = candidate.name;
+    law.aic = candidate.aic;
+    const continuum::ContinuumResult free = predict(candidate.spec, bed, 0, records - 1);
+    const continuum::ContinuumResult forecast = predict(candidate.spec, bed, from, records - 1);
+    if (free.records() != records || forecast.records() != records - from)
+      throw RunError("continuum run of '" + candidate.name + "' stopped before the last DEM time");
+    continuum::check_finite(free);
+    continuum::check_finite(forecast);
+    double si2 = 0.0, held_sq = 0.0, held_free_sq = 0.0;
+    for (std::size_t k = 0; k < records; ++k) {
+      law.c.insert(law.c.end(), free.profile(k), free.profile(k) + n);
+      law.rms.push_back(rms_between(free.profile(k), dem_row(k), n));
+      law.SI.push_back(free.SI[k]);
+      const double dsi = free.SI[k] - cmp.dem_SI[k];
+      si2 += dsi * dsi;
+      law.si_max = std::max(law.si_max, std::abs(dsi));
+      if (k > from) {
+        held_free_sq += law.rms.back() * law.rms.back();
+        const double e = rms_between(forecast.profile(k - from), dem_row(k), n);
+        held_sq += e * e;
+      }
+    }
+    law.rms_last = law.rms.back();
+    law.si_rms = std::sqrt(si2 / static_cast<double>(records));
+    law.heldout_rms = std::sqrt(held_sq / held);
+    law.heldout_rms_free = std::sqrt(held_free_sq / held);
+    law.persistence_rms = persistence;
+    law.skill = persistence > 0 ? 1 - law.heldout_rms / persistence : 0.0;
+    law.skill_free = persistence > 0 ? 1 - law.heldout_rms_free / persistence : 0.0;
+    law.dSI_dem = cmp.dem_SI.back() - cmp.dem_SI[from];
+    law.dSI_model = forecast.SI.back() - forecast.SI.front();
+    law.dSI_error = law.dSI_dem != 0 ? std::abs(law.dSI_model - law.dSI_dem) / std::abs(law.dSI_dem) : 0.0;
+    law.bottom_peak = has_bottom_peak(cmp.z, free.final_profile(), candidate.spec.H);
+    cmp.laws.push_back(std::move(law));
+  }
+  return cmp;
+}
+
+void write_comparison_h5(const std::string& path, const BedData& bed, const Comparison& cmp,
+                         const std::string& preferred, const Json& resolved_case, std::uint64_t seed,
+                         const Json& sources) {
+  H5File f = H5File::create(path);
+  write_output_stamp(f, resolved_case, seed);
+  const std::size_t records = bed.records(), n = cmp.z.size();
+  std::vector<double> time, dx;
+  for (double t : bed.times) {
+    time.push_back(t);
+    dx.push_back(bed.U * t);
+  }
+  f.write("/comparison/z", cmp.z);
+  f.write("/comparison/time", time);
+  f.write("/comparison/dx", dx);
+  f.write_scalar("/comparison/fit_end_time", cmp.fit_end_time);
+  f.write_scalar("/comparison/fit_records", static_cast<std::int64_t>(cmp.fit_records));
+  f.write("/comparison/dem/c", cmp.dem_c, {records, n});
+  f.write("/comparison/dem/SI", cmp.dem_SI);
+  f.write_scalar("/comparison/dem/bottom_peak", static_cast<std::int64_t>(cmp.dem_bottom_peak));
+  f.set_attribute("/comparison", "preferred", preferred);
+  f.set_attribute("/comparison", "z_offset_in_dem", bed.z_offset);
+  if (!sources.empty()) f.write_string("/comparison/sources", sources.dump(2));
+  for (const auto& law : cmp.laws) {
+    const std::string base = "/comparison/candidates/" + law.name;
+    f.write(base + "/c", law.c, {records, n});
+    f.write(base + "/SI", law.SI);
+    f.write(base + "/rms", law.rms);
+    const std::pair<const char*, double> scores[] = {
+        {"rms_last", law.rms_last},           {"si_rms", law.si_rms},
+        {"si_max", law.si_max},               {"heldout_rms", law.heldout_rms},
+        {"heldout_rms_free_run", law.heldout_rms_free}, {"persistence_rms", law.persistence_rms},
+        {"skill", law.skill},                 {"skill_free_run", law.skill_free},
+        {"dSI_dem", law.dSI_dem},             {"dSI_model", law.dSI_model},
+        {"dSI_relative_error", law.dSI_error}, {"aic_fit_window", law.aic}};
+    for (const auto& [name, value] : scores)
+      if (std::isfinite(value)) f.write_scalar(base + "/scores/" + name, value);  // an unknown AIC stays out
+    f.write_scalar(base + "/scores/bottom_peak", static_cast<std::int64_t>(law.bottom_peak));
+  }
+}
+
+}  // namespace granseg::calibration

@@ -1,0 +1,83 @@
+#pragma once
+// Predictions held against the DEM on the continuum cells, law by law. Two forecasts per law:
+// the free run from the DEM's first profile over the whole run, and the held-out forecast started
+// from the DEM profile at the end of the fit window, which competes with persistence (the
+// forecast that nothing changes after the fit window) on equal footing:
+//   RMS(k)      = sqrt(mean over cells of (c_model - c_DEM)^2) at DEM record k (free run);
+//   SI error    = RMS and max over all records of SI_model - SI_DEM (free run);
+//   held-out    = sqrt(mean over held-out records of RMS(k)^2), for the forecast and for persistence;
+//   skill       = 1 - RMS_forecast / RMS_persistence;
+//   dSI error   = |dSI_model - dSI_DEM| / |dSI_DEM| over the held-out window.
+// The DEM's C_L is interpolated linearly from the bin centres to the cell centres (clamped at the
+// ends), so both are compared on the same cells.
+#include "calibration/dem_profiles.hpp"
+#include "common/json_input.hpp"
+#include "continuum/case.hpp"
+#include "continuum/solver.hpp"
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace granseg::calibration {
+
+// A segregation law ready to predict: its runnable continuum case (kinematics, diffusion and the
+// law's terms with their values; initial profile and time span are set by predict()).
+struct PredictionLaw {
+  std::string name;
+  continuum::ContinuumCase spec;
+  double aic = std::numeric_limits<double>::quiet_NaN();  // on the fit window (NaN: unknown)
+};
+
+// Runs `spec` from the DEM profile at record `from` and records the DEM's later output times up
+// to record `to`.
+continuum::ContinuumResult predict(const continuum::ContinuumCase& spec, const BedData& bed, std::size_t from,
+                                   std::size_t to);
+
+struct LawComparison {
+  std::string name;
+  std::vector<double> rms;             // C_L(z) RMS at every DEM record (free run from the start)
+  std::vector<double> SI;              // predicted SI at every DEM record
+  std::vector<double> c;               // predicted profiles [records][cells]
+  double rms_last = 0.0;
+  double si_rms = 0.0, si_max = 0.0;   // SI(t) error over all records
+  double heldout_rms = 0.0;            // forecast from the DEM state at the end of the fit window
+  double heldout_rms_free = 0.0;       // the free run over the same records
+  double persistence_rms = 0.0;
+  double skill = 0.0, skill_free = 0.0;
+  double dSI_dem = 0.0, dSI_model = 0.0, dSI_error = 0.0;  // change over the held-out window
+  bool bottom_peak = false;            // the predicted final profile has a large peak near the bottom
+  double aic = 0.0;
+};
+
+struct Comparison {
+  std::size_t fit_records = 0;         // DEM records [0, fit_records) form the fit window
+  double fit_end_time = 0.0;
+  std::vector<double> z;               // continuum cell centres
+  std::vector<double> dem_c;           // [records][cells]
+  std::vector<double> dem_SI;
+  bool dem_bottom_peak = false;
+  std::vector<LawComparison> laws;
+};
+
+// Every law on the cells of the first law's grid (all laws share one bed). RunError when a law's
+// run stops before the last DEM time; InputError for fewer than 2 fit or 1 held-out record.
+Comparison compare_predictions(const BedData& bed, const std::vector<PredictionLaw>& laws, std::size_t fit_records);
+
+// Whether a profile c(z) has a large-particle peak near the bottom: a local maximum in the lowest
+// quarter standing 0.05 above the minimum between it and mid-height, with c rising again by 0.05
+// somewhere above that minimum (so a monotone, inversely segregated profile is not a peak).
+bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c, double H);
+
+// comparison.h5: /comparison/{z,time,dx,fit_end_time,dem/{c,SI}} and, per law,
+// /comparison/candidates/<law>/{c,SI,rms} and its scores (rms_last, si_rms, si_max, heldout_rms,
+// heldout_rms_free_run, persistence_rms, skill, skill_free_run, dSI_dem, dSI_model,
+// dSI_relative_error, bottom_peak, aic when known). Stamped with the resolved case, seed and
+// provenance; `sources` (when not empty) goes to /comparison/sources as JSON text. The caller
+// makes it atomic (a temporary path).
+void write_comparison_h5(const std::string& path, const BedData& bed, const Comparison& cmp,
+                         const std::string& preferred, const Json& resolved_case, std::uint64_t seed,
+                         const Json& sources = Json::object());
+
+}  // namespace granseg::calibration

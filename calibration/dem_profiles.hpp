@@ -1,0 +1,75 @@
+#pragma once
+// A granseg DEM output seen from the continuum: the coarse-grained profiles cut to the bed (where
+// grains are) and shifted so that z = 0 is the bottom of the bed, plus the vertical diffusivity
+// measured from the displacement sums the DEM stores (calibration::measure_diffusion needs
+// particle frames; the DEM keeps the sums instead, binned and lagged the same way).
+//
+// The bed: where the run-averaged solid fraction exceeds `bed_threshold` times its peak, the
+// edges interpolated between bin centres. Every problem with the file (not HDF5, not a granseg
+// DEM output, no profiles, too few records, no bed, shapes that disagree, non-finite values) is an
+// InputError naming the file and the dataset.
+#include "calibration/diffusion_fit.hpp"
+#include "common/json_input.hpp"
+#include "dem/scene_config.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace granseg::calibration {
+
+// Whether the file carries the HDF5 signature (at offset 0 or after a user block of 512, 1024,
+// 2048, ... bytes), whatever its name. false for a missing or unreadable file.
+bool is_hdf5_file(const std::string& path);
+
+// The resolved case a granseg DEM output stores, with its scene parsed (R, U, box come from it).
+struct StoredDemCase {
+  Json resolved;
+  dem::SceneConfig scene;
+  std::uint64_t seed = 0;
+  std::string case_hash;
+};
+// InputError "<path>: ..." for a file that is not a granseg output or whose stored dem block
+// does not parse.
+StoredDemCase read_stored_dem_case(const std::string& dem_path);
+
+// What the bed needs to know of the scene.
+struct BedScene {
+  double R = 1.5;    // d_L / d_S
+  double d_S = 1.0;
+  double U = 2.0;    // bottom wall speed
+};
+BedScene bed_scene(const dem::SceneConfig& scene);
+
+struct BedData {
+  std::string source;     // the DEM file
+  double z_offset = 0.0;  // continuum z = DEM z - z_offset
+  double H = 0.0;
+  double R = 1.5, d_S = 1.0, U = 2.0;
+  std::vector<double> times;  // DEM profile times of the shearing phase
+  std::vector<double> z;      // DEM bin centres inside the bed, continuum coordinates
+  // [times][z] row-major
+  std::vector<double> c, phi, vx, shear_rate, T, p, I, omega_L, omega_S;
+  // Vertical diffusion from the displacement sums of the fit window, per DEM displacement bin
+  // (continuum z); empty when the file holds no displacement sums.
+  DiffusionProfile diffusion;
+  std::string data_hash;  // of the profile data used
+  std::size_t records() const { return times.size(); }
+  std::size_t bins() const { return z.size(); }
+};
+
+// `fit_fraction`: the diffusion uses the displacement sums up to the end of the fit window (the
+// first fit_fraction of the profile time span), as the other fits do.
+BedData load_bed_data(const std::string& dem_path, const BedScene& scene, double bed_threshold, double fit_fraction);
+
+// Time average of field rows [first, last) of a [records][bins] array.
+std::vector<double> time_average(const std::vector<double>& field, std::size_t bins, std::size_t first,
+                                 std::size_t last);
+
+// Linear interpolation in a table with increasing zs; the end values beyond its ends.
+double interpolate_clamped(const std::vector<double>& zs, const std::vector<double>& vs, double z);
+
+// The DEM's C_L at record k at the given heights (continuum coordinates), clamped to [0, 1].
+std::vector<double> bed_profile_on_cells(const BedData& bed, std::size_t record, const std::vector<double>& centres);
+
+}  // namespace granseg::calibration
