@@ -1,11 +1,21 @@
-// `granseg calibrate DUMP... --types small=1,large=2,wall=3 -o closure.json`: fitted closures
-// from LAMMPS dump files (patterns allowed). A thin layer over calibration/: read the frames,
-// calibrate them, write the closure file atomically.
+// `granseg calibrate DATA... -o closure.json`: fitted closures from DEM data, written atomically.
+// DATA is either one granseg DEM output (recognised by its HDF5 signature, whatever its name) or
+// LAMMPS dump files (patterns allowed), never both. A thin layer over calibration/:
+//  - granseg HDF5: the bed pipeline of `granseg run` (calibration/bed_calibration.hpp): the scene
+//    (R, U) comes from the resolved case stored in the file, the report settings (fit_fraction,
+//    cells, tolerances, candidates) from its stored report block, or from --case CASE.json's, else
+//    the defaults. The closure equals the one `granseg run` writes for the same data.
+//  - LAMMPS dumps: coarse-grain the frames (calibration/frame_calibration.hpp); --types says which
+//    atom types are small, large and wall.
 #include "app/commands.hpp"
+#include "app/run_pipeline.hpp"
+#include "calibration/bed_calibration.hpp"
 #include "calibration/closure_file.hpp"
+#include "calibration/dem_profiles.hpp"
 #include "calibration/frame_calibration.hpp"
 #include "calibration/lammps_dump_reader.hpp"
 #include "calibration/segregation_laws.hpp"
+#include "common/case_document.hpp"
 #include "common/errors.hpp"
 
 #include <iostream>
@@ -20,20 +30,62 @@ namespace {
 struct CalibrateOptions {
   std::vector<std::string> data;
   std::string output = "closure.json";
+  std::string case_path;
   std::string types;
   double R = 1.5;
   double timestep = 1.0;
   double wall_velocity = 0.0;
   double bin_width = 0.5;
   bool list_laws = false;
+  std::vector<std::string> dump_only_given;  // LAMMPS-only options the user gave
 };
 
-void run_calibrate(const CalibrateOptions& o) {
-  if (o.list_laws) {
-    std::cout << calibration::list_segregation_laws();
-    return;
+void print_summary(std::size_t what, const char* unit, const std::string& output, const Json& closure) {
+  const auto law = [&](const char* block) {
+    const Json& b = closure[block];
+    return b["law"].get<std::string>() + (b["quality"]["identifiable"].get<bool>()
+                                               ? std::string()
+                                               : " (not identifiable: " + b["quality"]["reason"].get<std::string>() + ")");
+  };
+  std::cout << "calibrate: " << what << " " << unit << " -> " << output << "\n  segregation law "
+            << law("segregation") << "\n  diffusion law " << law("diffusion") << "\n";
+}
+
+void calibrate_granseg_file(const CalibrateOptions& o, const std::string& path) {
+  for (const auto& option : o.dump_only_given)
+    throw InputError("calibrate: " + option + " applies to LAMMPS dumps; " + path +
+                     " is a granseg DEM file, whose scene comes from the case it stores");
+  const calibration::StoredDemCase stored = calibration::read_stored_dem_case(path);
+  Json report = Json::object();
+  std::string origin = path + ": /parameters/case";
+  if (!o.case_path.empty()) {
+    CaseDocument doc = CaseDocument::load(o.case_path);
+    if (doc.has_block("report")) report = doc.source()["report"];
+    origin = o.case_path;
+  } else if (stored.resolved.contains("report")) {
+    report = stored.resolved["report"];
   }
-  if (o.data.empty()) throw InputError("calibrate: no DEM data given (LAMMPS dump files or patterns)");
+  Json resolved_report;
+  pipeline::RunSettings settings;
+  try {
+    settings = pipeline::read_report_block(report, "/report", resolved_report);
+  } catch (const InputError& e) {
+    throw InputError(origin + ": " + e.what());
+  }
+  const calibration::BedData bed =
+      calibration::load_bed_data(path, calibration::bed_scene(stored.scene), settings.calibration.bed_threshold,
+                                 settings.calibration.fit_fraction);
+  const calibration::Calibration cal = calibration::calibrate(bed, settings.calibration);
+  // The settings are those `granseg run` records (the resolved report block), plus where the data came from.
+  Json closure = calibration::closure_json(bed, cal, resolved_report);
+  closure["settings"]["data"] = Json::array({path});
+  calibration::write_closure_file(o.output, closure);
+  print_summary(bed.records(), "profile records", o.output, closure);
+}
+
+void calibrate_dumps(const CalibrateOptions& o, const std::vector<std::string>& paths) {
+  if (!o.case_path.empty())
+    throw InputError("calibrate: --case applies to granseg DEM files; LAMMPS dumps take --types, --R, --timestep");
   if (o.types.empty()) throw InputError("calibrate: --types is required, e.g. --types small=1,large=2,wall=3");
   if (!(o.R >= 1.0)) throw InputError("calibrate: --R must be >= 1, got " + std::to_string(o.R));
   if (!(o.timestep > 0.0)) throw InputError("calibrate: --timestep must be > 0, got " + std::to_string(o.timestep));
@@ -42,7 +94,7 @@ void run_calibrate(const CalibrateOptions& o) {
   read.types = calibration::TypeMap::parse(o.types, "--types");
   read.timestep = o.timestep;
   read.wall_velocity = o.wall_velocity;
-  const auto frames = calibration::read_lammps_dumps(calibration::expand_dump_paths(o.data), read);
+  const auto frames = calibration::read_lammps_dumps(paths, read);
   calibration::FrameCalibrationSettings settings;
   settings.R = o.R;
   settings.bin_width = o.bin_width;
@@ -51,12 +103,27 @@ void run_calibrate(const CalibrateOptions& o) {
   content.settings["data"] = o.data;
   content.settings["types"] = o.types;
   content.settings["timestep"] = o.timestep;
-  calibration::write_closure_file(o.output, calibration::make_closure_json(content));
-  std::cout << "calibrate: " << frames.size() << " frames -> " << o.output << "\n"
-            << "  segregation law " << content.segregation_law
-            << (content.segregation.identifiable ? "" : " (not identifiable: " + content.segregation.reason + ")")
-            << "\n  diffusion law " << content.diffusion_law
-            << (content.diffusion.identifiable ? "" : " (not identifiable: " + content.diffusion.reason + ")") << "\n";
+  const Json closure = calibration::make_closure_json(content);
+  calibration::write_closure_file(o.output, closure);
+  print_summary(frames.size(), "frames", o.output, closure);
+}
+
+void run_calibrate(const CalibrateOptions& o) {
+  if (o.list_laws) {
+    std::cout << calibration::list_segregation_laws();
+    return;
+  }
+  if (o.data.empty()) throw InputError("calibrate: no DEM data given (a granseg DEM .h5 file, or LAMMPS dump files or patterns)");
+  const std::vector<std::string> paths = calibration::expand_dump_paths(o.data);
+  std::vector<std::string> granseg_files;
+  for (const auto& p : paths)
+    if (calibration::is_hdf5_file(p)) granseg_files.push_back(p);
+  if (granseg_files.empty()) return calibrate_dumps(o, paths);
+  if (paths.size() > 1)
+    throw InputError("calibrate: " + granseg_files.front() + " is an HDF5 file: give exactly one granseg DEM file " +
+                     "(got " + std::to_string(paths.size()) + " data files; runs are not pooled, and LAMMPS dumps " +
+                     "cannot be mixed with granseg files)");
+  calibrate_granseg_file(o, granseg_files.front());
 }
 
 }  // namespace
@@ -64,15 +131,25 @@ void run_calibrate(const CalibrateOptions& o) {
 void add_calibrate_command(CLI::App& parent) {
   auto options = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = parent.add_subcommand("calibrate", "Fit closures (kinematics, diffusion, segregation laws) from DEM data");
-  cmd->add_option("data", options->data, "LAMMPS dump files or patterns (dump custom: id type radius x y z vx vy vz)");
+  cmd->add_option("data", options->data,
+                  "one granseg DEM output (.h5, recognised by content), or LAMMPS dump files or patterns "
+                  "(dump custom: id type radius x y z vx vy vz)");
   cmd->add_option("-o,--output", options->output, "Closure file to write (JSON)");
-  cmd->add_option("--types", options->types, "Atom types per role, e.g. small=1,large=2,wall=3");
-  cmd->add_option("--R", options->R, "Size ratio d_L/d_S");
-  cmd->add_option("--timestep", options->timestep, "Time of one LAMMPS timestep (when the dump has no ITEM: TIME)");
-  cmd->add_option("--wall-velocity", options->wall_velocity, "Bottom wall speed U");
-  cmd->add_option("--bin-width", options->bin_width, "Coarse-graining bin width");
+  cmd->add_option("--case", options->case_path,
+                  "granseg DEM file only: take the report settings from this case (default: the case stored in the file)");
+  std::vector<CLI::Option*> dump_only = {
+      cmd->add_option("--types", options->types, "LAMMPS: atom types per role, e.g. small=1,large=2,wall=3"),
+      cmd->add_option("--R", options->R, "LAMMPS: size ratio d_L/d_S"),
+      cmd->add_option("--timestep", options->timestep, "LAMMPS: time of one timestep (when the dump has no ITEM: TIME)"),
+      cmd->add_option("--wall-velocity", options->wall_velocity, "LAMMPS: bottom wall speed U"),
+      cmd->add_option("--bin-width", options->bin_width, "LAMMPS: coarse-graining bin width")};
   cmd->add_flag("--list-laws", options->list_laws, "List the candidate segregation laws and exit");
-  cmd->callback([options] { run_calibrate(*options); });
+  cmd->callback([options, dump_only] {
+    options->dump_only_given.clear();
+    for (const CLI::Option* option : dump_only)
+      if (option->count() > 0) options->dump_only_given.push_back(option->get_name());
+    run_calibrate(*options);
+  });
 }
 
 }  // namespace granseg::app
