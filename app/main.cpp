@@ -12,6 +12,7 @@ void add_solve_command(CLI::App& parent);
 void add_sweep_command(CLI::App& parent);
 void add_run_command(CLI::App& parent);
 void add_calibrate_command(CLI::App& parent);
+void add_compare_command(CLI::App& parent);
 void add_dem_command(CLI::App& parent);
 void add_dem_export_command(CLI::App& parent);  // attaches to `dem`: keep its entry after dem's
 }  // namespace granseg::app
@@ -26,6 +27,7 @@ const std::vector<CommandEntry> command_table = {
     {"sweep", granseg::app::add_sweep_command},
     {"run", granseg::app::add_run_command},
     {"calibrate", granseg::app::add_calibrate_command},
+    {"compare", granseg::app::add_compare_command},
     {"dem", granseg::app::add_dem_command},
     {"dem export-lammps", granseg::app::add_dem_export_command},  // last: attaches to "dem"
 };

@@ -1,0 +1,185 @@
+// `granseg compare CASE.json closure.json DEM.h5 [-o comparison.h5] [--per-time]`: every
+// segregation law a closure file holds, run by the continuum from the DEM's own profiles, held
+// against that DEM output. A thin layer over calibration/ (dem_profiles, closure_predictions,
+// comparison); the same numbers as the comparison of `granseg run`.
+//
+// What each input supplies:
+//  - CASE: the "report" block (cells, fit_fraction, rtol, atol, bed_threshold, candidates; the plot
+//    keys are accepted and ignored), the name and the seed stamped into the output. Its "dem"
+//    block is optional; when given it must describe the DEM file's mixture and wall speed (R and
+//    U), so a case paired with the wrong DEM file is an input error. Other blocks are not read.
+//  - closure.json: the kinematic tables, the diffusion and every candidate law with its values.
+//  - DEM.h5 (a granseg DEM output): the profiles C_L(z, t), the scene (R, U from its stored case).
+// Prints one table line per law to stdout (--per-time adds RMS(t) for every DEM output time) and
+// writes comparison.h5 atomically (stamped with the case, its seed and provenance; the inputs
+// under /comparison/sources).
+#include "app/commands.hpp"
+#include "app/run_pipeline.hpp"
+#include "calibration/bed_calibration.hpp"
+#include "calibration/closure_file.hpp"
+#include "calibration/closure_predictions.hpp"
+#include "calibration/comparison.hpp"
+#include "calibration/dem_profiles.hpp"
+#include "common/atomic_output.hpp"
+#include "common/case_document.hpp"
+#include "common/errors.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace granseg::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace granseg::calibration;
+
+struct CompareOptions {
+  std::string case_path;
+  std::string closure_path;
+  std::string dem_path;
+  std::string output = "comparison.h5";
+  bool per_time = false;
+};
+
+std::string cell(double v, int width, int digits = 4) {
+  char buf[64];
+  if (!std::isfinite(v)) std::snprintf(buf, sizeof buf, "%*s", width, "n/a");
+  else std::snprintf(buf, sizeof buf, "%*.*g", width, digits, v);
+  return buf;
+}
+
+std::string padded(const std::string& text, std::size_t width) {
+  return text.size() >= width ? text + " " : text + std::string(width - text.size(), ' ');
+}
+
+// The case's dem block, when there is one, must be the DEM file's scene.
+void check_case_scene(CaseDocument& doc, const StoredDemCase& stored, const std::string& dem_path) {
+  if (!doc.has_block("dem")) return;
+  const JsonReader block = doc.block("dem");
+  const dem::SceneConfig scene = dem::parse_scene_config(block);
+  dem::parse_dem_output_config(block);
+  block.finish();
+  const auto mismatch = [&](const char* pointer, const char* what, double in_case, double in_file) {
+    if (std::abs(in_case - in_file) > 1e-12 * std::max(std::abs(in_case), std::abs(in_file)))
+      throw InputError(doc.origin() + ": " + pointer + ": the case has " + what + " = " + format_number(in_case) +
+                       ", but " + dem_path + " was run with " + format_number(in_file) + " (another case?)");
+  };
+  mismatch("/dem/mixture/size_ratio", "R", scene.mixture.size_ratio, stored.scene.mixture.size_ratio);
+  mismatch("/dem/walls/velocity", "U", scene.walls.velocity, stored.scene.walls.velocity);
+}
+
+fs::path checked_output(const std::string& requested) {
+  const fs::path target(requested);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fs::is_directory(folder))
+    throw InputError("-o " + target.string() + ": folder " + folder.string() + " does not exist");
+  if (fs::is_directory(target)) throw InputError("-o " + target.string() + ": is a folder");
+  return target;
+}
+
+void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredictions& preds,
+                 const std::string& closure_path, bool per_time) {
+  const std::size_t records = bed.records();
+  std::cout << "granseg compare: " << bed.source << " (" << records << " records, t = " << format_number(bed.times.front(), 4)
+            << " .. " << format_number(bed.times.back(), 4) << ", bed H = " << format_number(bed.H, 4) << " d_S) vs "
+            << closure_path << " (laws from " << preds.candidates_from << ", preferred " << preds.preferred << ")\n";
+  std::cout << "fit window: records 0.." << cmp.fit_records - 1 << " (t <= " << format_number(cmp.fit_end_time, 4)
+            << "); held out: " << records - cmp.fit_records << " records; persistence RMS "
+            << format_number(cmp.laws.front().persistence_rms, 4) << "; DEM bottom peak: "
+            << (cmp.dem_bottom_peak ? "yes" : "no") << "\n";
+  std::size_t w = 6;
+  for (const auto& law : cmp.laws) w = std::max(w, law.name.size() + 3);
+  std::cout << padded("law", w) << "  RMS last   RMS all    SI RMS    SI max  held-out     skill skill-free"
+            << "   dSI DEM dSI model   dSI err  peak\n";
+  for (const auto& law : cmp.laws) {
+    double all = 0.0;
+    for (double r : law.rms) all += r * r;
+    all = std::sqrt(all / static_cast<double>(law.rms.size()));
+    std::cout << padded(law.name + (law.name == preds.preferred ? " *" : ""), w) << cell(law.rms_last, 10)
+              << cell(all, 10) << cell(law.si_rms, 10) << cell(law.si_max, 10) << cell(law.heldout_rms, 10)
+              << cell(law.skill, 10, 3) << cell(law.skill_free, 11, 3) << cell(law.dSI_dem, 10)
+              << cell(law.dSI_model, 10) << cell(law.dSI_error, 10, 3) << "  " << (law.bottom_peak ? "yes" : "no")
+              << "\n";
+  }
+  for (const auto& s : preds.skipped) std::cout << "skipped " << s << "\n";
+  if (!per_time) return;
+  std::cout << "\nRMS of C_L(z) per DEM output time (free runs from the DEM's first profile):\n"
+            << "         t        dx    SI DEM";
+  const auto width = [](const LawComparison& law) { return static_cast<int>(std::max<std::size_t>(11, law.name.size() + 1)); };
+  for (const auto& law : cmp.laws)
+    std::cout << std::string(static_cast<std::size_t>(width(law)) - law.name.size(), ' ') << law.name;
+  std::cout << "\n";
+  for (std::size_t k = 0; k < records; ++k) {
+    std::cout << cell(bed.times[k], 10) << cell(bed.U * bed.times[k], 10) << cell(cmp.dem_SI[k], 10);
+    for (const auto& law : cmp.laws) std::cout << cell(law.rms[k], width(law));
+    std::cout << (k + 1 == cmp.fit_records ? "  <- end of fit window\n" : "\n");
+  }
+}
+
+void run_compare(const CompareOptions& o) {
+  CaseDocument doc = CaseDocument::load(o.case_path);
+  Json resolved_report;
+  const pipeline::RunSettings settings =
+      doc.has_block("report") ? pipeline::parse_run_settings(doc.block("report"))
+                              : pipeline::read_report_block(Json::object(), "/report", resolved_report);
+  const fs::path target = checked_output(o.output);
+  const Json closure = read_closure_file(o.closure_path);
+  const StoredDemCase stored = read_stored_dem_case(o.dem_path);
+  check_case_scene(doc, stored, o.dem_path);
+  Json resolved = doc.resolved();
+  if (!doc.has_block("report")) resolved["report"] = resolved_report;
+
+  const BedCalibrationSettings& cs = settings.calibration;
+  const BedData bed = load_bed_data(o.dem_path, bed_scene(stored.scene), cs.bed_threshold, cs.fit_fraction);
+  const ClosurePredictions preds = predictions_from_closure(closure, o.closure_path, bed, cs);
+  const std::size_t fit_records = fit_window_records(bed.times, cs.fit_fraction);
+  const bool same_data = closure["data_hash"].get<std::string>() == bed.data_hash;
+  const Json& fits = closure["fits"];
+  if (same_data && fits.contains("fit_window") && fits["fit_window"].is_object() &&
+      fits["fit_window"].contains("t_end") && fits["fit_window"]["t_end"].is_number() &&
+      fits["fit_window"]["t_end"].get<double>() > bed.times[fit_records - 1] * (1 + 1e-12))
+    std::cerr << "granseg compare: note: " << o.closure_path << " was fitted to this DEM data up to t = "
+              << format_number(fits["fit_window"]["t_end"].get<double>(), 6)
+              << ", past this comparison's fit window (t <= " << format_number(bed.times[fit_records - 1], 6)
+              << "): the held-out records include fitted data\n";
+  const Comparison cmp = compare_predictions(bed, preds.laws, fit_records);
+
+  Json sources = {{"closure", o.closure_path},
+                  {"closure_data_hash", closure["data_hash"]},
+                  {"dem", o.dem_path},
+                  {"dem_case_hash", stored.case_hash},
+                  {"dem_seed", stored.seed},
+                  {"dem_data_hash", bed.data_hash},
+                  {"same_data", same_data},
+                  {"candidates_from", preds.candidates_from},
+                  {"skipped", preds.skipped}};
+  AtomicOutput output(target);
+  write_comparison_h5(output.temporary().string(), bed, cmp, preds.preferred, resolved, doc.seed(), sources);
+  output.commit();
+  print_table(bed, cmp, preds, o.closure_path, o.per_time);
+  std::cout << "wrote " << target.string() << "\n";
+}
+
+}  // namespace
+
+void add_compare_command(CLI::App& parent) {
+  auto options = std::make_shared<CompareOptions>();
+  CLI::App* cmd = parent.add_subcommand(
+      "compare", "Predictions of every law in a closure file against a granseg DEM output (RMS, SI, held-out skill)");
+  cmd->add_option("case", options->case_path, "case file (JSON): report settings; an optional dem block is checked")
+      ->required();
+  cmd->add_option("closure", options->closure_path, "closure file (JSON) from granseg calibrate or granseg run")
+      ->required();
+  cmd->add_option("dem", options->dem_path, "granseg DEM output (HDF5) with profiles")->required();
+  cmd->add_option("-o,--output", options->output, "comparison file to write (HDF5; default comparison.h5)");
+  cmd->add_flag("--per-time", options->per_time, "also print the RMS of every law at every DEM output time");
+  cmd->callback([options] { run_compare(*options); });
+}
+
+}  // namespace granseg::app
