@@ -1,17 +1,17 @@
 // End-to-end smoke run of `granseg run` (the real executable) on a tiny DEM scene: a small box,
 // soft contacts, a short shear. It checks that the chain DEM -> calibrate -> continuum -> compare
 // -> report runs and leaves a complete report folder, and that bad input leaves none. Accuracy is
-// the benchmark's business (bench/pipeline/accuracy.sh), not this test's.
+// the benchmark's business (bench/pipeline/accuracy.sh), not this test's. The run itself is
+// shared with the calibrate and compare tests (tiny_run_cache.hpp).
+#include "tiny_run_cache.hpp"
 #include "calibration/closure_file.hpp"
 #include "common/json_input.hpp"
 #include "continuum/case.hpp"
 
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -21,56 +21,9 @@ namespace granseg {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct CliResult {
-  int status = -1;
-  std::string err;
-};
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return q + "'";
-}
-
-CliResult run_granseg(const fs::path& dir, const std::string& args) {
-  const fs::path log = dir / "stderr.txt";
-  const std::string command = "cd " + quote(dir.string()) + " && " + quote(GRANSEG_BINARY) + " " + args + " > " +
-                              quote((dir / "stdout.txt").string()) + " 2> " + quote(log.string());
-  const int raw = std::system(command.c_str());
-  CliResult run;
-  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  run.err = text.str();
-  return run;
-}
-
-// Tiny scene: 8 x 5 box, 220 mass units of grains (a bed of about 5.5 d), stiffness 500, a short
-// settle and a shear of 30 d from the inverse start. Profiles every 1 time unit give 16 records.
-Json tiny_case() {
-  return Json::parse(R"({
-    "schema": 1, "name": "tiny", "seed": 7,
-    "dem": {
-      "box": {"length_x": 8, "width": 5, "max_fill_height": 80},
-      "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 220, "start": "inverse"},
-      "contact": {"stiffness": 500, "dt_fraction": 0.02},
-      "settle": {"max_time": 6, "speed_tolerance": 0.05},
-      "run": {"shear_displacement": 30},
-      "output": {
-        "profiles": {"interval": 1.0},
-        "width_profiles": {"interval": 0},
-        "scalars": {"interval": 0.5},
-        "snapshots": {"interval": 10},
-        "displacements": {"sample_interval": 0.25, "lags": [1, 2, 4], "interval": 5},
-        "checkpoint": {"interval": 0},
-        "progress": {"seconds": 5}
-      }
-    },
-    "report": {"fit_fraction": 0.5, "cells": 40}
-  })");
-}
+using calibration::testing::CliResult;
+using calibration::testing::run_granseg;
+using calibration::testing::tiny_case;
 
 class RunSmoke : public ::testing::Test {
  protected:
@@ -88,16 +41,15 @@ class RunSmoke : public ::testing::Test {
 };
 
 TEST_F(RunSmoke, TinySceneGivesACompleteReport) {
-  write_case(tiny_case());
-  const CliResult run = run_granseg(dir_, "run case.json -o report --threads 2");
-  ASSERT_EQ(run.status, 0) << run.err;
-  const fs::path report = dir_ / "report";
+  const auto tiny = calibration::testing::tiny_run();
+  ASSERT_TRUE(tiny.ok()) << tiny.run.err;
+  const fs::path report = tiny.report;
   for (const char* name : {"dem.h5", "closure.json", "continuum.h5", "comparison.h5", "report.md", "summary.json",
                            "cl_maps.png", "si.png", "final_profiles.png", "kinematics.png", "fits.png"}) {
     ASSERT_TRUE(fs::is_regular_file(report / name)) << name;
     EXPECT_GT(fs::file_size(report / name), 0u) << name;
   }
-  for (const auto& entry : fs::directory_iterator(dir_))
+  for (const auto& entry : fs::directory_iterator(tiny.folder))
     EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();
 
   // The closure file passes the calibration library's validator, names the preferred law with
