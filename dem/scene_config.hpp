@@ -62,7 +62,7 @@ struct ContactConfig {
 
 struct SettleConfig {
   double damping = 0.5;          // mass-proportional: a = -damping * v for every body alike
-  double speed_tolerance = 0.02; // settled when every speed (grains, lid) is below this
+  double speed_tolerance = 0.02; // settled when the grains' RMS speed and the lid speed stay below this (dem/settling.cpp)
   double min_time = 2.0;
   double max_time = 100.0;
 };
