@@ -17,13 +17,14 @@ double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11)
 
 WallLattice wall_lattice(const SceneConfig& config) {
   WallLattice lattice;
+  const WallConfig& w = config.walls;
   const double length = config.box.length_x;
-  const double r_w = 0.5 * config.walls.sphere_diameter;
-  lattice.per_row = std::max(1, static_cast<int>(std::ceil(length / config.walls.lattice_spacing - 1e-9)));
-  lattice.spacing_x = length / lattice.per_row;
+  const double r_w = 0.5 * w.sphere_diameter;
   const double span = config.box.width - 2.0 * r_w;
-  const double row_target = lattice.spacing_x * std::sqrt(3.0) / 2.0;
-  lattice.rows = std::max(2, static_cast<int>(std::ceil(span / row_target - 1e-9)) + 1);
+  lattice.per_row = w.per_row > 0 ? w.per_row
+                                  : std::max(1, static_cast<int>(std::ceil(length / w.lattice_spacing - 1e-9)));
+  lattice.rows = w.rows > 0 ? w.rows : std::max(2, static_cast<int>(std::ceil(span / w.row_spacing - 1e-9)) + 1);
+  lattice.spacing_x = length / lattice.per_row;
   lattice.spacing_y = span / (lattice.rows - 1);
   lattice.sites.reserve(static_cast<std::size_t>(lattice.rows * lattice.per_row));
   for (int row = 0; row < lattice.rows; ++row) {
@@ -32,6 +33,14 @@ WallLattice wall_lattice(const SceneConfig& config) {
       lattice.sites.push_back({offset + k * lattice.spacing_x, r_w + row * lattice.spacing_y, 0.0});
   }
   return lattice;
+}
+
+double lattice_nearest_distance(const WallLattice& lattice) {
+  const double a = lattice.spacing_x, b = lattice.spacing_y;
+  double nearest = std::hypot(0.5 * a, b);                     // neighbours in the next row
+  if (lattice.per_row > 1) nearest = std::min(nearest, a);     // along a row
+  if (lattice.rows > 2) nearest = std::min(nearest, 2.0 * b);  // the same x two rows on
+  return nearest;
 }
 
 double lattice_hole_radius(const WallLattice& lattice, double wall_radius) {

@@ -9,10 +9,10 @@
 
 namespace granseg::dem {
 
-// The triangular lattice of wall spheres (bottom and top use the same one): nx spheres per row
-// with spacing a = L / nx (nx = ceil(L / lattice_spacing), so x stays periodic), rows spread
-// evenly from y = r_w to y = W - r_w (the outer rows touch the side walls, leaving no gap), odd
-// rows shifted by a / 2.
+// The triangular lattice of wall spheres (bottom and top use the same one): per_row spheres per
+// row along x with spacing a = L / per_row (x stays periodic), rows spread evenly from y = r_w
+// to y = W - r_w (the outer rows touch the side walls, leaving no gap), odd rows shifted by
+// a / 2. Counts from /dem/walls (per_row, rows, or the target spacings; see WallConfig).
 struct WallLattice {
   int per_row = 0;
   int rows = 0;
@@ -21,6 +21,9 @@ struct WallLattice {
   std::vector<Vec3> sites;  // z = 0
 };
 WallLattice wall_lattice(const SceneConfig& config);
+
+// Closest distance between two sphere centres of the lattice (must be at least a diameter).
+double lattice_nearest_distance(const WallLattice& lattice);
 
 // Radius of the largest sphere that passes through the lattice plane: the empty circle at the
 // circumcentre of a lattice triangle, minus the wall radius.

@@ -73,12 +73,20 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
     auto& w = config.walls;
     w.velocity = r.number("velocity", w.velocity, Range::any());
     w.sphere_diameter = r.number("sphere_diameter", w.sphere_diameter, Range::positive());
-    w.lattice_spacing = r.number("lattice_spacing", w.lattice_spacing, Range::positive());
     w.wall_friction = r.number("wall_friction", w.wall_friction, Range::non_negative());
-    if (w.lattice_spacing < w.sphere_diameter) {
-      throw InputError(r.pointer_of("lattice_spacing") + ": wall spheres of diameter " + format(w.sphere_diameter) +
-                       " overlap at spacing " + format(w.lattice_spacing));
-    }
+    // A count and the spacing it replaces together would leave one of them silently unused.
+    for (const auto& [count, spacing] : {std::pair{"per_row", "lattice_spacing"}, std::pair{"rows", "row_spacing"}})
+      if (r.has(count) && r.has(spacing))
+        throw InputError(r.pointer_of(count) + ": give either " + count + " or " + spacing + ", not both");
+    // Only the key in use is read, so the resolved case holds one of each pair and reads back.
+    if (r.has("per_row"))
+      w.per_row = static_cast<int>(r.integer("per_row", 1, 100000));
+    else
+      w.lattice_spacing = r.number("lattice_spacing", w.lattice_spacing, Range::positive());
+    if (r.has("rows"))
+      w.rows = static_cast<int>(r.integer("rows", 2, 100000));
+    else
+      w.row_spacing = r.number("row_spacing", w.row_spacing, Range::positive());
     r.finish();
   }
   read_contact(dem.object_or_empty("contact"), config.contact);
@@ -125,13 +133,20 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
                      format(2.0 * d_max) + "), got " + format(config.box.width));
   }
   const WallLattice lattice = wall_lattice(config);
+  const std::string lattice_text = std::to_string(lattice.per_row) + " x " + std::to_string(lattice.rows) +
+                                   ", spacing " + format(lattice.spacing_x) + " x " + format(lattice.spacing_y);
+  const double closest = lattice_nearest_distance(lattice);
+  if (closest < config.walls.sphere_diameter) {
+    throw InputError(dem.pointer_of("walls") + ": the wall spheres of diameter " + format(config.walls.sphere_diameter) +
+                     " overlap in the lattice (" + lattice_text + "; nearest centres " + format(closest) +
+                     " apart); use fewer spheres per row or fewer rows");
+  }
   const double hole = lattice_hole_radius(lattice, 0.5 * config.walls.sphere_diameter);
   const double smallest = 0.5 * (1.0 - config.mixture.polydispersity) * small_diameter();
   if (hole >= smallest) {
-    throw InputError(dem.pointer_of("walls") + "/lattice_spacing: the wall lattice (" + std::to_string(lattice.per_row) +
-                     " x " + std::to_string(lattice.rows) + ", spacing " + format(lattice.spacing_x) + " x " +
-                     format(lattice.spacing_y) + ") lets a sphere of diameter " + format(2.0 * hole) +
-                     " through, and the smallest grain is " + format(2.0 * smallest) + "; use a smaller spacing");
+    throw InputError(dem.pointer_of("walls") + ": the wall lattice (" + lattice_text + ") lets a sphere of diameter " +
+                     format(2.0 * hole) + " through, and the smallest grain is " + format(2.0 * smallest) +
+                     "; use more spheres per row or more rows");
   }
   const double fill = estimated_fill_height(config);
   if (fill > config.box.max_fill_height) {

@@ -8,8 +8,9 @@
 //   "box":      {"length_x": 20, "width": 11.25, "max_fill_height": 400}
 //   "mixture":  {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 6000, "polydispersity": 0.1,
 //                "start": "inverse" | "mixed" | "normal"}
-//   "walls":    {"velocity": 2, "sphere_diameter": 1, "lattice_spacing": 1.55,
-//                "wall_friction": 0.3}
+//   "walls":    {"velocity": 2, "sphere_diameter": 1, "wall_friction": 0.3,
+//                "lattice_spacing": 20/9, "row_spacing": 10.25/18   (targets, see WallConfig)
+//                or "per_row": 9, "rows": 19                       (explicit counts)}
 //   "contact":  {"normal": "hooke", "damping": "viscoelastic", "tangential": "linear_history",
 //                "stiffness": 1e5  (k_n^SS / (P d_S)), "restitution": 0.7,
 //                "stiffness_ratio": 2/7 (k_t/k_n), "tangential_damping_ratio": 0.5 (gamma_t/gamma_n),
@@ -43,8 +44,18 @@ struct MixtureConfig {
 struct WallConfig {
   double velocity = 2.0;         // bottom speed U along x
   double sphere_diameter = 1.0;  // the frozen lattice spheres of bottom and top
-  double lattice_spacing = 1.55; // target spacing along x (adjusted so L is a whole number of it)
   double wall_friction = 0.3;    // mu_pw at the flat side walls
+  // The rough walls' triangular lattice: rows along x of `per_row` spheres (spacing L / per_row),
+  // `rows` rows spread evenly across the width, the outer ones touching the side walls, odd
+  // rows shifted by half a spacing. Counts are given directly, or derived from target spacings:
+  // per_row = ceil(L / lattice_spacing), rows = ceil((W - d_w) / row_spacing) + 1 (at most the
+  // target). The defaults give the seed paper's 171 spheres per wall on L = 20, W = 11.25:
+  // 9 x 19, about 2 d apart along the rows (the paper's "slightly smaller than 2d"; 9 per
+  // row is the count that gives 171), nearest neighbours 1.14-1.25 d apart.
+  double lattice_spacing = 20.0 / 9.0;  // target spacing along x within a row
+  double row_spacing = 10.25 / 18.0;    // target spacing between rows, across the width
+  int per_row = 0;                      // 0: from lattice_spacing
+  int rows = 0;                         // 0: from row_spacing
 };
 
 struct ContactConfig {

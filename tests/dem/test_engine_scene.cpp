@@ -1,5 +1,7 @@
 // The assembled scene: fill without overlap, conservation, determinism, resume, bad inputs.
+#include "common/case_document.hpp"
 #include "common/errors.hpp"
+#include "dem/scene_builder.hpp"
 #include "engine_test_scenes.hpp"
 
 #include <gtest/gtest.h>
@@ -8,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <random>
+#include <vector>
 
 namespace granseg::dem {
 namespace {
@@ -164,6 +167,86 @@ TEST(EngineScene, InstabilityNamesTheStepAndParticle) {
   }
 }
 
+// Largest clearance in the plane of the lattice centres: over a fine grid of points with y in
+// [y_low, y_high], the distance to the nearest wall sphere surface or side wall. A grain
+// narrower than twice this could pass. Independent of lattice_hole_radius, which searches one
+// period of an unbounded lattice.
+double widest_gap_in_wall(const ParticleState& s, double length, double width, double y_low, double y_high) {
+  std::vector<Vec3> sites(s.position.begin() + static_cast<std::ptrdiff_t>(s.bottom_begin()),
+                          s.position.begin() + static_cast<std::ptrdiff_t>(s.top_begin()));
+  const double r_w = s.radius[s.bottom_begin()];
+  double widest = 0.0;
+  const int nx = 400, ny = 225;
+  for (int ix = 0; ix < nx; ++ix)
+    for (int iy = 0; iy <= ny; ++iy) {
+      const Vec3 p{length * ix / nx, y_low + (y_high - y_low) * iy / ny, 0.0};
+      double gap = std::min(p.y, width - p.y);
+      for (const Vec3& c : sites) {
+        double dx = p.x - c.x;
+        dx -= length * std::round(dx / length);
+        gap = std::min(gap, std::hypot(dx, p.y - c.y) - r_w);
+      }
+      widest = std::max(widest, gap);
+    }
+  return widest;
+}
+
+TEST(EngineScene, PaperWallsHave171SpheresAndNoGrainPassesThem) {
+  // The seed paper's cell (defaults): 171 spheres of diameter 1 per rough wall on 20 x 11.25.
+  const SceneConfig config = config_from(Json{{"mixture", {{"total_mass", 1500.0}}}});
+  const WallLattice lattice = wall_lattice(config);
+  EXPECT_EQ(lattice.per_row, 9);
+  EXPECT_EQ(lattice.rows, 19);
+  const Simulation sim(config, 1);
+  const auto& s = sim.state();
+  EXPECT_EQ(s.n_bottom, 171u);
+  EXPECT_EQ(s.n_top, 171u);
+  const double smallest_radius = 0.5 * (1.0 - config.mixture.polydispersity);
+  EXPECT_LT(lattice_hole_radius(lattice, 0.5), smallest_radius);
+  const double width = config.box.width;
+  const double gap = widest_gap_in_wall(s, config.box.length_x, width, 0.0, width);
+  EXPECT_LT(gap, smallest_radius) << "a grain of diameter " << 2.0 * gap << " passes the bottom";
+  // Away from the side walls the two hole measures agree (to the grid's resolution); next to a
+  // side wall the gap is wider (0.30 here) but still far too narrow for a grain.
+  const double inner_gap = widest_gap_in_wall(s, config.box.length_x, width, 2.0, width - 2.0);
+  EXPECT_NEAR(inner_gap, lattice_hole_radius(lattice, 0.5), 0.02);
+  for (std::size_t i = s.bottom_begin(); i < s.top_begin(); ++i)
+    for (std::size_t j = i + 1; j < s.top_begin(); ++j) {
+      Vec3 d = s.position[i] - s.position[j];
+      d.x -= config.box.length_x * std::round(d.x / config.box.length_x);
+      ASSERT_GE(std::sqrt(norm2(d)), 1.0) << "wall spheres " << i << " and " << j << " overlap";
+    }
+}
+
+TEST(EngineScene, CaseFilesUseThePapersWallLattice) {
+  // parse_scene_config refuses a lattice a grain could pass; the counts are checked here.
+  const std::filesystem::path cases = std::filesystem::path(GRANSEG_SOURCE_DIR) / "cases";
+  int paper_cases = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(cases / "paper")) {
+    CaseDocument doc = CaseDocument::load(entry.path().string());
+    const WallLattice lattice = wall_lattice(parse_scene_config(doc.block("dem")));
+    EXPECT_EQ(lattice.sites.size(), 171u) << entry.path();
+    ++paper_cases;
+  }
+  EXPECT_EQ(paper_cases, 6);
+  // The default case has half the paper's length, and the same lattice spacings.
+  CaseDocument doc = CaseDocument::load((cases / "default.json").string());
+  const WallLattice lattice = wall_lattice(parse_scene_config(doc.block("dem")));
+  EXPECT_EQ(lattice.sites.size(), 95u);
+  EXPECT_GE(lattice_nearest_distance(lattice), 1.0);
+}
+
+TEST(EngineScene, ExplicitLatticeCountsOverrideTheSpacings) {
+  const SceneConfig config = config_from(Json{{"box", {{"length_x", 10.0}}},
+                                              {"mixture", {{"total_mass", 1000.0}}},
+                                              {"walls", {{"per_row", 5}, {"rows", 19}}}});
+  const WallLattice lattice = wall_lattice(config);
+  EXPECT_EQ(lattice.sites.size(), 95u);
+  EXPECT_DOUBLE_EQ(lattice.spacing_x, 2.0);
+  EXPECT_DOUBLE_EQ(lattice.spacing_y, 10.25 / 18.0);
+  EXPECT_GE(lattice_nearest_distance(lattice), 1.0);
+}
+
 void expect_input_error(const Json& dem, const std::string& pointer) {
   try {
     config_from(dem);
@@ -184,7 +267,12 @@ TEST(EngineScene, BadSceneInputsNameTheirKey) {
   expect_input_error({{"box", {{"length_x", 2.0}}}}, "/dem/box/length_x");
   expect_input_error({{"box", {{"max_fill_height", 30.0}}}}, "/dem/mixture/total_mass");
   expect_input_error({{"mixture", {{"total_mass", 20.0}}}}, "/dem/mixture/total_mass");
-  expect_input_error({{"walls", {{"lattice_spacing", 2.0}}}}, "/dem/walls/lattice_spacing");
+  expect_input_error({{"walls", {{"lattice_spacing", 4.0}}}}, "/dem/walls");          // holes too wide
+  expect_input_error({{"walls", {{"per_row", 7}, {"rows", 12}}}}, "/dem/walls");       // holes too wide
+  expect_input_error({{"walls", {{"per_row", 21}}}}, "/dem/walls");                    // spheres overlap
+  expect_input_error({{"walls", {{"rows", 25}}}}, "/dem/walls");                       // spheres overlap
+  expect_input_error({{"walls", {{"per_row", 9}, {"lattice_spacing", 2.0}}}}, "/dem/walls/per_row");
+  expect_input_error({{"walls", {{"rows", 1}}}}, "/dem/walls/rows");
   expect_input_error({{"mixture", {{"start", "sorted"}}}}, "/dem/mixture/start");
   expect_input_error({{"contact", {{"stiffnes", 1e4}}}}, "stiffness");
   expect_input_error({{"run", {{"time", 10.0}, {"shear_displacement", 5.0}}}}, "/dem/run");

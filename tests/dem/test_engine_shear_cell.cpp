@@ -44,7 +44,7 @@ TEST(EngineShearCell, VelocityDecaysLidCarriesTheLoadAndInverseStartRemixes) {
   double n_bins[3] = {0, 0, 0};
   double lid_force = 0.0;
   int samples = 0;
-  const double end = 25.0;
+  const double end = 40.0;  // the paper's denser wall lattice grips less: at 25, SI rose by 0.046-0.081 over 6 seeds
   while (sim.time() < end) {
     sim.step(20);
     lid_force += sim.lid().contact_force;
