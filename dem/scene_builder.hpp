@@ -30,22 +30,27 @@ double lattice_nearest_distance(const WallLattice& lattice);
 double lattice_hole_radius(const WallLattice& lattice, double wall_radius);
 
 // Grain diameters drawn until each species reaches its mass share, ordered bottom to top by
-// the start pattern.
+// the start pattern: one species after the other for inverse and normal starts; for a mixed
+// start the species interleaved evenly (every stretch of the order holds each species' share
+// to within about one grain, so the fill has no composition noise in depth beyond that).
 struct GrainDraw {
   std::vector<double> diameter;
   std::vector<Species> species;
 };
 GrainDraw draw_grains(const SceneConfig& config, std::mt19937_64& rng);
 
-// Places the grains layer by layer on a loose square grid (spacing 1.02 times the largest
-// diameter in the layer, with a random offset inside the clearance), from just above the
-// bottom lattice. Returns the height of the topmost grain centre plus its radius.
+// Places the grains without overlap at continuous random positions, at solid fraction 0.5
+// (looser only if a thin slab cannot hold its grains): one slab above the bottom lattice for a
+// mixed start, one slab per species stacked in draw order for a sorted one. Heights follow the
+// draw order (stratified by volume), x and y are uniform, and overlaps are then relaxed away by
+// pushing pairs apart, which no gravity or force biases in z. Returns the height of the
+// topmost grain surface. Throws RunError if no overlap-free fill is found.
 double place_grains(const SceneConfig& config, const GrainDraw& grains, std::mt19937_64& rng,
                     std::vector<Vec3>& positions);
 
 // Estimated height of the settled bed (solid fraction 0.6), for checks and cases.
 double estimated_bed_height(const SceneConfig& config);
-// Estimated height of the loose initial fill (species-pure layers at their widest spacing).
+// Estimated height of the initial fill (the slabs of place_grains at the nominal volumes).
 double estimated_fill_height(const SceneConfig& config);
 
 // Uniform number in [0, 1) from the top 53 bits: the same on every standard library.

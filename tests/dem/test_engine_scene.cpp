@@ -265,7 +265,7 @@ TEST(EngineScene, BadSceneInputsNameTheirKey) {
   expect_input_error({{"contact", {{"dt_fraction", 1.5}}}}, "/dem/contact/dt_fraction");
   expect_input_error({{"contact", {{"tangential", "linear_histroy"}}}}, "linear_history");
   expect_input_error({{"box", {{"length_x", 2.0}}}}, "/dem/box/length_x");
-  expect_input_error({{"box", {{"max_fill_height", 30.0}}}}, "/dem/mixture/total_mass");
+  expect_input_error({{"box", {{"max_fill_height", 20.0}}}}, "/dem/mixture/total_mass");
   expect_input_error({{"mixture", {{"total_mass", 20.0}}}}, "/dem/mixture/total_mass");
   expect_input_error({{"walls", {{"lattice_spacing", 4.0}}}}, "/dem/walls");          // holes too wide
   expect_input_error({{"walls", {{"per_row", 7}, {"rows", 12}}}}, "/dem/walls");       // holes too wide
