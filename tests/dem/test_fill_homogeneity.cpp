@@ -24,11 +24,12 @@ namespace {
 
 using testing::config_from;
 
-// A small, soft cell deep enough (about 27 d settled) for two dozen independent depth bins.
+// A small, soft cell deep enough (about 27 d settled) for two dozen independent depth bins;
+// dt = t_c / 25 is enough for a settle (no impacts faster than the fall onto the bed).
 Json mixed_cell() {
   return Json{{"box", {{"length_x", 8.0}, {"width", 6.0}}},
               {"mixture", {{"size_ratio", 1.5}, {"mass_ratio", 1.0}, {"total_mass", 1500.0}, {"start", "mixed"}}},
-              {"contact", {{"stiffness", 1e3}, {"dt_fraction", 0.02}}},
+              {"contact", {{"stiffness", 1e3}, {"dt_fraction", 0.04}}},
               {"settle", {{"max_time", 15.0}}},
               {"threads", 2}};
 }
