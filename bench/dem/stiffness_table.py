@@ -52,6 +52,11 @@ def run_case(granseg, case, folder, threads):
     return out, time.time() - start
 
 
+def settle_time(path):
+    with h5py.File(path, "r") as f:
+        return float(f["/run/settle/time"][()])
+
+
 def window_average(path):
     with h5py.File(path, "r") as f:
         z = f["/observables/profiles/z"][...]
@@ -84,31 +89,36 @@ def main():
     U = base["dem"]["walls"]["velocity"]
 
     rows = {}
+    loads = [os.getloadavg()[0]]
     with tempfile.TemporaryDirectory(prefix="granseg_stiffness_") as folder:
         for k in args.stiffness:
             out, wall = run_case(args.granseg, case_for(k, args.window, base), folder, args.threads)
             z, fields = window_average(out)
-            rows[k] = (z, fields, wall)
+            rows[k] = (z, fields, wall, settle_time(out))
+            loads.append(os.getloadavg()[0])
             print("stiffness %g: %.0f s" % (k, wall), file=sys.stderr)
 
     lines = ["# Kinematic profiles against the contact stiffness", "",
              "Command: `/usr/bin/python3 bench/dem/stiffness_table.py %s`" % " ".join(sys.argv[1:]), "",
              "Scene: `%s` (mixed start, seed %s), each stiffness settled and sheared for %g d; profiles averaged"
              " over the second half of the window. z is the height above the bottom lattice centres." %
-             (os.path.relpath(args.case), base.get("seed"), args.window), ""]
+             (os.path.relpath(args.case), base.get("seed"), args.window), "",
+             "Machine load (1-minute load average on %d cores) at the start and after each run: %s." %
+             (os.cpu_count(), ", ".join("%.1f" % x for x in loads)), ""]
     header = "| z (d) | " + " | ".join("v_x/U @%g | phi @%g | T @%g" % (k, k, k) for k in args.stiffness) + " |"
     lines += [header, "|" + "---|" * (1 + 3 * len(args.stiffness))]
     for h in HEIGHTS:
         cells = []
         for k in args.stiffness:
-            z, fields, _ = rows[k]
+            z, fields, _, _ = rows[k]
             i = int(np.argmin(np.abs(z - h)))
             cells += ["%.4f" % (fields["vx"][i] / U), "%.3f" % fields["phi"][i], "%.2e" % fields["T"][i]]
         lines.append("| %g | " % h + " | ".join(cells) + " |")
-    lines += ["", "| stiffness | v_x decay length in z = 2..10 (d) | wall time (s) |", "|---|---|---|"]
+    lines += ["", "| stiffness | v_x decay length in z = 2..10 (d) | settle time | wall time (s) |",
+              "|---|---|---|---|"]
     for k in args.stiffness:
-        z, fields, wall = rows[k]
-        lines.append("| %g | %.2f | %.0f |" % (k, decay_length(z, fields["vx"]), wall))
+        z, fields, wall, settled = rows[k]
+        lines.append("| %g | %.2f | %.1f | %.0f |" % (k, decay_length(z, fields["vx"]), settled, wall))
     text = "\n".join(lines) + "\n"
     if args.out:
         with open(args.out, "w") as f:
