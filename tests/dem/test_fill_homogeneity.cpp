@@ -31,7 +31,7 @@ Json mixed_cell() {
               {"mixture", {{"size_ratio", 1.5}, {"mass_ratio", 1.0}, {"total_mass", 1500.0}, {"start", "mixed"}}},
               {"contact", {{"stiffness", 1e3}, {"dt_fraction", 0.04}}},
               {"settle", {{"max_time", 15.0}}},
-              {"threads", 2}};
+              {"threads", 1}};  // ctest runs two tests at a time on two cores
 }
 
 struct Homogeneity {
