@@ -3,12 +3,13 @@
 cell at several k_n/(P d), averaged over a short shearing window after settling.
 
     /usr/bin/python3 bench/dem/stiffness_table.py --granseg build/granseg \
-        [--stiffness 1e3 1e4 1e5] [--window 20] [--threads 2] [--out bench/dem/stiffness_table.md]
+        [--stiffness 1e3 1e4 1e5] [--window 10 40] [--threads 2] [--out bench/dem/stiffness_table.md]
 
 Each stiffness runs `granseg dem` on the same scene (the default case's cell, mixed start, same
-seed and dt/t_c) for a shear displacement `--window` d; the profiles of the second half of the
-window are averaged. The table lists them at a few heights above the bottom lattice, with the
-exponential decay length of v_x fitted in the shear band and the wall time of each run.
+seed and dt/t_c) for a shear displacement of each `--window` d (one table per window, each run
+starting from the settled bed); the profiles of the second half of the window are averaged.
+Each table lists them at a few heights above the bottom lattice, with the exponential decay
+length of v_x fitted in the shear band, the settle time and the wall time of each run.
 """
 import argparse
 import json
@@ -80,7 +81,8 @@ def main():
     parser.add_argument("--granseg", required=True)
     parser.add_argument("--case", default=os.path.join(os.path.dirname(__file__), "..", "..", "cases", "default.json"))
     parser.add_argument("--stiffness", type=float, nargs="+", default=[1e3, 1e4, 1e5])
-    parser.add_argument("--window", type=float, default=20.0, help="shear displacement of each run, in d")
+    parser.add_argument("--window", type=float, nargs="+", default=[20.0],
+                        help="shear displacement of each run, in d (one table per window)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--out", default=None)
     args = parser.parse_args()
@@ -88,37 +90,42 @@ def main():
         base = json.load(f)
     U = base["dem"]["walls"]["velocity"]
 
-    rows = {}
     loads = [os.getloadavg()[0]]
+    tables = []
     with tempfile.TemporaryDirectory(prefix="granseg_stiffness_") as folder:
-        for k in args.stiffness:
-            out, wall = run_case(args.granseg, case_for(k, args.window, base), folder, args.threads)
-            z, fields = window_average(out)
-            rows[k] = (z, fields, wall, settle_time(out))
-            loads.append(os.getloadavg()[0])
-            print("stiffness %g: %.0f s" % (k, wall), file=sys.stderr)
+        for window in args.window:
+            rows = {}
+            for k in args.stiffness:
+                out, wall = run_case(args.granseg, case_for(k, window, base), folder, args.threads)
+                z, fields = window_average(out)
+                rows[k] = (z, fields, wall, settle_time(out))
+                loads.append(os.getloadavg()[0])
+                print("window %g d, stiffness %g: %.0f s" % (window, k, wall), file=sys.stderr)
+            tables.append((window, rows))
 
     lines = ["# Kinematic profiles against the contact stiffness", "",
              "Command: `/usr/bin/python3 bench/dem/stiffness_table.py %s`" % " ".join(sys.argv[1:]), "",
-             "Scene: `%s` (mixed start, seed %s), each stiffness settled and sheared for %g d; profiles averaged"
-             " over the second half of the window. z is the height above the bottom lattice centres." %
-             (os.path.relpath(args.case), base.get("seed"), args.window), "",
+             "Scene: `%s` (mixed start, seed %s), each stiffness settled, then sheared from rest for the window's"
+             " shear displacement; profiles averaged over the second half of the window. z is the height above"
+             " the bottom lattice centres." % (os.path.relpath(args.case), base.get("seed")), "",
              "Machine load (1-minute load average on %d cores) at the start and after each run: %s." %
-             (os.cpu_count(), ", ".join("%.1f" % x for x in loads)), ""]
-    header = "| z (d) | " + " | ".join("v_x/U @%g | phi @%g | T @%g" % (k, k, k) for k in args.stiffness) + " |"
-    lines += [header, "|" + "---|" * (1 + 3 * len(args.stiffness))]
-    for h in HEIGHTS:
-        cells = []
+             (os.cpu_count(), ", ".join("%.1f" % x for x in loads))]
+    for window, rows in tables:
+        lines += ["", "## Window dx = %g d" % window, ""]
+        header = "| z (d) | " + " | ".join("v_x/U @%g | phi @%g | T @%g" % (k, k, k) for k in args.stiffness) + " |"
+        lines += [header, "|" + "---|" * (1 + 3 * len(args.stiffness))]
+        for h in HEIGHTS:
+            cells = []
+            for k in args.stiffness:
+                z, fields, _, _ = rows[k]
+                i = int(np.argmin(np.abs(z - h)))
+                cells += ["%.4f" % (fields["vx"][i] / U), "%.3f" % fields["phi"][i], "%.2e" % fields["T"][i]]
+            lines.append("| %g | " % h + " | ".join(cells) + " |")
+        lines += ["", "| stiffness | v_x decay length in z = 2..10 (d) | settle time | wall time (s) |",
+                  "|---|---|---|---|"]
         for k in args.stiffness:
-            z, fields, _, _ = rows[k]
-            i = int(np.argmin(np.abs(z - h)))
-            cells += ["%.4f" % (fields["vx"][i] / U), "%.3f" % fields["phi"][i], "%.2e" % fields["T"][i]]
-        lines.append("| %g | " % h + " | ".join(cells) + " |")
-    lines += ["", "| stiffness | v_x decay length in z = 2..10 (d) | settle time | wall time (s) |",
-              "|---|---|---|---|"]
-    for k in args.stiffness:
-        z, fields, wall, settled = rows[k]
-        lines.append("| %g | %.2f | %.1f | %.0f |" % (k, decay_length(z, fields["vx"]), settled, wall))
+            z, fields, wall, settled = rows[k]
+            lines.append("| %g | %.2f | %.1f | %.0f |" % (k, decay_length(z, fields["vx"]), settled, wall))
     text = "\n".join(lines) + "\n"
     if args.out:
         with open(args.out, "w") as f:
