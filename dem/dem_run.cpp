@@ -93,7 +93,10 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
   if (!report.resumed) {
     sim = std::make_unique<Simulation>(request.scene, request.seed);
     if (log) *log << "granseg dem: settling " << sim->state().size() << " spheres\n";
-    report.settle = sim->settle();
+    report.settle = sim->settle(request.stop);
+    if (report.settle.interrupted)
+      throw RunError("interrupted while settling (t = " + std::to_string(report.settle.time) +
+                     "), before any shear output or checkpoint");
     if (log)
       *log << "granseg dem: settled after t = " << report.settle.time << " (" << report.settle.steps
            << " steps, max speed " << report.settle.max_speed

@@ -24,7 +24,7 @@ constexpr double quiet_hold = 1.0;
 constexpr double check_interval = 0.1;  // time between two checks of the criterion
 }  // namespace
 
-SettleReport Simulation::settle() {
+SettleReport Simulation::settle(const std::atomic<bool>* stop) {
   SettleReport report;
   const auto chunk = std::max<std::int64_t>(1, static_cast<std::int64_t>(check_interval / constants_.dt));
   const auto start = step_;
@@ -53,6 +53,10 @@ SettleReport Simulation::settle() {
       break;
     }
     if (time_ >= config_.settle.max_time) break;
+    if (stop && stop->load()) {
+      report.interrupted = true;
+      return report;  // still settling: no shear phase was started
+    }
   }
   start_shearing();
   return report;

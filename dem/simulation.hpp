@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -46,6 +47,7 @@ struct SettleReport {
   std::int64_t steps = 0;
   double max_speed = 0.0;
   bool converged = false;
+  bool interrupted = false;  // stopped through `stop` before the bed came to rest (not sheared)
 };
 
 // A grain for isolated scenes (collision and conservation tests).
@@ -66,7 +68,8 @@ class Simulation {
 
   // Settles under gravity and load with the bottom at rest; then switches to shearing, with
   // time and step reset to 0 (shear starts at t = 0). Throws RunError if unstable.
-  SettleReport settle();
+  // `stop`, when given, is polled between checks: a set flag ends settling early (interrupted).
+  SettleReport settle(const std::atomic<bool>* stop = nullptr);
   // Switches to shearing without settling (tests of a prepared state).
   void start_shearing();
 

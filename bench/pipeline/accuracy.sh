@@ -12,8 +12,12 @@
 #                             the paper runs 2.5e5 d, far beyond a 30-minute budget); empty = as in the case
 #   PAPER_STIFFNESS=1e4       k_n/(P d) override for the paper mixture (the issue's DEM benchmark
 #                             value); empty = as in the case
+#   PAPER_START=              start pattern override for the paper mixture (mixed, inverse, normal):
+#                             the paper's inverse start barely moves in a few hundred d, a mixed
+#                             start re-sorts the shear band; empty = as in the case
 #   DEFAULT_DX=               shortened run length of cases/default.json (empty = as in the case)
 #   OUT=out/bench_pipeline    where the report folders go
+#   SKIP_DEFAULT=             1: run only the paper mixture (e.g. when the default case has a report already)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 build="${1:-$root/build}"
@@ -32,34 +36,39 @@ run_case() {  # name case_file
   echo "== $name: granseg run wall time $("$py" -c "print(f'{$t1 - $t0:.1f}')") s"
 }
 
-override() {  # source target dx stiffness: the case with dem/run and dem/contact/stiffness replaced
-  DX="$3" STIFFNESS="$4" "$py" - "$1" "$2" <<'PY'
+override() {  # source target dx stiffness [start]: the case with dem/run, stiffness, start replaced
+  DX="$3" STIFFNESS="$4" START="${5-}" "$py" - "$1" "$2" <<'PY'
 import json, os, sys
 case = json.load(open(sys.argv[1]))
-dx, k = os.environ.get("DX", ""), os.environ.get("STIFFNESS", "")
+dx, k, start = os.environ.get("DX", ""), os.environ.get("STIFFNESS", ""), os.environ.get("START", "")
+if start:
+    case["dem"]["mixture"]["start"] = start
 if dx:
     case["dem"]["run"] = {"shear_displacement": float(dx)}
 if k:
     case["dem"].setdefault("contact", {})["stiffness"] = float(k)
 json.dump(case, open(sys.argv[2], "w"), indent=2)
-print(f"{sys.argv[1]}: run {case['dem'].get('run')}, stiffness {case['dem'].get('contact', {}).get('stiffness', 'default')}")
+print(f"{sys.argv[1]}: run {case['dem'].get('run')}, stiffness {case['dem'].get('contact', {}).get('stiffness', 'default')}, "
+      f"start {case['dem']['mixture'].get('start', 'default')}")
 PY
 }
 
-override "$root/cases/default.json" "$out/default_case.json" "${DEFAULT_DX-}" ""
-run_case default "$out/default_case.json"
+if [[ -z "${SKIP_DEFAULT-}" ]]; then
+  override "$root/cases/default.json" "$out/default_case.json" "${DEFAULT_DX-}" ""
+  run_case default "$out/default_case.json"
+fi
 
 paper="${PAPER_CASE:-$root/cases/paper/R1.5_M1.json}"
 [[ -f "$paper" ]] || paper=""
 if [[ -n "$paper" ]]; then
   shortened="$out/paper_case.json"
-  override "$paper" "$shortened" "${PAPER_DX-200}" "${PAPER_STIFFNESS-1e4}"
+  override "$paper" "$shortened" "${PAPER_DX-200}" "${PAPER_STIFFNESS-1e4}" "${PAPER_START-}"
   run_case paper "$shortened"
 else
   echo "accuracy.sh: no case in cases/paper/; only the default case was run" >&2
 fi
 
 echo
-"$py" "$root/bench/pipeline/summarize.py" "$out/default" default
+[[ -d "$out/default" ]] && "$py" "$root/bench/pipeline/summarize.py" "$out/default" default
 [[ -d "$out/paper" ]] && "$py" "$root/bench/pipeline/summarize.py" "$out/paper" "paper ($(basename "$paper"))"
 exit 0
