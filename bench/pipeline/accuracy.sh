@@ -43,6 +43,10 @@ case = json.load(open(sys.argv[1]))
 dx, k, start = os.environ.get("DX", ""), os.environ.get("STIFFNESS", ""), os.environ.get("START", "")
 if start:
     case["dem"]["mixture"]["start"] = start
+# The calibration needs many profile records through a shortened run (the paper cases write one
+# every 250 time units, for runs of 2.5e5 d).
+profiles = case["dem"].setdefault("output", {}).setdefault("profiles", {"fields": "all"})
+profiles["interval"] = min(float(profiles.get("interval", 2.5)), 2.5)
 if dx:
     case["dem"]["run"] = {"shear_displacement": float(dx)}
 if k:
