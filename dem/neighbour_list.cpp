@@ -18,17 +18,6 @@ void NeighbourList::configure(double length_x, double width, double skin, double
   cells_x_ = std::max(3, static_cast<int>(std::floor(length_x / cell_)));
 }
 
-bool NeighbourList::needs_rebuild(const ParticleState& state) const {
-  if (reference.size() != state.size()) return true;
-  const double limit = 0.25 * skin_ * skin_;
-  const std::size_t n = state.size();
-  const Vec3* p = state.position.data();
-  const Vec3* q = reference.data();
-  for (std::size_t i = 0; i < n; ++i)
-    if (norm2(p[i] - q[i]) > limit) return true;
-  return false;
-}
-
 int NeighbourList::cell_index(const Vec3& p) const {
   const double cell_x = length_x_ / cells_x_;
   int cx = static_cast<int>(p.x / cell_x);

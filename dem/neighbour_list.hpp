@@ -19,10 +19,9 @@ class NeighbourList {
   // `max_diameter`: of any sphere (grain or wall); sets the cell size with the skin.
   void configure(double length_x, double width, double skin, double max_diameter);
 
-  // True when some sphere moved more than half the skin since the last build.
-  bool needs_rebuild(const ParticleState& state) const;
-  // The same test from the largest squared displacement since the last build, when the caller
-  // has it already (the integrator measures it while it moves the spheres).
+  // True when some sphere moved more than half the skin since the last build, from the largest
+  // squared displacement since then (the integrator measures it while it moves the spheres;
+  // infinity when there is no list yet).
   bool drift_needs_rebuild(double max_drift2) const { return !(max_drift2 <= 0.25 * skin_ * skin_); }
 
   // Wraps x into [0, L), optionally re-orders the grains along a space-filling order of the
