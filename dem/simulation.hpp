@@ -112,12 +112,27 @@ class Simulation {
  private:
   Simulation(SceneConfig config, std::uint64_t seed, bool build_scene);
   // Forces and torques at the current positions; with `kick`, also the second half-kick of the
-  // grains (fused into the reduction loop, saving a pass over the particles).
+  // grains (fused into the reduction, saving a pass over the particles). Runs its own team.
   void compute_forces(bool kick = false);
+  // The passes of a force evaluation (contact_forces.cpp), for use inside one parallel region:
+  // pair_pass and reduce_pass by every thread t (a barrier between), then finish_forces by one.
+  void prepare_thread_buffers();
+  void pair_pass(int t);
+  void reduce_pass(int t, bool kick);
+  void finish_forces();
   template <bool friction>
-  void compute_forces_with(bool kick);
-  void integrate_first_half();
+  void pair_pass_with(int t);
+  template <bool friction>
+  void reduce_pass_with(int t, bool kick);
+  // Velocity Verlet around the force passes: first half-kick and drift of thread t's grains,
+  // then (one thread) the walls, the lid and the rebuild test; the lid's second half-kick and
+  // the clocks after the forces.
+  void first_half_grains(int t);
+  void first_half_walls();
   void integrate_second_half();
+  void finish_step();
+  void rebuild_list();
+  bool unstable() const;
   void check_stability() const;
   double lid_net_force() const;
 
@@ -130,7 +145,7 @@ class Simulation {
   WallForces wall_forces_;
   std::vector<Vec3> side_shear_;  // tangential history of each grain with the side walls [2 n]
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
-  std::vector<double> thread_worst_, thread_side_low_, thread_side_high_;
+  std::vector<double> thread_worst_, thread_side_low_, thread_side_high_, thread_drift2_;
   std::vector<std::int64_t> thread_worst_i_, thread_worst_j_, thread_non_finite_;
   std::mt19937_64 rng_;
   Phase phase_ = Phase::settling;

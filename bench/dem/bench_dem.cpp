@@ -86,12 +86,14 @@ int run(const Arguments& args) {
   const double spheres = static_cast<double>(sim.state().size());
   std::vector<double> rates;
   for (int r = 0; r < args.repeats; ++r) {
+    const auto builds_before = sim.neighbours().build_count();
     const auto start = std::chrono::steady_clock::now();
     sim.step(args.steps);
     const double seconds = seconds_since(start);
     rates.push_back(spheres * static_cast<double>(args.steps) / seconds * 1e-6);
-    std::printf("chunk %d: %lld steps in %.3f s: %.3f M particle-steps/s\n", r, static_cast<long long>(args.steps),
-                seconds, rates.back());
+    std::printf("chunk %d: %lld steps in %.3f s: %.3f M particle-steps/s (%lld list builds, %zu listed pairs)\n", r,
+                static_cast<long long>(args.steps), seconds, rates.back(),
+                static_cast<long long>(sim.neighbours().build_count() - builds_before), sim.neighbours().pair_count());
   }
   std::vector<double> sorted = rates;
   std::sort(sorted.begin(), sorted.end());
