@@ -93,6 +93,10 @@ void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredict
             << "); held out: " << records - cmp.fit_records << " records; persistence RMS "
             << format_number(cmp.laws.front().persistence_rms, 4) << "; DEM bottom peak: "
             << (cmp.dem_bottom_peak ? "yes" : "no") << "\n";
+  std::cout << "noise floor (per-cell straight lines through the held-out DEM records): RMS "
+            << format_number(cmp.noise_floor_rms, 4) << ", skill ceiling " << format_number(cmp.skill_ceiling, 3)
+            << "; dSI from least-squares lines through SI(t) (DEM endpoints: "
+            << format_number(cmp.laws.front().dSI_dem_endpoints, 4) << ")\n";
   std::size_t w = 6;
   for (const auto& law : cmp.laws) w = std::max(w, law.name.size() + 3);
   std::cout << padded("law", w) << "  RMS last   RMS all    SI RMS    SI max  held-out     skill skill-free"

@@ -39,6 +39,7 @@ Json law_scores_json(const LawComparison& law) {
           {"persistence_rms", law.persistence_rms}, {"skill", law.skill},
           {"skill_free_run", law.skill_free}, {"dSI_dem", law.dSI_dem},
           {"dSI_model", law.dSI_model},       {"dSI_relative_error", law.dSI_error},
+          {"dSI_dem_endpoints", law.dSI_dem_endpoints}, {"dSI_model_endpoints", law.dSI_model_endpoints},
           {"bottom_peak", law.bottom_peak},   {"aic_fit_window", std::isfinite(law.aic) ? Json(law.aic) : Json()}};
 }
 
@@ -109,13 +110,20 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
   for (const auto& cand : cal.candidates) parameter_rows(md, "inverse " + cand.name + ": " + cand.terms, cand.fit);
   md << "\nDiffusion used in every candidate: " << cal.diffusion_law << " law, coefficient "
      << num(cal.diffusion_coefficient)
-     << (cal.diffusion_from_default ? " (the MSD fits were not identifiable: published A = 0.042 used)" : " (MSD fit)")
+     << (!cal.diffusion_from_default ? " (MSD fit)"
+         : bed.diffusion.z.empty() ? " (no displacement sums written within the fit window: published A = 0.042 used)"
+                                   : " (the MSD fits were not identifiable: published A = 0.042 used)")
      << ". Preferred segregation law (smallest AIC on the fit window among the identifiable inverse fits): **" << cal.preferred << "**.\n\n";
 
   md << "## Comparison per candidate law\n\nRMS of C_L(z) on the continuum cells. Free run: from the DEM's first "
         "profile over the whole run. Held-out forecast: from the DEM's profile at the end of the fit window. "
         "Persistence: the DEM's profile at the end of the fit window, kept. Skill = 1 - RMS_model / "
-        "RMS_persistence (goal >= 0.7). dSI: change of SI over the held-out window (goal: within 25 % of the DEM's).\n\n";
+        "RMS_persistence (goal >= 0.7). dSI: change of SI over the held-out window from the least-squares line "
+        "through SI(t) from the fit-window end on, for DEM and forecast alike (goal: within 25 % of the DEM's); "
+        "the last-minus-first differences of single snapshots are in summary.json (dSI_*_endpoints).\n\n";
+  md << "Noise floor: fitting every cell's DEM C_L with its own straight line in time over the held-out records "
+        "leaves an RMS of " << num(cmp.noise_floor_rms) << ", so no smooth forecast scores a skill above about "
+     << num(cmp.skill_ceiling, 3) << " against this persistence (a diagnostic; it uses the held-out data).\n\n";
   md << "| law | AIC (fit) | RMS last | SI RMS | SI max err | held-out RMS | persistence RMS | skill | skill (free run) | "
         "dSI DEM | dSI model | dSI rel. err | bottom peak |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& law : cmp.laws)
@@ -159,6 +167,8 @@ Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& 
           {"fit_end_time", cal.fit_end_time},
           {"preferred", cal.preferred},
           {"dem_bottom_peak", cmp.dem_bottom_peak},
+          {"heldout_noise_floor_rms", cmp.noise_floor_rms},
+          {"skill_ceiling", cmp.skill_ceiling},
           {"diffusion", {{"law", cal.diffusion_law}, {"coefficient", cal.diffusion_coefficient},
                          {"from_default", cal.diffusion_from_default}}},
           {"kinematics", {{"velocity", cal.kinematics.velocity.to_json()},

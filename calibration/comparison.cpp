@@ -21,6 +21,49 @@ double rms_between(const double* a, const double* b, std::size_t n) {
 
 }  // namespace
 
+double trend_change(const std::vector<double>& t, const std::vector<double>& y) {
+  if (t.size() < 2 || t.size() != y.size())
+    throw InputError("trend: need at least 2 points with one value each, got " + std::to_string(t.size()) + " times and " +
+                     std::to_string(y.size()) + " values");
+  const double n = static_cast<double>(t.size());
+  double tm = 0.0, ym = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    tm += t[k] / n;
+    ym += y[k] / n;
+  }
+  double stt = 0.0, sty = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    stt += (t[k] - tm) * (t[k] - tm);
+    sty += (t[k] - tm) * (y[k] - ym);
+  }
+  if (!(stt > 0)) throw InputError("trend: all times are equal");
+  return sty / stt * (t.back() - t.front());
+}
+
+double straight_line_residual_rms(const std::vector<double>& times, const std::vector<double>& c, std::size_t cells,
+                                  std::size_t first, std::size_t last) {
+  if (last <= first || last >= times.size() || c.size() != times.size() * cells || cells == 0)
+    throw InputError("straight-line residual: records " + std::to_string(first) + ".." + std::to_string(last) +
+                     " do not fit " + std::to_string(times.size()) + " records of " + std::to_string(cells) + " cells");
+  const double n = static_cast<double>(last - first + 1);
+  double tm = 0.0;
+  for (std::size_t k = first; k <= last; ++k) tm += times[k] / n;
+  double stt = 0.0;
+  for (std::size_t k = first; k <= last; ++k) stt += (times[k] - tm) * (times[k] - tm);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < cells; ++i) {
+    double ym = 0.0, sty = 0.0;
+    for (std::size_t k = first; k <= last; ++k) ym += c[k * cells + i] / n;
+    for (std::size_t k = first; k <= last; ++k) sty += (times[k] - tm) * (c[k * cells + i] - ym);
+    const double slope = stt > 0 ? sty / stt : 0.0;
+    for (std::size_t k = first; k <= last; ++k) {
+      const double e = c[k * cells + i] - ym - slope * (times[k] - tm);
+      sum += e * e;
+    }
+  }
+  return std::sqrt(sum / (n * static_cast<double>(cells)));
+}
+
 continuum::ContinuumResult predict(const continuum::ContinuumCase& spec, const BedData& bed, std::size_t from,
                                    std::size_t to) {
   continuum::ContinuumCase run = spec;
@@ -83,6 +126,12 @@ Comparison compare_predictions(const BedData& bed, const std::vector<PredictionL
   }
   const double held = static_cast<double>(records - 1 - from);
   persistence = std::sqrt(persistence / held);
+  // The floor over the held-out records only (the fit-end record is where every forecast starts).
+  cmp.noise_floor_rms = records - from >= 3 ? straight_line_residual_rms(bed.times, cmp.dem_c, n, from + 1, records - 1) : 0.0;
+  cmp.skill_ceiling = persistence > 0 ? 1 - cmp.noise_floor_rms / persistence : 0.0;
+  const std::vector<double> held_times(bed.times.begin() + static_cast<std::ptrdiff_t>(from), bed.times.end());
+  const std::vector<double> dem_held_SI(cmp.dem_SI.begin() + static_cast<std::ptrdiff_t>(from), cmp.dem_SI.end());
+  const double dSI_dem = trend_change(held_times, dem_held_SI);
 
   for (const auto& candidate : laws) {
     if (candidate.spec.grid.cells != laws.front().spec.grid.cells || candidate.spec.H != laws.front().spec.H)
@@ -117,8 +166,10 @@ Comparison compare_predictions(const BedData& bed, const std::vector<PredictionL
     law.persistence_rms = persistence;
     law.skill = persistence > 0 ? 1 - law.heldout_rms / persistence : 0.0;
     law.skill_free = persistence > 0 ? 1 - law.heldout_rms_free / persistence : 0.0;
-    law.dSI_dem = cmp.dem_SI.back() - cmp.dem_SI[from];
-    law.dSI_model = forecast.SI.back() - forecast.SI.front();
+    law.dSI_dem = dSI_dem;
+    law.dSI_model = trend_change(held_times, forecast.SI);
+    law.dSI_dem_endpoints = cmp.dem_SI.back() - cmp.dem_SI[from];
+    law.dSI_model_endpoints = forecast.SI.back() - forecast.SI.front();
     law.dSI_error = law.dSI_dem != 0 ? std::abs(law.dSI_model - law.dSI_dem) / std::abs(law.dSI_dem) : 0.0;
     law.bottom_peak = has_bottom_peak(cmp.z, free.final_profile(), candidate.spec.H);
     cmp.laws.push_back(std::move(law));
@@ -145,6 +196,8 @@ void write_comparison_h5(const std::string& path, const BedData& bed, const Comp
   f.write("/comparison/dem/c", cmp.dem_c, {records, n});
   f.write("/comparison/dem/SI", cmp.dem_SI);
   f.write_scalar("/comparison/dem/bottom_peak", static_cast<std::int64_t>(cmp.dem_bottom_peak));
+  f.write_scalar("/comparison/dem/heldout_noise_floor_rms", cmp.noise_floor_rms);
+  f.write_scalar("/comparison/dem/skill_ceiling", cmp.skill_ceiling);
   f.set_attribute("/comparison", "preferred", preferred);
   f.set_attribute("/comparison", "z_offset_in_dem", bed.z_offset);
   if (!sources.empty()) f.write_string("/comparison/sources", sources.dump(2));
@@ -159,7 +212,8 @@ void write_comparison_h5(const std::string& path, const BedData& bed, const Comp
         {"heldout_rms_free_run", law.heldout_rms_free}, {"persistence_rms", law.persistence_rms},
         {"skill", law.skill},                 {"skill_free_run", law.skill_free},
         {"dSI_dem", law.dSI_dem},             {"dSI_model", law.dSI_model},
-        {"dSI_relative_error", law.dSI_error}, {"aic_fit_window", law.aic}};
+        {"dSI_relative_error", law.dSI_error}, {"dSI_dem_endpoints", law.dSI_dem_endpoints},
+        {"dSI_model_endpoints", law.dSI_model_endpoints}, {"aic_fit_window", law.aic}};
     for (const auto& [name, value] : scores)
       if (std::isfinite(value)) f.write_scalar(base + "/scores/" + name, value);  // an unknown AIC stays out
     f.write_scalar(base + "/scores/bottom_peak", static_cast<std::int64_t>(law.bottom_peak));

@@ -7,7 +7,18 @@
 //   SI error    = RMS and max over all records of SI_model - SI_DEM (free run);
 //   held-out    = sqrt(mean over held-out records of RMS(k)^2), for the forecast and for persistence;
 //   skill       = 1 - RMS_forecast / RMS_persistence;
-//   dSI error   = |dSI_model - dSI_DEM| / |dSI_DEM| over the held-out window.
+//   dSI         = the change of SI over the held-out window, read off the least-squares straight
+//                 line through SI(t) at the fit-window end and every held-out record, for the DEM
+//                 and for the forecast alike (trend_change). A DEM snapshot's SI scatters by
+//                 1e-3 to 2e-3 about its trend, as much as the whole change of a 50-100 time-unit
+//                 window, so the difference of two snapshots measures noise (the default case's
+//                 endpoint dSI is -0.0003 while its trend rises by +0.005); the endpoint
+//                 differences are kept as dSI_*_endpoints;
+//   dSI error   = |dSI_model - dSI_DEM| / |dSI_DEM|.
+// The noise floor says how good any forecast could be: the RMS left over the held-out records
+// when every cell's DEM C_L gets its own straight line in time (a smooth forecast fitted to the
+// held-out data itself, so it never enters a fit), and the skill that RMS would score. It is a
+// diagnostic: a forecast cannot beat the snapshots' own scatter.
 // The DEM's C_L is interpolated linearly from the bin centres to the cell centres (clamped at the
 // ends), so both are compared on the same cells.
 #include "calibration/dem_profiles.hpp"
@@ -46,7 +57,8 @@ struct LawComparison {
   double heldout_rms_free = 0.0;       // the free run over the same records
   double persistence_rms = 0.0;
   double skill = 0.0, skill_free = 0.0;
-  double dSI_dem = 0.0, dSI_model = 0.0, dSI_error = 0.0;  // change over the held-out window
+  double dSI_dem = 0.0, dSI_model = 0.0, dSI_error = 0.0;  // change over the held-out window (trends)
+  double dSI_dem_endpoints = 0.0, dSI_model_endpoints = 0.0;  // last minus first record
   bool bottom_peak = false;            // the predicted final profile has a large peak near the bottom
   double aic = 0.0;
 };
@@ -58,12 +70,23 @@ struct Comparison {
   std::vector<double> dem_c;           // [records][cells]
   std::vector<double> dem_SI;
   bool dem_bottom_peak = false;
+  double noise_floor_rms = 0.0;        // held-out RMS of the per-cell straight lines (see above)
+  double skill_ceiling = 0.0;          // 1 - noise_floor_rms / persistence RMS
   std::vector<LawComparison> laws;
 };
 
 // Every law on the cells of the first law's grid (all laws share one bed). RunError when a law's
 // run stops before the last DEM time; InputError for fewer than 2 fit or 1 held-out record.
 Comparison compare_predictions(const BedData& bed, const std::vector<PredictionLaw>& laws, std::size_t fit_records);
+
+// The change of y over [t.front(), t.back()] by its least-squares straight line: slope times the
+// span. InputError for fewer than 2 points, sizes that differ or equal times.
+double trend_change(const std::vector<double>& t, const std::vector<double>& y);
+
+// The RMS, over records [first, last] and all cells, of c minus its per-cell least-squares
+// straight line in time over those records; c is [records][cells].
+double straight_line_residual_rms(const std::vector<double>& times, const std::vector<double>& c, std::size_t cells,
+                                  std::size_t first, std::size_t last);
 
 // Whether a profile c(z) has a large-particle peak near the bottom: a local maximum in the lowest
 // quarter standing 0.05 above the minimum between it and mid-height, with c rising again by 0.05
@@ -73,7 +96,8 @@ bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c,
 // comparison.h5: /comparison/{z,time,dx,fit_end_time,dem/{c,SI}} and, per law,
 // /comparison/candidates/<law>/{c,SI,rms} and its scores (rms_last, si_rms, si_max, heldout_rms,
 // heldout_rms_free_run, persistence_rms, skill, skill_free_run, dSI_dem, dSI_model,
-// dSI_relative_error, bottom_peak, aic when known). Stamped with the resolved case, seed and
+// dSI_relative_error, dSI_dem_endpoints, dSI_model_endpoints, bottom_peak, aic when known), and
+// /comparison/dem/{heldout_noise_floor_rms,skill_ceiling}. Stamped with the resolved case, seed and
 // provenance; `sources` (when not empty) goes to /comparison/sources as JSON text. The caller
 // makes it atomic (a temporary path).
 void write_comparison_h5(const std::string& path, const BedData& bed, const Comparison& cmp,

@@ -47,6 +47,12 @@ def main(argv):
               f" {fmt(law['skill'], 3):>7s} {fmt(law['dSI_dem']):>9s} {fmt(law['dSI_model']):>9s} {fmt(law['dSI_relative_error'], 3):>8s}"
               f" {'yes' if law['bottom_peak'] else 'no':4s} goals:{goal}")
     print(f"   DEM bottom peak: {'yes' if s['dem_bottom_peak'] else 'no'}")
+    if "skill_ceiling" in s:
+        print(f"   noise floor (per-cell straight lines through the held-out DEM records): RMS {fmt(s['heldout_noise_floor_rms'])},"
+              f" skill ceiling {fmt(s['skill_ceiling'], 3)}")
+    first = next(iter(s["laws"].values()), {})
+    if "dSI_dem_endpoints" in first:
+        print(f"   dSI from least-squares lines through SI(t); DEM last-minus-first snapshot: {fmt(first['dSI_dem_endpoints'])}")
     print("   stage wall times [s]: " + ", ".join(f"{k} {fmt(v, 3)}" for k, v in s["stage_seconds"].items()))
     return 0
 
