@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace granseg::calibration {
 
@@ -342,8 +343,15 @@ Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolv
   content.diffusion_law = cal.diffusion_law;
   content.diffusion = cal.diffusion_law == "temperature" ? cal.diffusion.temperature : cal.diffusion.shear_rate;
   if (cal.diffusion_from_default) {
+    if (content.diffusion.parameters.empty()) {  // no MSD fit at all: the closure still names the A used
+      content.diffusion.model = "D = A gdot dbar^2";
+      content.diffusion.parameters = {{"A", "1", cal.diffusion_coefficient, std::numeric_limits<double>::quiet_NaN()}};
+      content.diffusion.covariance = {std::numeric_limits<double>::quiet_NaN()};
+    }
     content.diffusion.identifiable = false;
-    content.diffusion.reason = "the MSD fits were not identifiable; the run used the published A = 0.042";
+    content.diffusion.reason = bed.diffusion.z.empty()
+                                   ? "no displacement sums written within the fit window; the run used the published A = 0.042"
+                                   : "the MSD fits were not identifiable; the run used the published A = 0.042";
   }
   const auto& k = best->spec.kinematics;
   const auto table = [](const continuum::Table& t) { return Table1D{t.z, t.value}; };

@@ -70,9 +70,13 @@ DiffusionProfile diffusion_from_sums(const H5File& file, double z_offset, double
     throw InputError(file.path() + ": " + base + "/count/value: shape disagrees with lags, z and the sums");
   const std::size_t frame = 2 * L * nz;
   std::vector<double> n(frame, 0.0), s1(frame, 0.0), s2(frame, 0.0);
+  // Only sums written by the end of the fit window: each record holds the displacements since the
+  // previous one, so a record written later (a paper case writes one every 2500 time units) mixes
+  // held-out motion into the fit. No such record: no diffusion profile (the calibration then says
+  // the MSD fit is missing and uses the published coefficient).
   std::size_t used = 0;
   for (std::size_t r = 0; r < times.size(); ++r) {
-    if (times[r] > fit_end_time * (1 + 1e-9) && used > 0) break;
+    if (times[r] > fit_end_time * (1 + 1e-9)) break;
     for (std::size_t k = 0; k < frame; ++k) {
       n[k] += count[r * frame + k];
       s1[k] += sum_dz[r * frame + k];
@@ -80,6 +84,7 @@ DiffusionProfile diffusion_from_sums(const H5File& file, double z_offset, double
     }
     ++used;
   }
+  if (used == 0) return out;
   for (std::size_t k = 0; k < frame; ++k)
     if (!std::isfinite(n[k]) || !std::isfinite(s1[k]) || !std::isfinite(s2[k]))
       throw InputError(file.path() + ": " + base + ": the displacement sums hold non-finite values");

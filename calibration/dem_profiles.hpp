@@ -51,7 +51,7 @@ struct BedData {
   // [times][z] row-major
   std::vector<double> c, phi, vx, shear_rate, T, p, I, omega_L, omega_S;
   // Vertical diffusion from the displacement sums of the fit window, per DEM displacement bin
-  // (continuum z); empty when the file holds no displacement sums.
+  // (continuum z); empty when the file holds no displacement sums written by the fit window's end.
   DiffusionProfile diffusion;
   std::string data_hash;  // of the profile data used
   std::size_t records() const { return times.size(); }

@@ -47,6 +47,11 @@ if start:
 # every 250 time units, for runs of 2.5e5 d).
 profiles = case["dem"].setdefault("output", {}).setdefault("profiles", {"fields": "all"})
 profiles["interval"] = min(float(profiles.get("interval", 2.5)), 2.5)
+# The diffusion fit may use only displacement sums written within the fit window (the first half),
+# and its lags must fit in it: the paper cases write sums every 2500 time units, sampled every 5.
+disp = case["dem"]["output"].setdefault("displacements", {})
+disp["interval"] = min(float(disp.get("interval", 25.0)), 25.0)
+disp["sample_interval"] = min(float(disp.get("sample_interval", 0.5)), 0.5)
 if dx:
     case["dem"]["run"] = {"shear_displacement": float(dx)}
 if k:
