@@ -10,6 +10,7 @@
 // Every thread writes its pair forces to its own buffer (thread 0 straight into state_.force),
 // and the buffers are summed in a fixed order, so the same thread count gives the same bits.
 #include "dem/contact_laws.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/simulation.hpp"
 
 #include <omp.h>
@@ -20,7 +21,7 @@
 namespace granseg::dem {
 
 namespace {
-// One contact between body i and body j (or a flat wall), shared by the pair and wall loops.
+// One contact between a grain and a flat side wall.
 // Returns the force on i; `n_cross_ft` receives n x f_t, from which the torques are
 // -r_i (n x f_t) on i and -r_j (n x f_t) on j.
 struct PairResult {
@@ -60,6 +61,8 @@ void Simulation::prepare_thread_buffers() {
     thread_force_[t].resize(n);
     thread_torque_[t].resize(n);
   }
+  thread_kernel_.resize(nt);
+  for (auto& kernel : thread_kernel_) kernel.reserve(list_.max_pairs_per_sphere());
 }
 
 void Simulation::compute_forces(bool kick) {
@@ -91,65 +94,23 @@ void Simulation::reduce_pass(int t, bool kick) {
 template <bool friction>
 void Simulation::pair_pass_with(int t) {
   const std::size_t n = state_.size();
-  const ContactConstants k = constants_;
-  const double dt = k.dt;
-  const double mu = config_.contact.friction;
-  const Vec3* pos = state_.position.data();
-  const Vec3* vel = state_.velocity.data();
-  const Vec3* omg = state_.omega.data();
-  const double* rad = state_.radius.data();
-  const double* inv_m = state_.inv_mass.data();
-  const std::int32_t* first = list_.first.data();
-  const std::int32_t* partner = list_.partner.data();
-  const double* shift = list_.shift_x.data();
-  Vec3* shear = list_.shear.data();
-
+  const PairKernelInput in{state_.position.data(), state_.velocity.data(), state_.omega.data(),
+                           state_.radius.data(),   state_.inv_mass.data(), list_.first.data(),
+                           list_.partner.data(),   list_.shift_x.data(),   list_.shear.data(),
+                           constants_,             config_.contact.friction};
   // A thread's pairs (i, j) have j > i >= its first sphere, so its buffer is written (and has
   // to be cleared and summed) only from there on.
   const std::size_t begin = list_.thread_begin[t], end = list_.thread_begin[t + 1];
-  Vec3* f = t == 0 ? state_.force.data() : thread_force_[t].data();
-  Vec3* tq = t == 0 ? state_.torque.data() : thread_torque_[t].data();
+  PairKernelOutput out;
+  out.force = t == 0 ? state_.force.data() : thread_force_[t].data();
+  out.torque = t == 0 ? state_.torque.data() : thread_torque_[t].data();
   const std::size_t clear_from = t == 0 ? 0 : begin;
-  std::fill(f + clear_from, f + n, Vec3{});
-  std::fill(tq + clear_from, tq + n, Vec3{});
-  double worst = 0.0;
-  std::int64_t wa = -1, wb = -1;
-  for (std::size_t i = begin; i < end; ++i) {
-    const Vec3 pi = pos[i];
-    const Vec3 vi = vel[i];
-    const double ri = rad[i];
-    const Vec3 rwi = ri * omg[i];
-    const double inv_mi = inv_m[i];
-    Vec3 fi{}, ti{};
-    for (std::int32_t p = first[i]; p < first[i + 1]; ++p) {
-      const std::int32_t j = partner[p];
-      const Vec3 d{pi.x - pos[j].x - shift[p], pi.y - pos[j].y, pi.z - pos[j].z};
-      const double rsq = norm2(d);
-      const double radsum = ri + rad[j];
-      if (rsq >= radsum * radsum) {
-        shear[p] = Vec3{};
-        continue;
-      }
-      const double r = std::sqrt(rsq);
-      const Vec3 nrm = (1.0 / r) * d;
-      const double meff = 1.0 / (inv_mi + inv_m[j]);
-      const Vec3 rw = rwi + rad[j] * omg[j];
-      const PairResult c = contact<friction>(k, mu, meff, nrm, radsum - r, vi - vel[j], rw, shear[p], dt);
-      fi += c.force;
-      f[j] -= c.force;
-      ti -= ri * c.n_cross_ft;
-      tq[j] -= rad[j] * c.n_cross_ft;
-      // Overlap watch without a division per contact: the ratio is formed only when it grows.
-      const double smaller_diameter = 2.0 * std::min(ri, rad[j]);
-      if (c.delta > worst * smaller_diameter)
-        worst = c.delta / smaller_diameter, wa = static_cast<std::int64_t>(i), wb = j;
-    }
-    f[i] += fi;
-    tq[i] += ti;
-  }
-  thread_worst_[t] = worst;
-  thread_worst_i_[t] = wa;
-  thread_worst_j_[t] = wb;
+  std::fill(out.force + clear_from, out.force + n, Vec3{});
+  std::fill(out.torque + clear_from, out.torque + n, Vec3{});
+  thread_kernel_[t].run<friction>(in, begin, end, out);
+  thread_worst_[t] = out.worst_ratio;
+  thread_worst_i_[t] = out.worst_i;
+  thread_worst_j_[t] = out.worst_j;
 }
 
 template <bool friction>

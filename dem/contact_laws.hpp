@@ -30,29 +30,31 @@ inline Vec3 contact_point_velocity(Vec3 v_rel, Vec3 n, Vec3 rw_sum) { return v_r
 // exceeds mu * f_n so that the spring holds exactly the Coulomb force. f_n <= 0 (the tensile end
 // of a damped contact) carries no friction and releases the spring. Returns the tangential force
 // per unit effective mass on body i.
+// Written without branches: every case is computed and the result selected, so that the blocked
+// pair kernel (pair_kernel.cpp) can run it over several contacts in one vector instruction. The
+// denominators of unselected cases are guarded so that no lane divides by zero.
 inline Vec3 tangential_linear_history(double kappa_t, double gamma_t, double mu, double f_n, Vec3 n,
                                       Vec3 v_contact, double dt, Vec3& shear) {
   const Vec3 vt = v_contact - dot(v_contact, n) * n;
+  // Rotation into the tangent plane, rescaled to the old length (a zero spring stays zero).
   const double old_len2 = norm2(shear);
-  if (old_len2 > 0.0) {
-    shear -= dot(shear, n) * n;
-    const double new_len2 = norm2(shear);
-    shear = new_len2 > 0.0 ? std::sqrt(old_len2 / new_len2) * shear : Vec3{};
-  }
-  shear += dt * vt;
-  Vec3 ft = -kappa_t * shear - gamma_t * vt;
+  const Vec3 projected = shear - dot(shear, n) * n;
+  const double new_len2 = norm2(projected);
+  const double rescale = std::sqrt(old_len2 / (new_len2 > 0.0 ? new_len2 : 1.0));
+  const Vec3 rotated = select(new_len2 > 0.0, rescale * projected, Vec3{});
+  Vec3 spring = select(old_len2 > 0.0, rotated, shear);
+  spring += dt * vt;
+  const Vec3 ft = -kappa_t * spring - gamma_t * vt;
+  // Coulomb limit: a sliding contact holds exactly mu f_n, its spring shortened to match.
   const double limit = f_n > 0.0 ? mu * f_n : 0.0;
   const double ft2 = norm2(ft);
-  if (ft2 > limit * limit) {
-    if (limit == 0.0) {
-      shear = Vec3{};
-      return Vec3{};
-    }
-    const double scale = limit / std::sqrt(ft2);
-    ft = scale * ft;
-    shear = (-1.0 / kappa_t) * (ft + gamma_t * vt);
-  }
-  return ft;
+  const bool sliding = ft2 > limit * limit;
+  const double scale = limit / std::sqrt(ft2 > 0.0 ? ft2 : 1.0);
+  const Vec3 ft_limited = scale * ft;
+  const Vec3 spring_limited = (-1.0 / kappa_t) * (ft_limited + gamma_t * vt);
+  // A sliding contact without a normal force (limit 0) is released: no force, no spring.
+  shear = select(sliding, select(limit == 0.0, Vec3{}, spring_limited), spring);
+  return select(sliding, select(limit == 0.0, Vec3{}, ft_limited), ft);
 }
 
 // Tangential slot "frictionless".

@@ -97,6 +97,12 @@ void NeighbourList::sort_grains(ParticleState& state) {
   permute(state.torque, permutation_, sv);
 }
 
+std::size_t NeighbourList::max_pairs_per_sphere() const {
+  std::int32_t most = 0;
+  for (std::size_t i = 0; i + 1 < first.size(); ++i) most = std::max(most, first[i + 1] - first[i]);
+  return static_cast<std::size_t>(most);
+}
+
 void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int threads) {
   const std::size_t n = state.size();
   const std::size_t n_flowing = state.n_flowing;

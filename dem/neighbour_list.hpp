@@ -30,6 +30,9 @@ class NeighbourList {
   void rebuild(ParticleState& state, bool sort_grains, int threads);
 
   std::size_t pair_count() const { return partner.size(); }
+  // The most pairs any one sphere owns (scanned from `first`, so a list read back from a
+  // checkpoint answers too).
+  std::size_t max_pairs_per_sphere() const;
   std::int64_t build_count() const { return builds_; }
 
   // CSR layout: pairs of sphere i are [first[i], first[i+1]).

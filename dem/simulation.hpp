@@ -19,6 +19,7 @@
 #include "dem/contact_registry.hpp"
 #include "dem/frame.hpp"
 #include "dem/neighbour_list.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/particle_state.hpp"
 #include "dem/scene_config.hpp"
 
@@ -145,6 +146,7 @@ class Simulation {
   WallForces wall_forces_;
   std::vector<Vec3> side_shear_;  // tangential history of each grain with the side walls [2 n]
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
+  std::vector<PairKernel> thread_kernel_;
   std::vector<double> thread_worst_, thread_side_low_, thread_side_high_, thread_drift2_;
   std::vector<std::int64_t> thread_worst_i_, thread_worst_j_, thread_non_finite_;
   std::mt19937_64 rng_;

@@ -30,5 +30,8 @@ inline Vec3 cross(Vec3 a, Vec3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 inline double norm2(Vec3 a) { return dot(a, a); }
+// c ? a : b, component by component: a plain select of doubles, which the vectoriser turns into
+// a blend (a select of whole structs would stay a branch).
+inline Vec3 select(bool c, Vec3 a, Vec3 b) { return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z}; }
 
 }  // namespace granseg::dem
