@@ -9,7 +9,7 @@
 // run time; inside one region the threads meet at barriers only.
 // Every thread writes its pair forces to its own buffer (thread 0 straight into state_.force),
 // and the buffers are summed in a fixed order, so the same thread count gives the same bits.
-#include "dem/contact_laws.hpp"
+#include "dem/contact_block.hpp"
 #include "dem/pair_kernel.hpp"
 #include "dem/simulation.hpp"
 
@@ -20,28 +20,6 @@
 
 namespace granseg::dem {
 
-namespace {
-// One contact between a grain and a flat side wall.
-// Returns the force on i; `n_cross_ft` receives n x f_t, from which the torques are
-// -r_i (n x f_t) on i and -r_j (n x f_t) on j.
-struct PairResult {
-  Vec3 force;
-  Vec3 n_cross_ft;
-  double delta;
-};
-
-template <bool friction>
-inline PairResult contact(const ContactConstants& k, double mu, double meff, Vec3 n, double delta, Vec3 v_rel,
-                          Vec3 rw_sum, Vec3& shear, double dt) {
-  const double fn = normal_hooke(k.kappa, delta) + damping_viscoelastic(k.gamma, dot(v_rel, n));
-  Vec3 ft{};
-  if constexpr (friction) {
-    const Vec3 vc = contact_point_velocity(v_rel, n, rw_sum);
-    ft = tangential_linear_history(k.kappa_t, k.gamma_t, mu, fn, n, vc, dt, shear);
-  }
-  return {meff * (fn * n + ft), meff * cross(n, ft), delta};
-}
-}  // namespace
 
 void Simulation::prepare_thread_buffers() {
   const int nt = threads_;
@@ -62,6 +40,12 @@ void Simulation::prepare_thread_buffers() {
     thread_torque_[t].resize(n);
   }
   thread_kernel_.resize(nt);
+  thread_walls_.resize(nt);
+  for (auto& walls : thread_walls_) {
+    walls.block.reserve(2 * side_wall_chunk);
+    walls.grain.resize(2 * side_wall_chunk);
+    walls.side.resize(2 * side_wall_chunk);
+  }
   for (auto& kernel : thread_kernel_) kernel.reserve(list_.max_pairs_per_sphere());
 }
 
@@ -119,8 +103,7 @@ void Simulation::reduce_pass_with(int t, bool kick) {
   const std::size_t n_flowing = state_.n_flowing;
   const int nt = threads_;
   const ContactConstants k = constants_;
-  const double dt = k.dt;
-  const double half = 0.5 * dt;
+  const double half = 0.5 * k.dt;
   const double mu_wall = config_.walls.wall_friction;
   const double width = config_.box.width;
   const bool settling = phase_ == Phase::settling;
@@ -136,24 +119,23 @@ void Simulation::reduce_pass_with(int t, bool kick) {
   const double* inv_i = state_.inv_inertia.data();
   Vec3* force = state_.force.data();
   Vec3* torque = state_.torque.data();
+  SideWallScratch& walls = thread_walls_[t];
+  ContactBlock& block = walls.block;
 
   double low = 0.0, high = 0.0;
   std::int64_t first_bad = -1;
   double worst = thread_worst_[t];
   std::int64_t wa = thread_worst_i_[t], wb = thread_worst_j_[t];
   const std::size_t rb = n * t / nt, re = n * (t + 1) / nt;
-  for (std::size_t i = rb; i < re; ++i) {
-    Vec3 fi = force[i];
-    Vec3 ti = torque[i];
-    for (int s = 1; s < nt; ++s) {
-      if (i < static_cast<std::size_t>(list_.thread_begin[s])) break;  // buffers s.. are zero here
-      fi += thread_force_[s][i];
-      ti += thread_torque_[s][i];
-    }
-    if (i < n_flowing) {
-      const double ri = rad[i];
-      const double m = mass[i];
-      if (side_walls) {
+  for (std::size_t cb = rb; cb < re; cb += side_wall_chunk) {
+    const std::size_t ce = std::min(re, cb + side_wall_chunk);
+    // The side-wall contacts of this chunk's grains, gathered into a block and run through the
+    // vectorised law; a grain off the wall forgets its wall spring. (A branch here, not a
+    // branch-free append: few grains touch a wall, and they come in runs along the cell order.)
+    std::size_t count = 0;
+    if (side_walls) {
+      for (std::size_t i = cb; i < std::min(ce, n_flowing); ++i) {
+        const double ri = rad[i];
         for (int w = 0; w < 2; ++w) {
           const double gap = w == 0 ? pos[i].y : width - pos[i].y;
           Vec3& hist = side_shear_[2 * i + w];
@@ -161,27 +143,55 @@ void Simulation::reduce_pass_with(int t, bool kick) {
             hist = Vec3{};
             continue;
           }
-          const Vec3 nrm{0.0, w == 0 ? 1.0 : -1.0, 0.0};
-          const PairResult c = contact<friction>(k, mu_wall, m, nrm, ri - gap, vel[i], ri * omg[i], hist, dt);
-          fi += c.force;
-          ti -= ri * c.n_cross_ft;
-          (w == 0 ? low : high) -= c.force.y;
-          const double ratio = c.delta / (2.0 * ri);
-          if (ratio > worst) worst = ratio, wa = static_cast<std::int64_t>(i), wb = -1;
+          const Vec3 rw = ri * omg[i];
+          walls.grain[count] = static_cast<std::int32_t>(i);
+          walls.side[count] = w;
+          block.nx[count] = 0.0, block.ny[count] = w == 0 ? 1.0 : -1.0, block.nz[count] = 0.0;
+          block.overlap[count] = ri - gap;
+          block.meff[count] = mass[i];
+          block.vx[count] = vel[i].x, block.vy[count] = vel[i].y, block.vz[count] = vel[i].z;
+          block.wx[count] = rw.x, block.wy[count] = rw.y, block.wz[count] = rw.z;
+          block.sx[count] = hist.x, block.sy[count] = hist.y, block.sz[count] = hist.z;
+          ++count;
         }
       }
-      if (gravity) fi.z -= m;  // g = 1
-      if (settling) fi -= (settle_damping * m) * vel[i];
-      if (kick) {
-        vel[i] += (half * inv_m[i]) * fi;
-        omg[i] += (half * inv_i[i]) * ti;
-      }
-      const Vec3 p = pos[i], v = vel[i], w = omg[i];
-      if (first_bad < 0 && !std::isfinite(p.x + p.y + p.z + v.x + v.y + v.z + w.x + w.y + w.z))
-        first_bad = static_cast<std::int64_t>(i);
+      if (count > 0) apply_contact_law<friction>(block, count, k, mu_wall);
     }
-    force[i] = fi;
-    torque[i] = ti;
+    std::size_t next = 0;  // the chunk's next wall contact
+    for (std::size_t i = cb; i < ce; ++i) {
+      Vec3 fi = force[i];
+      Vec3 ti = torque[i];
+      for (int s = 1; s < nt; ++s) {
+        if (i < static_cast<std::size_t>(list_.thread_begin[s])) break;  // buffers s.. are zero here
+        fi += thread_force_[s][i];
+        ti += thread_torque_[s][i];
+      }
+      if (i < n_flowing) {
+        const double ri = rad[i];
+        const double m = mass[i];
+        for (; next < count && walls.grain[next] == static_cast<std::int32_t>(i); ++next) {
+          const Vec3 f_wall{block.fx[next], block.fy[next], block.fz[next]};
+          const Vec3 arm{block.tx[next], block.ty[next], block.tz[next]};
+          fi += f_wall;
+          ti -= ri * arm;
+          (walls.side[next] == 0 ? low : high) -= f_wall.y;
+          side_shear_[2 * i + walls.side[next]] = {block.sx[next], block.sy[next], block.sz[next]};
+          const double ratio = block.overlap[next] / (2.0 * ri);
+          if (ratio > worst) worst = ratio, wa = static_cast<std::int64_t>(i), wb = -1;
+        }
+        if (gravity) fi.z -= m;  // g = 1
+        if (settling) fi -= (settle_damping * m) * vel[i];
+        if (kick) {
+          vel[i] += (half * inv_m[i]) * fi;
+          omg[i] += (half * inv_i[i]) * ti;
+        }
+        const Vec3 p = pos[i], v = vel[i], w = omg[i];
+        if (first_bad < 0 && !std::isfinite(p.x + p.y + p.z + v.x + v.y + v.z + w.x + w.y + w.z))
+          first_bad = static_cast<std::int64_t>(i);
+      }
+      force[i] = fi;
+      torque[i] = ti;
+    }
   }
   thread_worst_[t] = worst;
   thread_worst_i_[t] = wa;

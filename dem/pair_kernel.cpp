@@ -12,9 +12,8 @@ void PairKernel::reserve(std::size_t max_pairs_per_sphere) {
   if (needed <= capacity_) return;
   capacity_ = needed;
   for (auto* v : {&pair_, &owner_, &other_}) v->resize(capacity_);
-  for (auto* v : {&dx_, &dy_, &dz_, &rsq_, &radsum_, &vx_, &vy_, &vz_, &wx_, &wy_, &wz_, &inv_mass_sum_, &sx_, &sy_,
-                  &sz_, &fx_, &fy_, &fz_, &tx_, &ty_, &tz_, &delta_})
-    v->resize(capacity_);
+  for (auto* v : {&dx_, &dy_, &dz_, &rsq_, &radsum_, &inv_mass_sum_}) v->resize(capacity_);
+  block_.reserve(capacity_);
 }
 
 template <bool friction>
@@ -67,78 +66,45 @@ void PairKernel::process_block(const PairKernelInput& in, std::size_t count, Pai
   const std::int32_t* pair = pair_.data();
   const std::int32_t* owner = owner_.data();
   const std::int32_t* other = other_.data();
-  double* vx = vx_.data();
-  double* vy = vy_.data();
-  double* vz = vz_.data();
-  double* wx = wx_.data();
-  double* wy = wy_.data();
-  double* wz = wz_.data();
-  double* ims = inv_mass_sum_.data();
-  double* sx = sx_.data();
-  double* sy = sy_.data();
-  double* sz = sz_.data();
+  ContactBlock& b = block_;
 
   // Gather: relative velocity, the rotation sum r_i w_i + r_j w_j, masses and the histories.
+  double* ims = inv_mass_sum_.data();
   for (std::size_t q = 0; q < count; ++q) {
     const std::int32_t i = owner[q], j = other[q];
     const Vec3 v = in.velocity[i] - in.velocity[j];
     const Vec3 rw = in.radius[i] * in.omega[i] + in.radius[j] * in.omega[j];
-    const Vec3 s = in.shear[pair[q]];
-    vx[q] = v.x, vy[q] = v.y, vz[q] = v.z;
-    wx[q] = rw.x, wy[q] = rw.y, wz[q] = rw.z;
+    b.vx[q] = v.x, b.vy[q] = v.y, b.vz[q] = v.z;
+    b.wx[q] = rw.x, b.wy[q] = rw.y, b.wz[q] = rw.z;
+    if constexpr (friction) {
+      const Vec3 s = in.shear[pair[q]];
+      b.sx[q] = s.x, b.sy[q] = s.y, b.sz[q] = s.z;
+    }
     ims[q] = in.inv_mass[i] + in.inv_mass[j];
-    sx[q] = s.x, sy[q] = s.y, sz[q] = s.z;
   }
-
-  // The law, one contact per lane: only arrays of this block in and out.
+  // Geometry, one contact per lane: distance, normal, overlap, effective mass.
   {
-    const ContactConstants k = in.constants;
-    const double mu = in.friction;
-    const double* __restrict dx = dx_.data();
-    const double* __restrict dy = dy_.data();
-    const double* __restrict dz = dz_.data();
-    const double* __restrict rsq = rsq_.data();
-    const double* __restrict radsum = radsum_.data();
-    const double* __restrict cvx = vx;
-    const double* __restrict cvy = vy;
-    const double* __restrict cvz = vz;
-    const double* __restrict cwx = wx;
-    const double* __restrict cwy = wy;
-    const double* __restrict cwz = wz;
-    const double* __restrict cims = ims;
-    double* __restrict hx = sx;
-    double* __restrict hy = sy;
-    double* __restrict hz = sz;
-    double* __restrict fx = fx_.data();
-    double* __restrict fy = fy_.data();
-    double* __restrict fz = fz_.data();
-    double* __restrict tx = tx_.data();
-    double* __restrict ty = ty_.data();
-    double* __restrict tz = tz_.data();
-    double* __restrict delta = delta_.data();
-    // The arrays are distinct, which the compiler cannot prove of member vectors: tell it.
+    const double* dx = dx_.data();
+    const double* dy = dy_.data();
+    const double* dz = dz_.data();
+    const double* rsq = rsq_.data();
+    const double* radsum = radsum_.data();
+    double* nx = b.nx.data();
+    double* ny = b.ny.data();
+    double* nz = b.nz.data();
+    double* overlap = b.overlap.data();
+    double* meff = b.meff.data();
+    // Distinct arrays, which the compiler cannot prove of member vectors: tell it.
 #pragma GCC ivdep
     for (std::size_t q = 0; q < count; ++q) {
       const double r = std::sqrt(rsq[q]);
       const Vec3 n = (1.0 / r) * Vec3{dx[q], dy[q], dz[q]};
-      const double meff = 1.0 / cims[q];
-      const Vec3 v_rel{cvx[q], cvy[q], cvz[q]};
-      const double overlap = radsum[q] - r;
-      const double fn = normal_hooke(k.kappa, overlap) + damping_viscoelastic(k.gamma, dot(v_rel, n));
-      Vec3 ft{};
-      if constexpr (friction) {
-        Vec3 spring{hx[q], hy[q], hz[q]};
-        const Vec3 vc = contact_point_velocity(v_rel, n, Vec3{cwx[q], cwy[q], cwz[q]});
-        ft = tangential_linear_history(k.kappa_t, k.gamma_t, mu, fn, n, vc, k.dt, spring);
-        hx[q] = spring.x, hy[q] = spring.y, hz[q] = spring.z;
-      }
-      const Vec3 force = meff * (fn * n + ft);
-      const Vec3 arm = meff * cross(n, ft);
-      fx[q] = force.x, fy[q] = force.y, fz[q] = force.z;
-      tx[q] = arm.x, ty[q] = arm.y, tz[q] = arm.z;
-      delta[q] = overlap;
+      nx[q] = n.x, ny[q] = n.y, nz[q] = n.z;
+      overlap[q] = radsum[q] - r;
+      meff[q] = 1.0 / ims[q];
     }
   }
+  apply_contact_law<friction>(b, count, in.constants, in.friction);
 
   // Apply, in list order: the owner's sums are added once its last contact is done, exactly as
   // the pair-by-pair loop did.
@@ -156,17 +122,18 @@ void PairKernel::process_block(const PairKernelInput& in, std::size_t count, Pai
       fi = ti = Vec3{};
       current = i;
     }
-    const Vec3 force{fx_[q], fy_[q], fz_[q]};
-    const Vec3 arm{tx_[q], ty_[q], tz_[q]};
+    const Vec3 force{b.fx[q], b.fy[q], b.fz[q]};
+    const Vec3 arm{b.tx[q], b.ty[q], b.tz[q]};
     const double ri = in.radius[i], rj = in.radius[j];
     fi += force;
     f[j] -= force;
     ti -= ri * arm;
     tq[j] -= rj * arm;
-    if constexpr (friction) in.shear[pair[q]] = Vec3{sx[q], sy[q], sz[q]};
+    if constexpr (friction) in.shear[pair[q]] = Vec3{b.sx[q], b.sy[q], b.sz[q]};
     // Overlap watch without a division per contact: the ratio is formed only when it grows.
     const double smaller_diameter = 2.0 * std::min(ri, rj);
-    if (delta_[q] > worst * smaller_diameter) worst = delta_[q] / smaller_diameter, wa = i, wb = j;
+    const double delta = b.overlap[q];
+    if (delta > worst * smaller_diameter) worst = delta / smaller_diameter, wa = i, wb = j;
   }
   f[current] += fi;
   tq[current] += ti;

@@ -7,12 +7,13 @@
 // force law one contact at a time. Here each block goes through three loops:
 //   1. test  - every listed pair: gap test; touching pairs are appended to the block without a
 //              branch, the history of the others is cleared;
-//   2. law   - gather of the partners' data, then the contact law over the block's contacts,
-//              array in, array out, no branch: the compiler turns it into SIMD code;
+//   2. law   - normals and overlaps, gather of the partners' data, then the contact law over
+//              the block (contact_block.hpp): arrays in, arrays out, no branch, SIMD code;
 //   3. apply - forces and torques added to both spheres and the new histories stored, in the
 //              order of the pair list.
 // The arithmetic of every contact is the scalar law's (contact_laws.hpp), operation for
 // operation, and step 3 sums in the pair-by-pair order, so the results are the same bits.
+#include "dem/contact_block.hpp"
 #include "dem/particle_state.hpp"
 #include "dem/scene_config.hpp"
 #include "dem/vec3.hpp"
@@ -63,9 +64,8 @@ class PairKernel {
   std::size_t capacity_ = 0;
   // per contact of the current block
   std::vector<std::int32_t> pair_, owner_, other_;
-  std::vector<double> dx_, dy_, dz_, rsq_, radsum_;
-  std::vector<double> vx_, vy_, vz_, wx_, wy_, wz_, inv_mass_sum_, sx_, sy_, sz_;
-  std::vector<double> fx_, fy_, fz_, tx_, ty_, tz_, delta_;
+  std::vector<double> dx_, dy_, dz_, rsq_, radsum_, inv_mass_sum_;
+  ContactBlock block_;
 };
 
 }  // namespace granseg::dem

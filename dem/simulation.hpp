@@ -147,6 +147,14 @@ class Simulation {
   std::vector<Vec3> side_shear_;  // tangential history of each grain with the side walls [2 n]
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
   std::vector<PairKernel> thread_kernel_;
+  // Side-wall contacts of a chunk of grains, as a block for the vectorised law.
+  static constexpr std::size_t side_wall_chunk = 128;
+  struct SideWallScratch {
+    ContactBlock block;
+    std::vector<std::int32_t> grain;
+    std::vector<int> side;  // 0: wall y = 0, 1: wall y = W
+  };
+  std::vector<SideWallScratch> thread_walls_;
   std::vector<double> thread_worst_, thread_side_low_, thread_side_high_, thread_drift2_;
   std::vector<std::int64_t> thread_worst_i_, thread_worst_j_, thread_non_finite_;
   std::mt19937_64 rng_;
