@@ -3,7 +3,8 @@
 //   reduce_pass(t)  every thread t, after a barrier: sums the per-thread force buffers over its
 //                   share of the spheres, adds side walls, gravity and settling damping, and
 //                   applies the grains' second half-kick;
-//   finish_forces() one thread, after a barrier: overlap and finiteness watch, wall sums.
+//   finish_forces() one thread, after a barrier: overlap and finiteness watch, wall sums
+//                   (the lid's contact force is summed by the thread that reduced the lid).
 // Why passes instead of one function with its own parallel region: the cell is small (about
 // 4000 spheres, a step takes ~0.1 ms), and forking a team twice per step cost about 20 % of the
 // run time; inside one region the threads meet at barriers only.
@@ -34,6 +35,9 @@ void Simulation::prepare_thread_buffers() {
     thread_worst_j_.assign(nt, -1);
     thread_non_finite_.assign(nt, -1);
     thread_drift2_.assign(nt, 0.0);
+    pair_worst_.assign(nt, 0.0);
+    pair_worst_i_.assign(nt, -1);
+    pair_worst_j_.assign(nt, -1);
   }
   for (int t = 1; t < nt; ++t) {
     thread_force_[t].resize(n);
@@ -58,6 +62,7 @@ void Simulation::compute_forces(bool kick) {
 #pragma omp barrier
     reduce_pass(t, kick);
   }
+  sum_lid_force();
   finish_forces();
 }
 
@@ -92,9 +97,11 @@ void Simulation::pair_pass_with(int t) {
   std::fill(out.force + clear_from, out.force + n, Vec3{});
   std::fill(out.torque + clear_from, out.torque + n, Vec3{});
   thread_kernel_[t].run<friction>(in, begin, end, out);
-  thread_worst_[t] = out.worst_ratio;
-  thread_worst_i_[t] = out.worst_i;
-  thread_worst_j_[t] = out.worst_j;
+  // Kept apart from thread_worst_ (which reduce_pass completes): after the step's last barrier
+  // one thread still reads those while the others may already be in the next pair pass.
+  pair_worst_[t] = out.worst_ratio;
+  pair_worst_i_[t] = out.worst_i;
+  pair_worst_j_[t] = out.worst_j;
 }
 
 template <bool friction>
@@ -124,8 +131,8 @@ void Simulation::reduce_pass_with(int t, bool kick) {
 
   double low = 0.0, high = 0.0;
   std::int64_t first_bad = -1;
-  double worst = thread_worst_[t];
-  std::int64_t wa = thread_worst_i_[t], wb = thread_worst_j_[t];
+  double worst = pair_worst_[t];
+  std::int64_t wa = pair_worst_i_[t], wb = pair_worst_j_[t];
   const std::size_t rb = n * t / nt, re = n * (t + 1) / nt;
   for (std::size_t cb = rb; cb < re; cb += side_wall_chunk) {
     const std::size_t ce = std::min(re, cb + side_wall_chunk);
@@ -202,7 +209,6 @@ void Simulation::reduce_pass_with(int t, bool kick) {
 }
 
 void Simulation::finish_forces() {
-  const std::size_t n = state_.size();
   max_overlap_ratio_ = 0.0;
   worst_i_ = worst_j_ = -1;
   non_finite_ = -1;
@@ -218,9 +224,12 @@ void Simulation::finish_forces() {
     if (non_finite_ < 0) non_finite_ = thread_non_finite_[t];
   }
   for (std::size_t i = state_.bottom_begin(); i < state_.top_begin(); ++i) wall_forces_.bottom += state_.force[i];
+  wall_forces_.top_z = lid_.contact_force;
+}
+
+void Simulation::sum_lid_force() {
   double lid_force = 0.0;
-  for (std::size_t i = state_.top_begin(); i < n; ++i) lid_force += state_.force[i].z;
-  wall_forces_.top_z = lid_force;
+  for (std::size_t i = state_.top_begin(); i < state_.size(); ++i) lid_force += state_.force[i].z;
   lid_.contact_force = lid_force;
 }
 

@@ -97,7 +97,6 @@ void Simulation::first_half_walls() {
   Vec3* v = state_.velocity.data();
   const Vec3* ref = list_.reference.size() == state_.size() ? list_.reference.data() : nullptr;
   double drift2 = ref ? 0.0 : std::numeric_limits<double>::infinity();
-  for (int t = 0; t < threads_; ++t) drift2 = std::max(drift2, thread_drift2_[t]);
   const double u = bottom_velocity();
   for (std::size_t i = state_.bottom_begin(); i < state_.top_begin(); ++i) {
     v[i] = {u, 0.0, 0.0};
@@ -115,7 +114,13 @@ void Simulation::first_half_walls() {
     }
     if (ref) drift2 = std::max(drift2, norm2(x[state_.top_begin()] - ref[state_.top_begin()]));
   }
-  max_drift2_ = drift2;
+  wall_drift2_ = drift2;
+}
+
+double Simulation::largest_drift2() const {
+  double drift2 = wall_drift2_;
+  for (int t = 0; t < threads_; ++t) drift2 = std::max(drift2, thread_drift2_[t]);
+  return drift2;
 }
 
 double Simulation::lid_net_force() const {
@@ -133,8 +138,10 @@ void Simulation::integrate_second_half() {
   for (std::size_t i = state_.top_begin(); i < state_.size(); ++i) v[i].z = lid_.velocity;
 }
 
-bool Simulation::unstable() const {
-  return max_overlap_ratio_ > overlap_limit || non_finite_ >= 0 || !std::isfinite(lid_.z + lid_.velocity);
+bool Simulation::unstable_in_threads() const {
+  for (int t = 0; t < threads_; ++t)
+    if (thread_worst_[t] > overlap_limit || thread_non_finite_[t] >= 0) return true;
+  return !std::isfinite(lid_.z + lid_.velocity);
 }
 
 void Simulation::check_stability() const {
@@ -176,7 +183,6 @@ void Simulation::rebuild_list() {
 }
 
 void Simulation::finish_step() {
-  integrate_second_half();
   ++step_;
   time_ = static_cast<double>(step_) * constants_.dt;
   particle_steps_ += static_cast<std::int64_t>(state_.size());
@@ -184,45 +190,56 @@ void Simulation::finish_step() {
 
 void Simulation::step(std::int64_t n) {
   // The threads stay in one parallel region for as many steps as the neighbour list holds and
-  // meet at barriers; a list rebuild (every few hundred steps) or an instability ends the
-  // region, the rebuild runs with its own team, and the step it interrupted is completed here.
+  // meet at two barriers per step: after the pair pass (buffers complete) and after the
+  // reduction, into which the next step's first half-kick and drift are folded (same
+  // operations, same order as velocity Verlet done step by step). The thread holding the wall
+  // spheres moves the walls and the lid. A list rebuild (every few hundred steps) or an
+  // instability ends the region; the rebuild runs with its own team and the step it
+  // interrupted is completed here.
   std::int64_t done = 0;
   while (done < n) {
     prepare_thread_buffers();
     const std::int64_t remaining = n - done;
     std::int64_t taken = 0;
-    bool rebuild_now = false, stop = false;
+    bool rebuild_now = false;
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
     {
       const int t = omp_get_thread_num();
-      for (std::int64_t s = 0; s < remaining; ++s) {
-        first_half_grains(t);
+      const bool walls_here = t == threads_ - 1;  // its share ends with the wall spheres
+      first_half_grains(t);
+      if (walls_here) first_half_walls();
 #pragma omp barrier
-#pragma omp single
-        {
-          first_half_walls();
-          rebuild_now = list_.drift_needs_rebuild(max_drift2_);
-        }
-        if (rebuild_now) break;
+      bool rebuild = list_.drift_needs_rebuild(largest_drift2());  // the same in every thread
+      for (std::int64_t s = 0; !rebuild && s < remaining; ++s) {
         pair_pass(t);
 #pragma omp barrier
         reduce_pass(t, true);
+        if (walls_here) {
+          sum_lid_force();
+          integrate_second_half();
+        }
+        const bool more = s + 1 < remaining;
+        if (more) {
+          first_half_grains(t);
+          if (walls_here) first_half_walls();
+        }
 #pragma omp barrier
-#pragma omp single
-        {
+        if (t == 0) {
           finish_forces();
           finish_step();
           ++taken;
-          stop = unstable();
         }
-        if (stop) break;
+        if (unstable_in_threads()) break;
+        if (more) rebuild = list_.drift_needs_rebuild(largest_drift2());
       }
+      if (t == 0) rebuild_now = rebuild;
     }
     done += taken;
     check_stability();
     if (!rebuild_now) continue;
     rebuild_list();
     compute_forces(true);
+    integrate_second_half();
     finish_step();
     ++done;
     check_stability();

@@ -121,19 +121,21 @@ class Simulation {
   void pair_pass(int t);
   void reduce_pass(int t, bool kick);
   void finish_forces();
+  void sum_lid_force();
   template <bool friction>
   void pair_pass_with(int t);
   template <bool friction>
   void reduce_pass_with(int t, bool kick);
   // Velocity Verlet around the force passes: first half-kick and drift of thread t's grains,
-  // then (one thread) the walls, the lid and the rebuild test; the lid's second half-kick and
-  // the clocks after the forces.
+  // and (the thread holding the wall spheres) of the walls and the lid; after the forces the
+  // lid's second half-kick (integrate_second_half) and the clocks (finish_step).
   void first_half_grains(int t);
   void first_half_walls();
   void integrate_second_half();
   void finish_step();
   void rebuild_list();
-  bool unstable() const;
+  double largest_drift2() const;  // since the last list build, over grains and walls
+  bool unstable_in_threads() const;  // from the per-thread watch, before finish_forces
   void check_stability() const;
   double lid_net_force() const;
 
@@ -156,6 +158,8 @@ class Simulation {
   };
   std::vector<SideWallScratch> thread_walls_;
   std::vector<double> thread_worst_, thread_side_low_, thread_side_high_, thread_drift2_;
+  std::vector<double> pair_worst_;
+  std::vector<std::int64_t> pair_worst_i_, pair_worst_j_;
   std::vector<std::int64_t> thread_worst_i_, thread_worst_j_, thread_non_finite_;
   std::mt19937_64 rng_;
   Phase phase_ = Phase::settling;
@@ -167,7 +171,7 @@ class Simulation {
   double max_overlap_ratio_ = 0.0;
   std::int64_t worst_i_ = -1, worst_j_ = -1;
   std::int64_t non_finite_ = -1;  // lowest grain index with a non-finite state at the last force pass
-  double max_drift2_ = 0.0;       // largest squared displacement since the last list build
+  double wall_drift2_ = 0.0;      // squared displacement of the walls since the last list build
   bool nonfinite_ = false;
   std::int64_t nonfinite_id_ = -1;
 };
