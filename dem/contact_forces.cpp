@@ -8,8 +8,8 @@
 // Why passes instead of one function with its own parallel region: the cell is small (about
 // 4000 spheres, a step takes ~0.1 ms), and forking a team twice per step cost about 20 % of the
 // run time; inside one region the threads meet at barriers only.
-// Every thread writes its pair forces to its own buffer (thread 0 straight into state_.force),
-// and the buffers are summed in a fixed order, so the same thread count gives the same bits.
+// Every thread writes its pair forces to its own buffer, and the buffers are summed in a fixed
+// order, so the same thread count gives the same bits.
 #include "dem/contact_block.hpp"
 #include "dem/pair_kernel.hpp"
 #include "dem/simulation.hpp"
@@ -39,7 +39,7 @@ void Simulation::prepare_thread_buffers() {
     pair_worst_i_.assign(nt, -1);
     pair_worst_j_.assign(nt, -1);
   }
-  for (int t = 1; t < nt; ++t) {
+  for (int t = 0; t < nt; ++t) {  // zero-filled; reduce_pass returns them to zero
     thread_force_[t].resize(n);
     thread_torque_[t].resize(n);
   }
@@ -82,20 +82,16 @@ void Simulation::reduce_pass(int t, bool kick) {
 
 template <bool friction>
 void Simulation::pair_pass_with(int t) {
-  const std::size_t n = state_.size();
   const PairKernelInput in{state_.position.data(), state_.velocity.data(), state_.omega.data(),
                            state_.radius.data(),   state_.inv_mass.data(), list_.first.data(),
                            list_.partner.data(),   list_.shift_x.data(),   list_.shear.data(),
                            constants_,             config_.contact.friction};
-  // A thread's pairs (i, j) have j > i >= its first sphere, so its buffer is written (and has
-  // to be cleared and summed) only from there on.
+  // The buffers are all zero here: reduce_pass clears what it sums, which is all a pair pass
+  // writes (a thread's pairs (i, j) have j > i >= its first sphere). That saves clearing them.
   const std::size_t begin = list_.thread_begin[t], end = list_.thread_begin[t + 1];
   PairKernelOutput out;
-  out.force = t == 0 ? state_.force.data() : thread_force_[t].data();
-  out.torque = t == 0 ? state_.torque.data() : thread_torque_[t].data();
-  const std::size_t clear_from = t == 0 ? 0 : begin;
-  std::fill(out.force + clear_from, out.force + n, Vec3{});
-  std::fill(out.torque + clear_from, out.torque + n, Vec3{});
+  out.force = thread_force_[t].data();
+  out.torque = thread_torque_[t].data();
   thread_kernel_[t].run<friction>(in, begin, end, out);
   // Kept apart from thread_worst_ (which reduce_pass completes): after the step's last barrier
   // one thread still reads those while the others may already be in the next pair pass.
@@ -166,12 +162,14 @@ void Simulation::reduce_pass_with(int t, bool kick) {
     }
     std::size_t next = 0;  // the chunk's next wall contact
     for (std::size_t i = cb; i < ce; ++i) {
-      Vec3 fi = force[i];
-      Vec3 ti = torque[i];
+      Vec3 fi = thread_force_[0][i];
+      Vec3 ti = thread_torque_[0][i];
+      thread_force_[0][i] = thread_torque_[0][i] = Vec3{};
       for (int s = 1; s < nt; ++s) {
         if (i < static_cast<std::size_t>(list_.thread_begin[s])) break;  // buffers s.. are zero here
         fi += thread_force_[s][i];
         ti += thread_torque_[s][i];
+        thread_force_[s][i] = thread_torque_[s][i] = Vec3{};
       }
       if (i < n_flowing) {
         const double ri = rad[i];

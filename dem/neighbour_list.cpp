@@ -127,6 +127,7 @@ void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int thre
   thread_partner_.resize(threads);
   thread_shift_.resize(threads);
   first.assign(n + 1, 0);
+  touching_.assign(n, 0);
 
   const double skin = skin_;
   const double half_length = 0.5 * length_x_;
@@ -142,6 +143,7 @@ void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int thre
     std::vector<std::pair<std::int32_t, double>> found;
     for (std::size_t i = begin; i < end; ++i) {
       found.clear();
+      std::int32_t touching = 0;
       const Vec3 pi = state.position[i];
       const double ri = state.radius[i];
       const int c = cell_of_[i];
@@ -167,14 +169,18 @@ void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int thre
               if (ddx > half_length) sx = -length_x_;
               else if (ddx < -half_length) sx = length_x_;
               const Vec3 d{pj.x + sx - pi.x, pj.y - pi.y, pj.z - pi.z};
-              const double reach = ri + state.radius[j] + skin;
-              if (norm2(d) < reach * reach) found.emplace_back(j, sx);
+              const double radsum = ri + state.radius[j];
+              const double reach = radsum + skin;
+              const double r2 = norm2(d);
+              if (r2 < reach * reach) found.emplace_back(j, sx);
+              if (r2 < radsum * radsum) ++touching;
             }
           }
         }
       }
       std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
       first[i + 1] = static_cast<std::int32_t>(found.size());
+      touching_[i] = touching;
       for (const auto& [j, sx] : found) {
         out_j.push_back(j);
         out_s.push_back(sx);
@@ -215,14 +221,21 @@ void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int thre
     }
   }
   reference = state.position;
-  // Balanced static partition of the pair loop: equal pair counts plus a per-sphere cost.
+  // Static partition of the pair loop, balanced by an estimate of its cost: a listed pair costs
+  // its gap test, a touching one (counted at the build) also the contact law, about 3.5 gap
+  // tests (from a profile of the sheared paper cell); each sphere a little. Static, so that the
+  // same thread count always sums the same forces in the same order.
+  constexpr double touching_cost = 3.5, sphere_cost = 0.5;
   thread_begin.assign(threads + 1, static_cast<std::int32_t>(n));
   thread_begin[0] = 0;
-  const double total = static_cast<double>(pairs) + 0.5 * static_cast<double>(n);
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    total += (first[i + 1] - first[i]) + touching_cost * touching_[i] + sphere_cost;
+  double done = 0.0;
   int t = 1;
   for (std::size_t i = 0; i < n && t < threads; ++i) {
-    const double done = static_cast<double>(first[i]) + 0.5 * static_cast<double>(i);
     if (done >= total * t / threads) thread_begin[t++] = static_cast<std::int32_t>(i);
+    done += (first[i + 1] - first[i]) + touching_cost * touching_[i] + sphere_cost;
   }
   ++builds_;
 }

@@ -60,6 +60,7 @@ class NeighbourList {
   std::vector<std::vector<std::int32_t>> thread_partner_;
   std::vector<std::vector<double>> thread_shift_;
   std::vector<std::int32_t> count_;
+  std::vector<std::int32_t> touching_;  // per sphere: its listed pairs in contact at the build
   int cell_index(const Vec3& p) const;
   void bin(const ParticleState& state);
   void sort_grains(ParticleState& state);
