@@ -1,12 +1,19 @@
 // DEM throughput driver (run by bench/dem/throughput.sh). Builds the case's scene, settles it,
-// optionally writes the settled scene as a LAMMPS deck (so LAMMPS times the very same state),
-// then times `repeats` chunks of `steps` shearing steps and prints one line per chunk and a
-// summary line:  RESULT threads T spheres N median R (M particle-steps/s, walls included).
+// shears it for --preshear d_S of bottom displacement (so that the timing sees the steady shear
+// flow, not the quiet settled bed or the transient after it), optionally writes that state as a
+// LAMMPS deck (so LAMMPS times the very same state), then times `repeats` chunks of `steps`
+// shearing steps and prints one line per chunk and a summary line:
+//   RESULT threads T spheres N median R (M particle-steps/s, walls included).
 //
-//   OMP_NUM_THREADS=2 bench_dem CASE.json --steps 2000 --repeats 5 [--export FOLDER] [--settled FILE]
+//   OMP_NUM_THREADS=2 bench_dem CASE.json --steps 2000 --repeats 5 [--preshear DX] [--export FOLDER]
+//                                        [--state FILE]
 //
-// --settled FILE keeps the settled state as a checkpoint: the first run settles and writes it,
-// later runs (same case) resume from it and skip settling, for quick profiling rounds.
+// Why pre-shear: after settling the contact network is static and the bed dilates when the
+// shear starts (the contacts drop to a third, then recover over about 3 d_S): chunks timed in
+// that transient ran up to twice as fast as in the steady flow.
+// --state FILE keeps the pre-sheared state as a checkpoint: the first run settles, pre-shears
+// and writes it; later runs (same case and --preshear) resume from it, for the second thread
+// count and for profiling rounds.
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 #include "dem/lammps_export.hpp"
@@ -29,7 +36,8 @@ struct Arguments {
   std::int64_t steps = 2000;
   int repeats = 5;
   std::string export_folder;
-  std::string settled_cache;
+  std::string state_cache;
+  double preshear = 10.0;
 };
 
 Arguments parse_arguments(int argc, char** argv) {
@@ -43,12 +51,16 @@ Arguments parse_arguments(int argc, char** argv) {
     if (arg == "--steps") a.steps = std::stoll(value());
     else if (arg == "--repeats") a.repeats = std::stoi(value());
     else if (arg == "--export") a.export_folder = value();
-    else if (arg == "--settled") a.settled_cache = value();
+    else if (arg == "--state") a.state_cache = value();
+    else if (arg == "--preshear") a.preshear = std::stod(value());
     else if (!arg.empty() && arg[0] == '-') throw granseg::InputError(arg + ": unknown option");
     else a.case_path = arg;
   }
-  if (a.case_path.empty()) throw granseg::InputError("usage: bench_dem CASE.json [--steps N] [--repeats K] [--export FOLDER]");
+  if (a.case_path.empty())
+    throw granseg::InputError(
+        "usage: bench_dem CASE.json [--steps N] [--repeats K] [--preshear DX] [--export FOLDER] [--state FILE]");
   if (a.steps <= 0 || a.repeats <= 0) throw granseg::InputError("--steps and --repeats must be positive");
+  if (!(a.preshear >= 0.0)) throw granseg::InputError("--preshear must be a shear displacement >= 0");
   return a;
 }
 
@@ -59,18 +71,22 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 int run(const Arguments& args) {
   granseg::CaseDocument doc = granseg::CaseDocument::load(args.case_path);
   const granseg::dem::SceneConfig config = granseg::dem::parse_scene_config(doc.block("dem"));
-  const bool cached = !args.settled_cache.empty() && std::filesystem::exists(args.settled_cache);
-  granseg::dem::Simulation sim = cached ? granseg::dem::Simulation::resume(args.settled_cache, config)
+  const bool cached = !args.state_cache.empty() && std::filesystem::exists(args.state_cache);
+  granseg::dem::Simulation sim = cached ? granseg::dem::Simulation::resume(args.state_cache, config)
                                         : granseg::dem::Simulation(config, doc.seed());
   if (cached) {
-    std::printf("settled state read from %s\n", args.settled_cache.c_str());
+    std::printf("pre-sheared state read from %s (dx = %.2f d_S)\n", args.state_cache.c_str(),
+                sim.shear_displacement());
   } else {
     const auto settle_start = std::chrono::steady_clock::now();
     const auto settled = sim.settle();
     std::printf("settled: t = %.2f in %.1f s wall (%lld steps, max speed %.3g%s)\n", settled.time,
                 seconds_since(settle_start), static_cast<long long>(settled.steps), settled.max_speed,
                 settled.converged ? "" : ", NOT converged");
-    if (!args.settled_cache.empty()) sim.save_checkpoint(args.settled_cache, doc.resolved());
+    const auto shear_start = std::chrono::steady_clock::now();
+    sim.advance_to_shear(args.preshear);
+    std::printf("pre-sheared to dx = %.2f d_S in %.1f s wall\n", sim.shear_displacement(), seconds_since(shear_start));
+    if (!args.state_cache.empty()) sim.save_checkpoint(args.state_cache, doc.resolved());
   }
   if (!args.export_folder.empty()) {
     granseg::dem::LammpsScene scene = granseg::dem::lammps_scene_of(sim);
@@ -79,9 +95,9 @@ int run(const Arguments& args) {
     options.run_steps = args.steps;
     options.thermo_every = args.steps;
     granseg::dem::export_lammps(scene, args.export_folder, options);
-    std::printf("exported the settled scene to %s\n", args.export_folder.c_str());
+    std::printf("exported the pre-sheared scene to %s\n", args.export_folder.c_str());
   }
-  sim.step(200);  // warm-up: the first shearing steps rebuild lists and touch every page
+  sim.step(200);  // warm-up: lists, caches and pages of this process
 
   const double spheres = static_cast<double>(sim.state().size());
   std::vector<double> rates;

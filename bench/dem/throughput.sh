@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
 # DEM throughput: granseg's engine against Debian's LAMMPS on the same settled scene.
-# The paper cell (R = 1.5, M_L/M_S = 1, ~3860 grains + wall spheres) at k_n/(P d) = 1e4 and
-# dt = t_c/50 (paper_cell_k1e4.json): granseg settles it, exports the settled state as a LAMMPS
-# deck, times shearing chunks at 1 and 2 OpenMP threads; then lmp runs that deck on 1 and 2 MPI
-# ranks. Every sphere counts, walls included, in both. Prints medians and the ratios.
+# The paper cell (R = 1.5, M_L/M_S = 1, ~3830 grains + wall spheres) at k_n/(P d) = 1e4 and
+# dt = t_c/50 (paper_cell_k1e4.json): granseg settles it and shears it for PRESHEAR d_S (the
+# steady shear flow, not the settled bed or the transient after it), exports that state as a
+# LAMMPS deck, times shearing chunks at 1 and 2 OpenMP threads; then lmp runs that deck on 1
+# and 2 MPI ranks. Every sphere counts, walls included, in both. Prints medians and the ratios.
+# The 1-worker runs of both codes are pinned to the same core (PIN_CPU): the two cores of the
+# machines here can differ by 25 % in speed (a busy neighbour on the host), and an unpinned
+# run lands on either.
 #
 #   bench/dem/throughput.sh [BUILD_DIR]        (default BUILD_DIR: <repo>/build)
-#   env: STEPS (per chunk, default 2000), REPEATS (default 5), LMP_STEPS (default 4000)
+#   env: STEPS (per chunk, default 2000), REPEATS (default 5), LMP_STEPS (default 4000),
+#        PRESHEAR (default 10), PIN_CPU (default 1; empty: no pinning)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -14,6 +19,10 @@ build="${1:-$root/build}"
 steps="${STEPS:-2000}"
 repeats="${REPEATS:-5}"
 lmp_steps="${LMP_STEPS:-4000}"
+preshear="${PRESHEAR:-10}"
+pin_cpu="${PIN_CPU-1}"
+pin=()
+if [[ -n "$pin_cpu" ]] && command -v taskset > /dev/null; then pin=(taskset -c "$pin_cpu"); fi
 case_file="$here/paper_cell_k1e4.json"
 
 cmake --build "$build" --target bench_dem > /dev/null
@@ -25,10 +34,12 @@ median() { /usr/bin/python3 -c 'import sys, statistics; print("%.3f" % statistic
 declare -A granseg_rate
 for threads in 1 2; do
   export_args=()
-  [[ $threads == 1 ]] && export_args=(--export "$work/lammps")
-  echo "== granseg, OMP_NUM_THREADS=$threads"
-  OMP_NUM_THREADS=$threads "$build/bench/bench_dem" "$case_file" --steps "$steps" --repeats "$repeats" \
-    "${export_args[@]}" | tee "$work/granseg_$threads.txt"
+  pinned=()
+  [[ $threads == 1 ]] && export_args=(--export "$work/lammps") && pinned=("${pin[@]}")
+  echo "== granseg, OMP_NUM_THREADS=$threads ${pinned[*]}"
+  OMP_NUM_THREADS=$threads "${pinned[@]}" "$build/bench/bench_dem" "$case_file" --steps "$steps" \
+    --repeats "$repeats" --preshear "$preshear" --state "$work/presheared.h5" "${export_args[@]}" \
+    | tee "$work/granseg_$threads.txt"
   granseg_rate[$threads]="$(awk '/^RESULT/ {print $NF}' "$work/granseg_$threads.txt")"
 done
 
@@ -37,7 +48,11 @@ if command -v lmp > /dev/null; then
   for ranks in 1 2; do
     rates=()
     for ((r = 0; r < repeats; r++)); do
-      (cd "$work/lammps" && OMP_NUM_THREADS=1 mpirun --allow-run-as-root -np "$ranks" lmp -in in.granseg \
+      pinned=()
+      binding=()
+      # one pinned rank: Open MPI must not re-bind it to core 0
+      [[ $ranks == 1 && ${#pin[@]} -gt 0 ]] && pinned=("${pin[@]}") && binding=(--bind-to none)
+      (cd "$work/lammps" && OMP_NUM_THREADS=1 "${pinned[@]}" mpirun --allow-run-as-root "${binding[@]}" -np "$ranks" lmp -in in.granseg \
         -var steps "$lmp_steps" -var thermo_every "$lmp_steps" -log none -screen "screen_$ranks.txt" > /dev/null)
       # "Loop time of T on P procs for N steps with A atoms"
       rate="$(awk '/^Loop time of/ {printf "%.4f", $12 * $9 / $4 * 1e-6}' "$work/lammps/screen_$ranks.txt")"
