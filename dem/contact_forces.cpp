@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace granseg::dem {
 
@@ -60,7 +61,7 @@ void Simulation::compute_forces(bool kick) {
     const int t = omp_get_thread_num();
     pair_pass(t);
 #pragma omp barrier
-    reduce_pass(t, kick);
+    reduce_pass(t, kick, false);
   }
   sum_lid_force();
   finish_forces();
@@ -73,11 +74,11 @@ void Simulation::pair_pass(int t) {
     pair_pass_with<false>(t);
 }
 
-void Simulation::reduce_pass(int t, bool kick) {
+void Simulation::reduce_pass(int t, bool kick, bool next_first_half) {
   if (model_.tangential == TangentialModel::linear_history)
-    reduce_pass_with<true>(t, kick);
+    reduce_pass_with<true>(t, kick, next_first_half);
   else
-    reduce_pass_with<false>(t, kick);
+    reduce_pass_with<false>(t, kick, next_first_half);
 }
 
 template <bool friction>
@@ -101,7 +102,7 @@ void Simulation::pair_pass_with(int t) {
 }
 
 template <bool friction>
-void Simulation::reduce_pass_with(int t, bool kick) {
+void Simulation::reduce_pass_with(int t, bool kick, bool next_first_half) {
   const std::size_t n = state_.size();
   const std::size_t n_flowing = state_.n_flowing;
   const int nt = threads_;
@@ -113,11 +114,14 @@ void Simulation::reduce_pass_with(int t, bool kick) {
   const double settle_damping = config_.settle.damping;
   const bool side_walls = config_.side_walls;
   const bool gravity = config_.gravity;
-  const Vec3* pos = state_.position.data();
+  Vec3* pos = state_.position.data();
   Vec3* vel = state_.velocity.data();
   Vec3* omg = state_.omega.data();
   const double* rad = state_.radius.data();
   const double* mass = state_.mass.data();
+  const Vec3* ref = list_.reference.size() == n ? list_.reference.data() : nullptr;
+  double drift2 = ref ? 0.0 : std::numeric_limits<double>::infinity();
+  const double dt = k.dt;
   const double* inv_m = state_.inv_mass.data();
   const double* inv_i = state_.inv_inertia.data();
   Vec3* force = state_.force.data();
@@ -193,6 +197,12 @@ void Simulation::reduce_pass_with(int t, bool kick) {
         const Vec3 p = pos[i], v = vel[i], w = omg[i];
         if (first_bad < 0 && !std::isfinite(p.x + p.y + p.z + v.x + v.y + v.z + w.x + w.y + w.z))
           first_bad = static_cast<std::int64_t>(i);
+        if (next_first_half) {  // the next step's first half-kick and drift (first_half_grains)
+          vel[i] += (half * inv_m[i]) * fi;
+          pos[i] += dt * vel[i];
+          omg[i] += (half * inv_i[i]) * ti;
+          if (ref) drift2 = std::max(drift2, norm2(pos[i] - ref[i]));
+        }
       }
       force[i] = fi;
       torque[i] = ti;
@@ -204,6 +214,7 @@ void Simulation::reduce_pass_with(int t, bool kick) {
   thread_side_low_[t] = low;
   thread_side_high_[t] = high;
   thread_non_finite_[t] = first_bad;
+  if (next_first_half) thread_drift2_[t] = drift2;
 }
 
 void Simulation::finish_forces() {

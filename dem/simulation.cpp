@@ -213,15 +213,12 @@ void Simulation::step(std::int64_t n) {
       for (std::int64_t s = 0; !rebuild && s < remaining; ++s) {
         pair_pass(t);
 #pragma omp barrier
-        reduce_pass(t, true);
+        const bool more = s + 1 < remaining;
+        reduce_pass(t, true, more);
         if (walls_here) {
           sum_lid_force();
           integrate_second_half();
-        }
-        const bool more = s + 1 < remaining;
-        if (more) {
-          first_half_grains(t);
-          if (walls_here) first_half_walls();
+          if (more) first_half_walls();
         }
 #pragma omp barrier
         if (t == 0) {

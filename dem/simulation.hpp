@@ -119,13 +119,15 @@ class Simulation {
   // pair_pass and reduce_pass by every thread t (a barrier between), then finish_forces by one.
   void prepare_thread_buffers();
   void pair_pass(int t);
-  void reduce_pass(int t, bool kick);
+  // With `next_first_half`, also the next step's first half-kick and drift of the grains
+  // (what first_half_grains does), while their data is in cache.
+  void reduce_pass(int t, bool kick, bool next_first_half);
   void finish_forces();
   void sum_lid_force();
   template <bool friction>
   void pair_pass_with(int t);
   template <bool friction>
-  void reduce_pass_with(int t, bool kick);
+  void reduce_pass_with(int t, bool kick, bool next_first_half);
   // Velocity Verlet around the force passes: first half-kick and drift of thread t's grains,
   // and (the thread holding the wall spheres) of the walls and the lid; after the forces the
   // lid's second half-kick (integrate_second_half) and the clocks (finish_step).

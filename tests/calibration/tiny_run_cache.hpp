@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -55,15 +56,17 @@ inline CliResult run_granseg(const fs::path& dir, const std::string& args) {
   return run;
 }
 
-// Tiny scene: 8 x 5 box, 220 mass units of grains (a bed of about 5.5 d), stiffness 500, a short
+// Tiny scene: 8 x 5 box, 220 mass units of grains (a bed of about 5.5 d), stiffness 1000, a short
 // settle and a shear of 30 d from the inverse start. Profiles every 1 time unit give 16 records.
+// (At stiffness 500 the impacts of the fill reach overlaps of 5 % of a diameter, the engine's
+// stability limit: whether a run stopped depended on rounding.)
 inline Json tiny_case() {
   return Json::parse(R"({
     "schema": 1, "name": "tiny", "seed": 7,
     "dem": {
       "box": {"length_x": 8, "width": 5, "max_fill_height": 80},
       "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 220, "start": "inverse"},
-      "contact": {"stiffness": 500, "dt_fraction": 0.02},
+      "contact": {"stiffness": 1000, "dt_fraction": 0.02},
       "settle": {"max_time": 6, "speed_tolerance": 0.05},
       "run": {"shear_displacement": 30},
       "output": {
@@ -93,7 +96,9 @@ inline TinyRun tiny_run() {
   const fs::path cache = binary.parent_path() / "test_cache";
   fs::create_directories(cache);
   const auto stamp = fs::last_write_time(binary).time_since_epoch().count();
-  const std::string key = std::to_string(fs::file_size(binary)) + "_" + std::to_string(stamp);
+  // The executable and the scene: an edited tiny_case() must not reuse an older run.
+  const std::string key = std::to_string(fs::file_size(binary)) + "_" + std::to_string(stamp) + "_" +
+                          std::to_string(std::hash<std::string>{}(tiny_case().dump()));
   TinyRun out;
   out.folder = cache / ("tiny_run_" + key);
   out.report = out.folder / "report";
