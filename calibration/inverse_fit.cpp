@@ -24,7 +24,7 @@ double interpolate(const std::vector<double>& x, const double* y, double u) {
 }
 
 std::vector<double> predict_with(continuum::TransientSolver& solver, const continuum::ContinuumCase& base,
-                                 const ObservedProfiles& data, std::size_t last) {
+                                 const ObservedProfiles& data, std::size_t last, long* steps = nullptr) {
   if (last >= data.records() || last < 1) throw InputError("prediction: record range outside the observed records");
   continuum::ContinuumCase spec = base;
   const continuum::Grid grid = continuum::make_grid(spec.grid, spec.H);
@@ -43,6 +43,7 @@ std::vector<double> predict_with(continuum::TransientSolver& solver, const conti
   spec.time.t_end = spec.time.outputs.back();
   spec.time.stop_tolerance = 0.0;
   const continuum::ContinuumResult result = solver.run(spec, c0);
+  if (steps) *steps = result.stats.steps;
   std::vector<double> out((last + 1) * data.bins());
   for (std::size_t k = 0; k <= last; ++k)
     for (std::size_t b = 0; b < data.bins(); ++b)
@@ -154,8 +155,20 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
   };
 
   continuum::TransientSolver solver;
+  // A trial point of the fit can land where the solve crawls: a trial alpha of the asymmetric
+  // shear-rate law on the default case used up all 200000 steps before t = 5e-5, and the fit
+  // took 160 s. Trials get a budget of 50 times the steps of the start point (at least 2000), so
+  // such a trial fails in a fraction of a second and the fit treats it as a failed evaluation.
+  continuum::ContinuumCase budgeted = base;
+  try {
+    long start_steps = 0;
+    predict_with(solver, apply_law(base, law, natural(theta0)), data, records - 1, &start_steps);
+    budgeted.solver.max_steps = std::min(base.solver.max_steps, std::max(2000L, 50 * start_steps));
+  } catch (const RunError&) {
+    // the start point itself fails: the fit reports it through its first evaluation
+  }
   const auto residual = [&](const std::vector<double>& theta, std::vector<double>& r) {
-    const auto predicted = predict_with(solver, apply_law(base, law, natural(theta)), data, records - 1);
+    const auto predicted = predict_with(solver, apply_law(budgeted, law, natural(theta)), data, records - 1);
     for (std::size_t i = 0; i < n; ++i) r[i] = predicted[bins + i] - data.c[bins + i];
   };
   NonlinearOptions options = settings.solver;
