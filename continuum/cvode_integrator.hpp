@@ -27,7 +27,7 @@ class OdeSystem {
   virtual void jacobian(double t, const double* y, double* lower, double* diag, double* upper) = 0;
   // After each step: write into `correction` what moves y back onto its invariant set (CVODE's
   // projection, BDF only). The default leaves y as it is.
-  virtual void project(const double* y, double* correction) {
+  virtual void project(const double* /*y*/, double* correction) {
     for (std::size_t i = 0; i < size(); ++i) correction[i] = 0.0;
   }
 };

@@ -94,7 +94,7 @@ TEST(EngineFriction, StickingImpactOnTheWallReversesTheContactVelocity) {
 
 // Two spheres, the second at rest, hit at impact parameter b (0 = head on, ~1 = grazing).
 TEST(EngineFriction, NoEnergyGainAtAnyAngleAndImpulseBounded) {
-  for (const Json contact : {Json::object(), Json{{"tangential_damping_ratio", 0.0}}}) {
+  for (const Json& contact : {Json::object(), Json{{"tangential_damping_ratio", 0.0}}}) {
     const SceneConfig config = free_space_config(contact);
     const ContactConstants k = derive_contact_constants(config);
     const double mu = config.contact.friction;

@@ -59,9 +59,15 @@ TEST(EngineScene, FillHasNoOverlapAndFollowsTheStartPattern) {
       bottom = std::min(bottom, s.position[i].z);
     }
     EXPECT_NEAR(mass, config.mixture.total_mass, 2.0);
-    if (std::strcmp(start, "inverse") == 0) EXPECT_LT(top_large, bottom_small);
-    if (std::strcmp(start, "normal") == 0) EXPECT_LT(top_small, bottom_large);
-    if (std::strcmp(start, "mixed") == 0) EXPECT_LT(bottom_large, top_small);
+    if (std::strcmp(start, "inverse") == 0) {
+      EXPECT_LT(top_large, bottom_small);
+    }
+    if (std::strcmp(start, "normal") == 0) {
+      EXPECT_LT(top_small, bottom_large);
+    }
+    if (std::strcmp(start, "mixed") == 0) {
+      EXPECT_LT(bottom_large, top_small);
+    }
     EXPECT_GT(sim.lid().z, std::max(top_large, top_small));
   }
 }

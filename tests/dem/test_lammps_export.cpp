@@ -277,7 +277,9 @@ TEST(LammpsExport, DataFileIsTheScene) {
     EXPECT_EQ(r[5], f.y[i]);
     EXPECT_EQ(r[6], f.z[i]);
     const double mass = r[3] * std::numbers::pi / 6.0 * r[2] * r[2] * r[2];
-    if (f.species[i] != Species::wall) EXPECT_NEAR(mass, f.mass[i], 1e-12 * f.mass[i]);
+    if (f.species[i] != Species::wall) {
+      EXPECT_NEAR(mass, f.mass[i], 1e-12 * f.mass[i]);
+    }
     if (f.species[i] == Species::wall && !is_bottom_wall_sphere(f, i)) lid_mass += mass;
     EXPECT_GE(r[4], box[0][0]);
     EXPECT_LT(r[4], box[0][1]);
