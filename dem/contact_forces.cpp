@@ -22,7 +22,6 @@
 
 namespace granseg::dem {
 
-
 void Simulation::prepare_thread_buffers() {
   const int nt = threads_;
   const std::size_t n = state_.size();
@@ -197,12 +196,9 @@ void Simulation::reduce_pass_with(int t, bool kick, bool next_first_half) {
         const Vec3 p = pos[i], v = vel[i], w = omg[i];
         if (first_bad < 0 && !std::isfinite(p.x + p.y + p.z + v.x + v.y + v.z + w.x + w.y + w.z))
           first_bad = static_cast<std::int64_t>(i);
-        if (next_first_half) {  // the next step's first half-kick and drift (first_half_grains)
-          vel[i] += (half * inv_m[i]) * fi;
-          pos[i] += dt * vel[i];
-          omg[i] += (half * inv_i[i]) * ti;
-          if (ref) drift2 = std::max(drift2, norm2(pos[i] - ref[i]));
-        }
+        if (next_first_half)  // the next step's first half, while the grain is in cache
+          drift2 = std::max(drift2, half_kick_and_drift(pos[i], vel[i], omg[i], fi, ti, half * inv_m[i],
+                                                        half * inv_i[i], dt, ref ? ref + i : nullptr));
       }
       force[i] = fi;
       torque[i] = ti;

@@ -81,12 +81,9 @@ void Simulation::first_half_grains(int t) {
   const std::size_t rb = n * t / threads_;
   const std::size_t re = std::min(n * (t + 1) / threads_, state_.n_flowing);
   double drift2 = ref ? 0.0 : std::numeric_limits<double>::infinity();
-  for (std::size_t i = rb; i < re; ++i) {
-    v[i] += (half * inv_m[i]) * f[i];
-    x[i] += dt * v[i];
-    w[i] += (half * inv_i[i]) * tq[i];
-    if (ref) drift2 = std::max(drift2, norm2(x[i] - ref[i]));
-  }
+  for (std::size_t i = rb; i < re; ++i)
+    drift2 = std::max(drift2, half_kick_and_drift(x[i], v[i], w[i], f[i], tq[i], half * inv_m[i], half * inv_i[i], dt,
+                                                  ref ? ref + i : nullptr));
   thread_drift2_[t] = drift2;
 }
 

@@ -133,6 +133,16 @@ class Simulation {
   // lid's second half-kick (integrate_second_half) and the clocks (finish_step).
   void first_half_grains(int t);
   void first_half_walls();
+  // Velocity Verlet's first half for one grain: half-kick with the last force and torque, then
+  // the drift. Returns the squared distance from `ref` (its position at the last list build),
+  // 0 without one. Shared by first_half_grains and the fold into reduce_pass.
+  static double half_kick_and_drift(Vec3& x, Vec3& v, Vec3& w, Vec3 f, Vec3 tq, double half_inv_m, double half_inv_i,
+                                    double dt, const Vec3* ref) {
+    v += half_inv_m * f;
+    x += dt * v;
+    w += half_inv_i * tq;
+    return ref ? norm2(x - *ref) : 0.0;
+  }
   void integrate_second_half();
   void finish_step();
   void rebuild_list();
