@@ -33,14 +33,9 @@ void parameter_rows(std::ostringstream& md, const std::string& what, const calib
 }
 
 Json law_scores_json(const LawComparison& law) {
-  return {{"rms_last", law.rms_last},         {"rms", law.rms},
-          {"si_rms", law.si_rms},             {"si_max", law.si_max},
-          {"heldout_rms", law.heldout_rms},   {"heldout_rms_free_run", law.heldout_rms_free},
-          {"persistence_rms", law.persistence_rms}, {"skill", law.skill},
-          {"skill_free_run", law.skill_free}, {"dSI_dem", law.dSI_dem},
-          {"dSI_model", law.dSI_model},       {"dSI_relative_error", law.dSI_error},
-          {"dSI_dem_endpoints", law.dSI_dem_endpoints}, {"dSI_model_endpoints", law.dSI_model_endpoints},
-          {"bottom_peak", law.bottom_peak},   {"aic_fit_window", std::isfinite(law.aic) ? Json(law.aic) : Json()}};
+  Json scores = {{"rms", law.rms}, {"bottom_peak", law.bottom_peak}};
+  for (const auto& [name, value] : scalar_scores(law)) scores[name] = std::isfinite(value) ? Json(value) : Json();
+  return scores;
 }
 
 }  // namespace

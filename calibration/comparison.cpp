@@ -11,6 +11,23 @@
 
 namespace granseg::calibration {
 
+std::vector<std::pair<const char*, double>> scalar_scores(const LawComparison& law) {
+  return {{"rms_last", law.rms_last},
+          {"si_rms", law.si_rms},
+          {"si_max", law.si_max},
+          {"heldout_rms", law.heldout_rms},
+          {"heldout_rms_free_run", law.heldout_rms_free},
+          {"persistence_rms", law.persistence_rms},
+          {"skill", law.skill},
+          {"skill_free_run", law.skill_free},
+          {"dSI_dem", law.dSI_dem},
+          {"dSI_model", law.dSI_model},
+          {"dSI_relative_error", law.dSI_error},
+          {"dSI_dem_endpoints", law.dSI_dem_endpoints},
+          {"dSI_model_endpoints", law.dSI_model_endpoints},
+          {"aic_fit_window", law.aic}};
+}
+
 namespace {
 
 double rms_between(const double* a, const double* b, std::size_t n) {
@@ -206,15 +223,7 @@ void write_comparison_h5(const std::string& path, const BedData& bed, const Comp
     f.write(base + "/c", law.c, {records, n});
     f.write(base + "/SI", law.SI);
     f.write(base + "/rms", law.rms);
-    const std::pair<const char*, double> scores[] = {
-        {"rms_last", law.rms_last},           {"si_rms", law.si_rms},
-        {"si_max", law.si_max},               {"heldout_rms", law.heldout_rms},
-        {"heldout_rms_free_run", law.heldout_rms_free}, {"persistence_rms", law.persistence_rms},
-        {"skill", law.skill},                 {"skill_free_run", law.skill_free},
-        {"dSI_dem", law.dSI_dem},             {"dSI_model", law.dSI_model},
-        {"dSI_relative_error", law.dSI_error}, {"dSI_dem_endpoints", law.dSI_dem_endpoints},
-        {"dSI_model_endpoints", law.dSI_model_endpoints}, {"aic_fit_window", law.aic}};
-    for (const auto& [name, value] : scores)
+    for (const auto& [name, value] : scalar_scores(law))
       if (std::isfinite(value)) f.write_scalar(base + "/scores/" + name, value);  // an unknown AIC stays out
     f.write_scalar(base + "/scores/bottom_peak", static_cast<std::int64_t>(law.bottom_peak));
   }

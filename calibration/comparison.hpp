@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace granseg::calibration {
@@ -62,6 +63,11 @@ struct LawComparison {
   bool bottom_peak = false;            // the predicted final profile has a large peak near the bottom
   double aic = 0.0;
 };
+
+// The scalar scores of a law by the names they carry in comparison.h5 and summary.json: one list
+// for both writers. A score may be non-finite (an unknown AIC); writers leave such a score out or
+// write null.
+std::vector<std::pair<const char*, double>> scalar_scores(const LawComparison& law);
 
 struct Comparison {
   std::size_t fit_records = 0;         // DEM records [0, fit_records) form the fit window
