@@ -160,15 +160,23 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
   // took 160 s. Trials get a budget of 50 times the steps of the start point (at least 2000), so
   // such a trial fails in a fraction of a second and the fit treats it as a failed evaluation.
   continuum::ContinuumCase budgeted = base;
+  long start_steps = 0;
   try {
-    long start_steps = 0;
     predict_with(solver, apply_law(base, law, natural(theta0)), data, records - 1, &start_steps);
     budgeted.solver.max_steps = std::min(base.solver.max_steps, std::max(2000L, 50 * start_steps));
   } catch (const RunError&) {
     // the start point itself fails: the fit reports it through its first evaluation
   }
   const auto residual = [&](const std::vector<double>& theta, std::vector<double>& r) {
-    const auto predicted = predict_with(solver, apply_law(budgeted, law, natural(theta)), data, records - 1);
+    std::vector<double> predicted;
+    try {
+      predicted = predict_with(solver, apply_law(budgeted, law, natural(theta)), data, records - 1);
+    } catch (const RunError& e) {
+      if (budgeted.solver.max_steps == base.solver.max_steps) throw;
+      throw RunError(std::string(e.what()) + " (inverse-fit trials run with " +
+                     std::to_string(budgeted.solver.max_steps) + " steps at most: 50 x the " +
+                     std::to_string(start_steps) + " of the start point, at least 2000)");
+    }
     for (std::size_t i = 0; i < n; ++i) r[i] = predicted[bins + i] - data.c[bins + i];
   };
   NonlinearOptions options = settings.solver;
