@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -40,6 +41,26 @@ struct Arguments {
   double preshear = 10.0;
 };
 
+// The whole of `text` as a number, or an InputError naming the option.
+double number_of(const std::string& option, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw granseg::InputError(option + ": expected a number, got '" + text + "'");
+  return v;
+}
+
+std::int64_t count_of(const std::string& option, const std::string& text) {
+  const double v = number_of(option, text);
+  if (v != std::floor(v) || std::abs(v) > 1e15) throw granseg::InputError(option + ": expected an integer, got '" + text + "'");
+  return static_cast<std::int64_t>(v);
+}
+
 Arguments parse_arguments(int argc, char** argv) {
   Arguments a;
   for (int i = 1; i < argc; ++i) {
@@ -48,11 +69,15 @@ Arguments parse_arguments(int argc, char** argv) {
       if (i + 1 >= argc) throw granseg::InputError(arg + ": needs a value");
       return argv[++i];
     };
-    if (arg == "--steps") a.steps = std::stoll(value());
-    else if (arg == "--repeats") a.repeats = std::stoi(value());
+    if (arg == "--steps") a.steps = count_of(arg, value());
+    else if (arg == "--repeats") {
+      const std::int64_t r = count_of(arg, value());
+      if (r > 1000000) throw granseg::InputError("--repeats: at most 1000000, got " + std::to_string(r));
+      a.repeats = static_cast<int>(r);
+    }
     else if (arg == "--export") a.export_folder = value();
     else if (arg == "--state") a.state_cache = value();
-    else if (arg == "--preshear") a.preshear = std::stod(value());
+    else if (arg == "--preshear") a.preshear = number_of(arg, value());
     else if (!arg.empty() && arg[0] == '-') throw granseg::InputError(arg + ": unknown option");
     else a.case_path = arg;
   }
