@@ -36,25 +36,37 @@ double rms_between(const double* a, const double* b, std::size_t n) {
   return std::sqrt(s / static_cast<double>(n));
 }
 
+// Least-squares line y = y_mean + slope (t - t_mean) through the records [first, last];
+// y(k) gives the value of record k. slope is 0 when all times are equal (stt = 0).
+struct Line {
+  double t_mean = 0.0, y_mean = 0.0, slope = 0.0, stt = 0.0;
+};
+
+template <class Values>
+Line fit_line(const std::vector<double>& t, std::size_t first, std::size_t last, Values y) {
+  const double n = static_cast<double>(last - first + 1);
+  Line line;
+  for (std::size_t k = first; k <= last; ++k) {
+    line.t_mean += t[k] / n;
+    line.y_mean += y(k) / n;
+  }
+  double sty = 0.0;
+  for (std::size_t k = first; k <= last; ++k) {
+    line.stt += (t[k] - line.t_mean) * (t[k] - line.t_mean);
+    sty += (t[k] - line.t_mean) * (y(k) - line.y_mean);
+  }
+  line.slope = line.stt > 0 ? sty / line.stt : 0.0;
+  return line;
+}
 }  // namespace
 
 double trend_change(const std::vector<double>& t, const std::vector<double>& y) {
   if (t.size() < 2 || t.size() != y.size())
     throw InputError("trend: need at least 2 points with one value each, got " + std::to_string(t.size()) + " times and " +
                      std::to_string(y.size()) + " values");
-  const double n = static_cast<double>(t.size());
-  double tm = 0.0, ym = 0.0;
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    tm += t[k] / n;
-    ym += y[k] / n;
-  }
-  double stt = 0.0, sty = 0.0;
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    stt += (t[k] - tm) * (t[k] - tm);
-    sty += (t[k] - tm) * (y[k] - ym);
-  }
-  if (!(stt > 0)) throw InputError("trend: all times are equal");
-  return sty / stt * (t.back() - t.front());
+  const Line line = fit_line(t, 0, t.size() - 1, [&](std::size_t k) { return y[k]; });
+  if (!(line.stt > 0)) throw InputError("trend: all times are equal");
+  return line.slope * (t.back() - t.front());
 }
 
 double straight_line_residual_rms(const std::vector<double>& times, const std::vector<double>& c, std::size_t cells,
@@ -63,18 +75,11 @@ double straight_line_residual_rms(const std::vector<double>& times, const std::v
     throw InputError("straight-line residual: records " + std::to_string(first) + ".." + std::to_string(last) +
                      " do not fit " + std::to_string(times.size()) + " records of " + std::to_string(cells) + " cells");
   const double n = static_cast<double>(last - first + 1);
-  double tm = 0.0;
-  for (std::size_t k = first; k <= last; ++k) tm += times[k] / n;
-  double stt = 0.0;
-  for (std::size_t k = first; k <= last; ++k) stt += (times[k] - tm) * (times[k] - tm);
   double sum = 0.0;
   for (std::size_t i = 0; i < cells; ++i) {
-    double ym = 0.0, sty = 0.0;
-    for (std::size_t k = first; k <= last; ++k) ym += c[k * cells + i] / n;
-    for (std::size_t k = first; k <= last; ++k) sty += (times[k] - tm) * (c[k * cells + i] - ym);
-    const double slope = stt > 0 ? sty / stt : 0.0;
+    const Line line = fit_line(times, first, last, [&](std::size_t k) { return c[k * cells + i]; });
     for (std::size_t k = first; k <= last; ++k) {
-      const double e = c[k * cells + i] - ym - slope * (times[k] - tm);
+      const double e = c[k * cells + i] - line.y_mean - line.slope * (times[k] - line.t_mean);
       sum += e * e;
     }
   }
