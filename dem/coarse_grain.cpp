@@ -251,15 +251,21 @@ CgProfile coarse_grain_profile(const Frame& frame, CgAxis axis, const CgGrid& gr
   if (want_contacts) {
     // Each ContactRecord is one contact: force f on i from j, branch b from i to j. The contact
     // stress -f (x) b is spread uniformly along the branch, which makes d sigma/dz equal the
-    // coarse-grained contact force density exactly. A j outside the frame is a flat wall; its
-    // branch then ends at the contact point.
+    // coarse-grained contact force density exactly. A j that is a flat side wall (frame.hpp)
+    // is not material: the contact counts once, for i, and its branch ends at the contact point
+    // on the wall, so the stress carries the boundary term -f (x) (x_c - x_i) of grain i alone,
+    // consistent with the pair term (the whole -f (x) b of a contact, spread along its branch).
     const auto n = static_cast<std::int32_t>(frame.size());
     std::vector<double> contact_count(frame.size(), 0.0);
     for (const ContactRecord& c : frame.contacts) {
       if (c.i < 0 || c.i >= n)
         throw RunError("coarse-graining: contact record names particle " + std::to_string(c.i) + " of " +
                        std::to_string(n));
-      const bool j_particle = c.j >= 0 && c.j < n;
+      if (!is_side_wall(c.j) && (c.j < 0 || c.j >= n))
+        throw RunError("coarse-graining: contact record of particle " + std::to_string(c.i) + " names partner " +
+                       std::to_string(c.j) + ", neither a particle of " + std::to_string(n) +
+                       " nor a side wall (-1, -2)");
+      const bool j_particle = !is_side_wall(c.j);
       const bool i_flowing = counts(static_cast<std::size_t>(c.i));
       const bool j_flowing = j_particle && counts(static_cast<std::size_t>(c.j));
       if (!i_flowing && !j_flowing) continue;

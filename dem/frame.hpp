@@ -20,8 +20,17 @@ struct CellGeometry {
   double wall_velocity = 0.0;  // bottom wall speed U along x
 };
 
-// One contact, for contact stresses and coordination numbers. Force on i from j; branch
-// vector from the centre of i to the centre of j (periodic image resolved).
+// Partner codes of the flat side walls in ContactRecord::j (a particle is j >= 0).
+constexpr std::int32_t side_wall_y0 = -1;  // the wall y = 0
+constexpr std::int32_t side_wall_yW = -2;  // the wall y = width
+inline bool is_side_wall(std::int32_t j) { return j == side_wall_y0 || j == side_wall_yW; }
+
+// One contact, for contact stresses and coordination numbers. Force on i from j. With a particle
+// j: branch vector from the centre of i to the centre of j (periodic image resolved). With a side
+// wall (j = side_wall_y0 or side_wall_yW): branch vector from the centre of i to the contact
+// point on the wall plane, (0, -y_i, 0) or (0, W - y_i, 0); the wall is not material, so such a
+// contact belongs to grain i alone (one in its coordination number, the boundary term of the
+// stress).
 struct ContactRecord {
   std::int32_t i = 0;
   std::int32_t j = 0;

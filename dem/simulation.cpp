@@ -314,7 +314,38 @@ void Simulation::fill_frame(Frame& frame, bool with_contacts) const {
   frame.contacts.clear();
   if (!with_contacts) return;
   // Forces from the stored history at the current (full-step) velocities, history untouched.
+  // The stored spring is the one the last force evaluation used (already advanced by that
+  // step's slip), so it enters as it is; running tangential_linear_history again would advance
+  // it a second time. Right after a force evaluation at these velocities this is exactly the
+  // force the engine applied.
   const bool friction = model_.tangential == TangentialModel::linear_history;
+  const ContactConstants& k = constants_;
+  auto recorded_force = [&](double meff, Vec3 nrm, double overlap, Vec3 v_rel, Vec3 rw_sum, Vec3 stored,
+                            double mu) {
+    const double fn = normal_hooke(k.kappa, overlap) + damping_viscoelastic(k.gamma, dot(v_rel, nrm));
+    Vec3 ft{};
+    if (friction) {
+      const Vec3 vc = contact_point_velocity(v_rel, nrm, rw_sum);
+      const Vec3 vt = vc - dot(vc, nrm) * nrm;
+      ft = -k.kappa_t * stored - k.gamma_t * vt;
+      const double limit = fn > 0.0 ? mu * fn : 0.0;
+      const double ft2 = norm2(ft);
+      if (ft2 > limit * limit) ft = (ft2 > 0.0 ? limit / std::sqrt(ft2) : 0.0) * ft;
+    }
+    return meff * (fn * nrm + ft);
+  };
+  auto record = [&](std::size_t i, std::int32_t j, Vec3 force, Vec3 branch) {
+    ContactRecord c;
+    c.i = static_cast<std::int32_t>(state_.id[i]);
+    c.j = j;
+    c.fx = force.x;
+    c.fy = force.y;
+    c.fz = force.z;
+    c.bx = branch.x;
+    c.by = branch.y;
+    c.bz = branch.z;
+    frame.contacts.push_back(c);
+  };
   const double mu = config_.contact.friction;
   for (std::size_t i = 0; i < n; ++i) {
     for (std::int32_t p = list_.first[i]; p < list_.first[i + 1]; ++p) {
@@ -327,28 +358,26 @@ void Simulation::fill_frame(Frame& frame, bool with_contacts) const {
       const double r = std::sqrt(rsq);
       const Vec3 nrm = (1.0 / r) * d;
       const double meff = 1.0 / (state_.inv_mass[i] + state_.inv_mass[j]);
-      const Vec3 v_rel = state_.velocity[i] - state_.velocity[j];
-      const double fn = normal_hooke(constants_.kappa, radsum - r) + damping_viscoelastic(constants_.gamma, dot(v_rel, nrm));
-      Vec3 ft{};
-      if (friction) {
-        const Vec3 vc = contact_point_velocity(v_rel, nrm, state_.radius[i] * state_.omega[i] + state_.radius[j] * state_.omega[j]);
-        const Vec3 vt = vc - dot(vc, nrm) * nrm;
-        ft = -constants_.kappa_t * list_.shear[p] - constants_.gamma_t * vt;
-        const double limit = fn > 0.0 ? mu * fn : 0.0;
-        const double ft2 = norm2(ft);
-        if (ft2 > limit * limit) ft = (ft2 > 0.0 ? limit / std::sqrt(ft2) : 0.0) * ft;
-      }
-      const Vec3 force = meff * (fn * nrm + ft);
-      ContactRecord c;
-      c.i = static_cast<std::int32_t>(state_.id[i]);
-      c.j = static_cast<std::int32_t>(state_.id[j]);
-      c.fx = force.x;
-      c.fy = force.y;
-      c.fz = force.z;
-      c.bx = -d.x;
-      c.by = -d.y;
-      c.bz = -d.z;
-      frame.contacts.push_back(c);
+      const Vec3 force = recorded_force(meff, nrm, radsum - r, state_.velocity[i] - state_.velocity[j],
+                                        state_.radius[i] * state_.omega[i] + state_.radius[j] * state_.omega[j],
+                                        list_.shear[p], mu);
+      record(i, static_cast<std::int32_t>(state_.id[j]), force, -1.0 * d);
+    }
+  }
+  if (!config_.side_walls) return;
+  // The flat side walls, as reduce_pass_with sees them: a grain closer than its radius to a wall
+  // touches it, normal along +-y, m_eff = m_grain, the wall at rest, the wall's own friction.
+  const double width = config_.box.width;
+  const double mu_wall = config_.walls.wall_friction;
+  for (std::size_t i = 0; i < state_.n_flowing; ++i) {
+    const double ri = state_.radius[i];
+    for (int w = 0; w < 2; ++w) {
+      const double gap = w == 0 ? state_.position[i].y : width - state_.position[i].y;
+      if (gap >= ri) continue;
+      const Vec3 nrm{0.0, w == 0 ? 1.0 : -1.0, 0.0};
+      const Vec3 force = recorded_force(state_.mass[i], nrm, ri - gap, state_.velocity[i], ri * state_.omega[i],
+                                        side_shear_[2 * i + w], mu_wall);
+      record(i, w == 0 ? side_wall_y0 : side_wall_yW, force, -gap * nrm);  // to the contact point on the wall
     }
   }
 }

@@ -101,7 +101,8 @@ class Simulation {
   CellGeometry geometry() const;
 
   // Copies the state into `frame` (x wrapped into [0, L)), grains and wall spheres, sorted by id.
-  // With `with_contacts`, every touching pair with its force on i and branch vector i->j.
+  // With `with_contacts`, every touching pair with its force on i and branch vector i->j, and
+  // every grain touching a flat side wall (j = side_wall_y0 / side_wall_yW, frame.hpp).
   void fill_frame(Frame& frame, bool with_contacts) const;
 
   // Full state to HDF5 (written through AtomicOutput, stamped with `resolved_case`).
