@@ -6,6 +6,7 @@
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"
+#include "dem/checkpoint.hpp"
 #include "dem/simulation.hpp"
 
 #include <sstream>
@@ -58,9 +59,75 @@ std::vector<std::int32_t> narrow(const std::vector<std::int64_t>& v) {
 double scalar(const H5File& file, const std::string& name) { return file.read_doubles(at(name)).at(0); }
 std::int64_t integer(const H5File& file, const std::string& name) { return file.read_ints(at(name)).at(0); }
 
+
+constexpr const char* tracker_root = "/granseg_dem_output/displacement_tracker";
+constexpr std::int64_t tracker_format = 1;
+
+std::string tracker_at(const std::string& name) { return std::string(tracker_root) + "/" + name; }
+
 }  // namespace
 
-void Simulation::save_checkpoint(const std::string& path, const nlohmann::json& resolved_case) const {
+void write_displacement_tracker(H5File& file, const DisplacementTrackerState& state) {
+  file.write_scalar(tracker_at("format"), tracker_format);
+  file.write(tracker_at("bins"), std::vector<double>{state.bins.lo, state.bins.hi});
+  file.write_scalar(tracker_at("bin_count"), static_cast<std::int64_t>(state.bins.bins));
+  file.write(tracker_at("lags"), widen(state.lags));
+  file.write_scalar(tracker_at("sample_interval"), state.sample_interval);
+  file.write(tracker_at("counters"), std::vector<std::int64_t>{state.samples_seen, state.last_step,
+                                                               static_cast<std::int64_t>(state.history.size())});
+  file.write(tracker_at("id"), state.ids);
+  file.write(tracker_at("species"), widen(state.species));
+  // The z history as one [samples][particles] array, oldest first (absent while empty).
+  if (!state.history.empty()) {
+    std::vector<double> flat;
+    flat.reserve(state.history.size() * state.ids.size());
+    for (const auto& z : state.history) flat.insert(flat.end(), z.begin(), z.end());
+    file.write(tracker_at("z_history"), flat, {state.history.size(), state.ids.size()});
+  }
+  const std::vector<std::size_t> dims = state.sums.dims();
+  file.write(tracker_at("count"), state.sums.count, dims);
+  file.write(tracker_at("sum_dz"), state.sums.sum_dz, dims);
+  file.write(tracker_at("sum_dz2"), state.sums.sum_dz2, dims);
+}
+
+std::optional<DisplacementTrackerState> read_displacement_tracker(const H5File& file) {
+  if (!file.exists(tracker_root)) return std::nullopt;
+  auto broken = [&](const std::string& what) {
+    return InputError(file.path() + ": checkpoint " + tracker_root + ": " + what);
+  };
+  if (!file.exists(tracker_at("format")) || file.read_ints(tracker_at("format")).at(0) != tracker_format)
+    throw broken("unknown format (expected format = 1)");
+  DisplacementTrackerState s;
+  const std::vector<double> bins = file.read_doubles(tracker_at("bins"));
+  if (bins.size() != 2) throw broken("bins must hold lo and hi");
+  s.bins = CgGrid{bins[0], bins[1], static_cast<std::size_t>(file.read_ints(tracker_at("bin_count")).at(0))};
+  for (std::int64_t lag : file.read_ints(tracker_at("lags"))) s.lags.push_back(static_cast<int>(lag));
+  s.sample_interval = file.read_doubles(tracker_at("sample_interval")).at(0);
+  const std::vector<std::int64_t> counters = file.read_ints(tracker_at("counters"));
+  if (counters.size() != 3 || counters[2] < 0) throw broken("counters must hold samples seen, last step, history length");
+  s.samples_seen = counters[0];
+  s.last_step = counters[1];
+  s.ids = file.read_ints(tracker_at("id"));
+  for (std::int64_t sp : file.read_ints(tracker_at("species"))) s.species.push_back(static_cast<int>(sp));
+  const auto samples = static_cast<std::size_t>(counters[2]);
+  if (samples > 0) {
+    const std::vector<double> flat = file.read_doubles(tracker_at("z_history"));
+    if (flat.size() != samples * s.ids.size()) throw broken("z_history does not hold history length x particles");
+    for (std::size_t k = 0; k < samples; ++k)
+      s.history.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(k * s.ids.size()),
+                             flat.begin() + static_cast<std::ptrdiff_t>((k + 1) * s.ids.size()));
+  }
+  s.sums.lags = s.lags;
+  s.sums.sample_interval = s.sample_interval;
+  s.sums.bins = s.bins;
+  s.sums.count = file.read_doubles(tracker_at("count"));
+  s.sums.sum_dz = file.read_doubles(tracker_at("sum_dz"));
+  s.sums.sum_dz2 = file.read_doubles(tracker_at("sum_dz2"));
+  return s;
+}
+
+void Simulation::save_checkpoint(const std::string& path, const nlohmann::json& resolved_case,
+                                 const std::function<void(H5File&)>& extra) const {
   AtomicOutput out(path);
   {
     H5File file = H5File::create(out.temporary().string());
@@ -99,6 +166,7 @@ void Simulation::save_checkpoint(const std::string& path, const nlohmann::json& 
     std::ostringstream rng_text;
     rng_text << rng_;
     file.write_string(at("rng"), rng_text.str());
+    if (extra) extra(file);
     file.flush();
   }
   out.commit();

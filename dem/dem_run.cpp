@@ -2,6 +2,7 @@
 
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
+#include "dem/checkpoint.hpp"
 #include "dem/coarse_grain.hpp"
 #include "dem/dem_output.hpp"
 #include "dem/lammps_dump.hpp"
@@ -47,11 +48,6 @@ struct Schedule {
 // shearing starts and stored in the checkpoint file beside the engine's state, so a resumed run
 // bins exactly like the uninterrupted one.
 constexpr const char* grid_top_dataset = "/granseg_dem_output/profile_z_top";
-
-void store_grid_top(const std::string& checkpoint, double z_top) {
-  H5File file = H5File::open_write(checkpoint);
-  if (!file.exists(grid_top_dataset)) file.write_scalar(grid_top_dataset, z_top);
-}
 
 double grid_top_from(const std::string& checkpoint, double fallback, std::ostream* log) {
   const H5File file = H5File::open_read(checkpoint);
@@ -136,6 +132,19 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
   if (out.displacements.enabled())
     tracker.emplace(CgGrid::with_spacing(cell0.z_bottom, z_top, out.displacements.bin_width), out.displacements.lags,
                     out.displacements.sample_interval);
+  if (tracker && report.resumed) {
+    // The windows that straddle the checkpoint continue (and the sums since the last written
+    // record), so the resumed run writes the sums of the uninterrupted one.
+    const std::optional<DisplacementTrackerState> saved = read_displacement_tracker(H5File::open_read(request.resume));
+    const bool continued = saved && tracker->same_settings(*saved);
+    if (continued) tracker->restore(*saved, request.resume);
+    else if (log)
+      *log << "granseg dem: warning: " << request.resume
+           << (saved ? " holds displacement windows of other bins, lags or sample interval"
+                     : " holds no displacement windows (written by an earlier granseg or without displacement output)")
+           << "; displacement windows restart at t = " << sim->time() << "\n";
+    file.write_scalar("/run/displacements_continued", static_cast<std::int64_t>(continued));
+  }
 
   const double dt = sim->dt();
   Schedule scalars{out.scalar_interval, dt};
@@ -168,8 +177,10 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
   const std::int64_t chunk = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(0.5 / dt)));
   std::int64_t last_checkpoint = report.resumed ? report.first_step : -1;
   auto save_checkpoint = [&] {
-    sim->save_checkpoint(checkpoint, request.resolved_case);
-    store_grid_top(checkpoint, z_top);
+    sim->save_checkpoint(checkpoint, request.resolved_case, [&](H5File& into) {
+      into.write_scalar(grid_top_dataset, z_top);
+      if (tracker) write_displacement_tracker(into, tracker->state());
+    });
     last_checkpoint = sim->step_count();
   };
   const auto wall_start = std::chrono::steady_clock::now();
@@ -204,7 +215,7 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
         }
         if (map.due(step)) writer.write_map(coarse_grain_map(frame, map_y, map_z, out.cg, out.map.fields), step, t);
         if (snapshots.due(step)) writer.write_snapshot(frame, out.snapshots.walls);
-        if (samples.due(step)) tracker->sample(frame);
+        if (samples.due(step) && !tracker->sampled_at(step)) tracker->sample(frame);  // resumed: done before
         if (sums.due(step) && step > report.first_step) writer.write_displacements(step, t, tracker->take());
         if (dumps.due(step)) dump->write(frame);
       }
@@ -223,14 +234,16 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
       sim->step(next - step);
       if (progress) progress->update(progress_sample());
     }
-    // Windows sampled since the last write would otherwise be lost.
+    // The checkpoint first: it keeps the sums since the last record, which a continuation writes
+    // in its next record, as the uninterrupted run does.
+    if (last_checkpoint != sim->step_count()) save_checkpoint();
+    // Windows sampled since the last write would otherwise be lost to this file.
     if (tracker && sums.enabled()) {
       DisplacementSums rest = tracker->take();
       double windows = 0.0;
       for (double c : rest.count) windows += c;
       if (windows > 0.0) writer.write_displacements(sim->step_count(), sim->time(), rest);
     }
-    if (last_checkpoint != sim->step_count()) save_checkpoint();
   } catch (const RunError& e) {
     const std::string kept = last_checkpoint >= 0 ? "; the last checkpoint " + checkpoint + " (step " +
                                                         std::to_string(last_checkpoint) + ") is intact"

@@ -7,8 +7,13 @@
 // Sampling: output k of a series with interval dt_out falls on the first step at or after
 // k * dt_out of the shearing time (as Simulation::advance_to_time rounds). The schedule depends
 // only on the step number, so a resumed run samples exactly the steps an uninterrupted run does,
-// and its values at those steps are bit-identical (same case, seed and thread count). The one
-// exception is the displacement sums: their window history starts again at the resume point.
+// and its values at those steps are bit-identical (same case, seed and thread count). So are the
+// displacement sums: the checkpoint keeps the tracker's window history and the sums since the
+// last record, so windows straddling the resume point are counted as without it. A run that ends
+// writes those pending sums as a closing record; its continuation writes them again in its next
+// record, so a series continued across files is read from the continuation's file on (an old
+// checkpoint without the tracker restarts the windows, with a warning and
+// /run/displacements_continued = 0).
 #include "dem/output_config.hpp"
 #include "dem/scene_config.hpp"
 #include "dem/simulation.hpp"

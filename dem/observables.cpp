@@ -97,6 +97,7 @@ void DisplacementTracker::sample(const Frame& frame) {
   const auto max_lag = static_cast<std::size_t>(lags_.back());
   if (history_.size() > max_lag + 1) history_.pop_front();
   ++samples_seen_;
+  last_step_ = frame.step;
 
   const std::vector<double>& now = history_.back();
   const double h = bins_.spacing();
@@ -120,6 +121,49 @@ DisplacementSums DisplacementTracker::take() {
   DisplacementSums out = std::move(sums_);
   reset_sums();
   return out;
+}
+
+DisplacementTrackerState DisplacementTracker::state() const {
+  DisplacementTrackerState out;
+  out.bins = bins_;
+  out.lags = lags_;
+  out.sample_interval = sample_interval_;
+  out.ids = ids_;
+  out.species = species_;
+  out.history.assign(history_.begin(), history_.end());
+  out.sums = sums_;
+  out.samples_seen = static_cast<std::int64_t>(samples_seen_);
+  out.last_step = last_step_;
+  return out;
+}
+
+bool DisplacementTracker::same_settings(const DisplacementTrackerState& saved) const {
+  // Exact comparisons: both sides come from the same case numbers through the same arithmetic.
+  return saved.bins.lo == bins_.lo && saved.bins.hi == bins_.hi && saved.bins.bins == bins_.bins &&
+         saved.lags == lags_ && saved.sample_interval == sample_interval_;
+}
+
+void DisplacementTracker::restore(const DisplacementTrackerState& saved, const std::string& source) {
+  if (!same_settings(saved))
+    throw InputError(source + ": displacement tracker was saved with other bins, lags or sample interval");
+  const std::size_t n = saved.ids.size();
+  const std::size_t cells = 2 * lags_.size() * bins_.bins;
+  bool fits = saved.species.size() == n && saved.history.size() <= static_cast<std::size_t>(lags_.back()) + 1 &&
+              saved.sums.count.size() == cells && saved.sums.sum_dz.size() == cells &&
+              saved.sums.sum_dz2.size() == cells && saved.samples_seen >= 0 &&
+              static_cast<std::size_t>(saved.samples_seen) >= saved.history.size();
+  for (const auto& z : saved.history) fits = fits && z.size() == n;
+  for (int s : saved.species) fits = fits && (s == 0 || s == 1);
+  if (!fits) throw InputError(source + ": displacement tracker arrays do not fit together");
+  ids_ = saved.ids;
+  species_ = saved.species;
+  history_.assign(saved.history.begin(), saved.history.end());
+  reset_sums();
+  sums_.count = saved.sums.count;
+  sums_.sum_dz = saved.sums.sum_dz;
+  sums_.sum_dz2 = saved.sums.sum_dz2;
+  samples_seen_ = static_cast<std::size_t>(saved.samples_seen);
+  last_step_ = saved.last_step;
 }
 
 }  // namespace granseg::dem

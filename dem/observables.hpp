@@ -47,6 +47,20 @@ struct DisplacementSums {
   std::vector<std::size_t> dims() const { return {2, lags.size(), bins.bins}; }
 };
 
+// Everything a DisplacementTracker holds, for checkpoints: restored on --resume, the windows
+// that straddle the checkpoint are counted and the sums go on bit for bit.
+struct DisplacementTrackerState {
+  CgGrid bins;
+  std::vector<int> lags;
+  double sample_interval = 0.0;
+  std::vector<std::int64_t> ids;            // flowing particles, id order
+  std::vector<int> species;                 // 0 small, 1 large, per id
+  std::vector<std::vector<double>> history; // z per id of the kept samples, oldest first
+  DisplacementSums sums;                    // since the last take()
+  std::int64_t samples_seen = 0;
+  std::int64_t last_step = -1;  // step of the newest sample (-1: none)
+};
+
 class DisplacementTracker {
  public:
   DisplacementTracker(CgGrid bins, std::vector<int> lags, double sample_interval);
@@ -58,6 +72,16 @@ class DisplacementTracker {
   // so windows that straddle a take() are counted once, in the later sums).
   DisplacementSums take();
   std::size_t samples_seen() const { return samples_seen_; }
+  // Whether the newest sample is the frame of `step` (a resumed run must not sample it again).
+  bool sampled_at(std::int64_t step) const { return last_step_ == step && samples_seen_ > 0; }
+
+  DisplacementTrackerState state() const;
+  // Whether `saved` was taken with this tracker's bins, lags and sample interval (a resumed run
+  // with other settings cannot continue its windows).
+  bool same_settings(const DisplacementTrackerState& saved) const;
+  // Continues from `saved` (same settings, checked). InputError naming `source` when its arrays
+  // do not fit together.
+  void restore(const DisplacementTrackerState& saved, const std::string& source);
 
  private:
   CgGrid bins_;
@@ -68,6 +92,7 @@ class DisplacementTracker {
   std::deque<std::vector<double>> history_;  // z of each flowing particle (id order), newest last
   DisplacementSums sums_;
   std::size_t samples_seen_ = 0;
+  std::int64_t last_step_ = -1;
   void reset_sums();
 };
 

@@ -27,9 +27,14 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
+
+namespace granseg {
+class H5File;
+}
 
 namespace granseg::dem {
 
@@ -105,8 +110,11 @@ class Simulation {
   // every grain touching a flat side wall (j = side_wall_y0 / side_wall_yW, frame.hpp).
   void fill_frame(Frame& frame, bool with_contacts) const;
 
-  // Full state to HDF5 (written through AtomicOutput, stamped with `resolved_case`).
-  void save_checkpoint(const std::string& path, const nlohmann::json& resolved_case) const;
+  // Full state to HDF5 (written through AtomicOutput, stamped with `resolved_case`). `extra`,
+  // when given, writes the caller's own state into the same file before it is committed (the
+  // run loop's, dem/checkpoint.hpp), so a checkpoint is never found without it.
+  void save_checkpoint(const std::string& path, const nlohmann::json& resolved_case,
+                       const std::function<void(H5File&)>& extra = {}) const;
   // A simulation continuing bit-identically from a checkpoint; `config` must describe the same
   // scene (particle counts are checked), its `threads` must match for bit-identity.
   static Simulation resume(const std::string& path, SceneConfig config);

@@ -10,6 +10,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -114,11 +115,44 @@ TEST(OutputRun, WritesEverySeriesAndResumesBitIdentically) {
                             "/observables/scalars/force_bottom_x"})
     expect_same_at_common_steps(a, b, group, &compared);
   EXPECT_GE(compared, 20);
+  // The displacement sums too, including the windows that straddle the checkpoint at t = 0.6
+  // (samples every 0.1, lags of 1 and 2 samples, records at t = 0.8 and 1.2).
+  int windows_compared = 0;
+  for (const char* group : {"/observables/displacements/count", "/observables/displacements/sum_dz",
+                            "/observables/displacements/sum_dz2"})
+    expect_same_at_common_steps(a, b, group, &windows_compared);
+  EXPECT_EQ(windows_compared, 6);
+  EXPECT_EQ(b.read_ints("/run/displacements_continued").at(0), 1);
   const auto resumed = read_snapshots(second.string());
   ASSERT_FALSE(resumed.empty());
   EXPECT_EQ(resumed.back().step, frames.back().step);
   EXPECT_EQ(resumed.back().x, frames.back().x);
   EXPECT_EQ(resumed.back().vz, frames.back().vz);
+
+  // A checkpoint without the tracker (here: of a run without displacement output; so are those
+  // of earlier granseg versions) still resumes, with the windows restarted and said so: its
+  // first record then misses the straddling windows.
+  granseg::Json no_windows = tiny_case(0.6);
+  no_windows["dem"]["output"]["displacements"]["interval"] = 0;
+  const fs::path bare = dir / "bare.h5", restarted = dir / "restarted.h5";
+  run_case(no_windows, bare);
+  run_case(tiny_case(1.2), restarted, default_checkpoint_path(bare));
+  const auto c = granseg::H5File::open_read(restarted.string());
+  EXPECT_EQ(c.read_ints("/run/displacements_continued").at(0), 0);
+  const auto counts_full = a.read_doubles("/observables/displacements/count/value");
+  const auto counts_restarted = c.read_doubles("/observables/displacements/count/value");
+  const auto steps_full = a.read_ints("/observables/displacements/count/step");
+  const auto steps_restarted = c.read_ints("/observables/displacements/count/step");
+  ASSERT_FALSE(steps_restarted.empty());
+  const std::size_t row = counts_full.size() / steps_full.size();
+  const auto at_full = std::find(steps_full.begin(), steps_full.end(), steps_restarted.front()) - steps_full.begin();
+  ASSERT_LT(static_cast<std::size_t>(at_full), steps_full.size());
+  double windows_full = 0.0, windows_restarted = 0.0;
+  for (std::size_t k = 0; k < row; ++k) {
+    windows_full += counts_full[at_full * row + k];
+    windows_restarted += counts_restarted[k];
+  }
+  EXPECT_LT(windows_restarted, windows_full);
   fs::remove_all(dir);
 }
 
