@@ -140,7 +140,9 @@ KinematicsFit fit_kinematics(const KinematicProfiles& profiles, const Kinematics
 
   // The shear rate is -dv_x/dz (v_x falls with height): smoothed slope, floored so that the
   // creep zone keeps a small positive rate instead of noise of either sign.
-  const std::vector<double> slope = smoothed_derivative(z, profiles.vx, settings.smoothing_half_width);
+  const double spacing = (z.back() - z.front()) / static_cast<double>(z.size() - 1);
+  const auto half_width = static_cast<std::size_t>(std::max(1.0, std::round(settings.smoothing_half_length / spacing)));
+  const std::vector<double> slope = smoothed_derivative(z, profiles.vx, half_width);
   out.shear_rate_measured = {z, {}};
   double gmax = 0.0;
   for (double s : slope) {

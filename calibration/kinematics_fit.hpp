@@ -24,8 +24,14 @@ struct KinematicsFitSettings {
   // Bins with v_x below this fraction of the largest |v_x| are left out of the exponential fit
   // (creep noise dominates there and would decide lambda).
   double velocity_cutoff = 0.01;
-  // Half-width (in bins) of the local linear regression that smooths dv_x/dz.
-  std::size_t smoothing_half_width = 2;
+  // Half-width (in d_S, converted to bins of the profile) of the local linear regression that
+  // smooths dv_x/dz. The kinematic segregation term reads the table's gradient, the second
+  // derivative of v_x: at the old +-0.5 d_S its noise in the creep zone had either sign and the
+  // inverse fit settled on a tiny kappa. A scan of 0.5, 1, 1.5 and 2.25 d_S on the paper mixture
+  // and the default case (bench/pipeline/results/accuracy.md) put 1.5 d_S best on both; the
+  // curvature bias of a linear fit to exp(-z/lambda) over +-L is about +(L/lambda)^2/10, 1.6 % at
+  // the paper's lambda = 3.8 d_S.
+  double smoothing_half_length = 1.5;
   // The shear rate the table never goes below, as a fraction of its largest value: the creep
   // zone's rate is not zero, and a zero would switch diffusion off there.
   double shear_rate_floor_fraction = 1e-4;
