@@ -21,10 +21,13 @@ double start_S(double d_S, double R) { return continuum::default_shear_segregati
 double start_S_T(double d_S, double R) { return continuum::default_shear_segregation(d_S, R); }
 double start_kappa(double, double R) { return continuum::jing_f_k(R) / continuum::jing_f_g(R); }
 double start_alpha(double, double) { return 0.2; }
+// The temperature part of a two-term law starts neutral: the data decide its sign.
+double start_zero(double, double) { return 0.0; }
 
 const LawParameter S{"S", "d_S", ParameterDomain::positive, start_S};
 const LawParameter S_T{"S_T", "1", ParameterDomain::any, start_S_T};
 const LawParameter kappa{"kappa", "1", ParameterDomain::positive, start_kappa};
+const LawParameter S_T_second{"S_T", "1", ParameterDomain::any, start_zero};
 const LawParameter alpha{"alpha", "1", ParameterDomain::unit_interval, start_alpha};
 
 Json term(const char* name, std::initializer_list<std::pair<const char*, double>> values) {
@@ -55,6 +58,16 @@ const std::vector<SegregationLaw> law_table = {
      [](const double* p, Json& seg, Json& f) {
        seg.push_back(term("temperature", {{"S_T", p[0]}}));
        f["asymmetry"] = {{"alpha", p[1]}};
+     }},
+    {"shear_rate_temperature",
+     "q = S gdot + S_T sqrt(T); S_T < 0 sends large grains down where the flow is slow but agitated", {S, S_T_second},
+     true, false,
+     [](const double* p, const LocalState& s) {
+       return shear_rate_segregation(p[0], s.gdot) + temperature_segregation(p[1], s.T);
+     },
+     [](const double* p, Json& seg, Json&) {
+       seg.push_back(term("shear_rate", {{"S", p[0]}}));
+       seg.push_back(term("temperature", {{"S_T", p[1]}}));
      }},
     {"kinematic", "q = S (gdot + kappa l_p dgdot/dz) (Jing et al. 2021; inverse near the bottom)", {S, kappa},
      false, true,

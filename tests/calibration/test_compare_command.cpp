@@ -317,7 +317,7 @@ TEST_F(CompareTinyRun, CompareReproducesTheRunsComparison) {
   const std::size_t n = mine.read_doubles("/comparison/z").size();
   const std::size_t records = dem_c.size() / n;
   const std::size_t from = static_cast<std::size_t>(summary["fit_records"].get<long>()) - 1;
-  ASSERT_EQ(summary["laws"].size(), 6u);
+  ASSERT_EQ(summary["laws"].size(), 7u);
   for (const auto& [law, scores] : summary["laws"].items()) {
     const std::string base = "/comparison/candidates/" + law;
     const auto c = mine.read_doubles(base + "/c");

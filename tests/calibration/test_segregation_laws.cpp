@@ -34,7 +34,7 @@ std::vector<SegregationSample> synthetic_samples(const SegregationLaw& law, cons
 }
 
 TEST(SegregationLaws, TableNamesAreFoundAndUnknownOnesGetAHint) {
-  EXPECT_EQ(segregation_laws().size(), 6u);
+  EXPECT_EQ(segregation_laws().size(), 7u);
   EXPECT_STREQ(find_segregation_law("kinematic", "/x").name, "kinematic");
   try {
     find_segregation_law("kinematik", "/calibration/laws/0");
@@ -59,7 +59,7 @@ TEST(LocalRegression, RecoversKinematicAsymmetricParametersAndRanksItFirst) {
   const std::vector<double> truth{0.1, 0.3, 0.3};
   const auto samples = synthetic_samples(truth_law, truth, 1e-3, 1000, 1);
   const auto fits = fit_local_laws(samples, 1.0, 1.5);
-  ASSERT_EQ(fits.size(), 6u);
+  ASSERT_EQ(fits.size(), 7u);
   const LocalLawFit* best = nullptr;
   for (const auto& f : fits)
     if (f.fit.identifiable && f.delta_aic == 0.0) best = &f;
@@ -68,8 +68,9 @@ TEST(LocalRegression, RecoversKinematicAsymmetricParametersAndRanksItFirst) {
   for (std::size_t k = 0; k < 3; ++k)
     EXPECT_NEAR(best->fit.parameters[k].value, truth[k], 3 * best->fit.parameters[k].standard_error)
         << best->fit.parameters[k].name;
-  for (const auto& f : fits)
+  for (const auto& f : fits) {
     if (f.law == "shear_rate") EXPECT_GT(f.delta_aic, 10.0);
+  }
 }
 
 TEST(LocalRegression, TemperatureLawIsRecoveredWithItsSign) {
@@ -78,6 +79,24 @@ TEST(LocalRegression, TemperatureLawIsRecoveredWithItsSign) {
   const FitResult fit = fit_local_segregation(samples, law, 1.0, 1.5);
   ASSERT_TRUE(fit.identifiable) << fit.reason;
   EXPECT_NEAR(fit.value("S_T"), -0.4, 3 * fit.error("S_T"));
+}
+
+TEST(LocalRegression, TwoTermLawRecoversANegativeTemperaturePart) {
+  // q = S gdot + S_T sqrt(T) with S_T < 0: large grains pushed down where the flow is agitated
+  // but slow. sqrt(T) ~ gdot^0.8 here, so the two parts are far from collinear only over the
+  // decades of gdot the synthetic bed spans; both must still come back within 3 errors.
+  const auto& law = find_segregation_law("shear_rate_temperature", "/");
+  const std::vector<double> truth{0.2, -0.05};
+  const FitResult fit = fit_local_segregation(synthetic_samples(law, truth, 1e-3, 1000, 5), law, 1.0, 1.5);
+  ASSERT_TRUE(fit.identifiable) << fit.reason;
+  EXPECT_NEAR(fit.value("S"), truth[0], 3 * fit.error("S"));
+  EXPECT_NEAR(fit.value("S_T"), truth[1], 3 * fit.error("S_T"));
+  EXPECT_LT(fit.value("S_T"), 0.0);
+  const Json terms = law_continuum_terms(law, {fit.value("S"), fit.value("S_T")});
+  ASSERT_EQ(terms["segregation"].size(), 2u);
+  EXPECT_EQ(terms["segregation"][0]["term"], "shear_rate");
+  EXPECT_EQ(terms["segregation"][1]["term"], "temperature");
+  EXPECT_DOUBLE_EQ(terms["segregation"][1]["S_T"].get<double>(), fit.value("S_T"));
 }
 
 TEST(LocalRegression, NoShearMeansNoShearRateLaw) {
