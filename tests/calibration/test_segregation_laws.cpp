@@ -69,7 +69,9 @@ TEST(LocalRegression, RecoversKinematicAsymmetricParametersAndRanksItFirst) {
     EXPECT_NEAR(best->fit.parameters[k].value, truth[k], 3 * best->fit.parameters[k].standard_error)
         << best->fit.parameters[k].name;
   for (const auto& f : fits) {
-    if (f.law == "shear_rate") EXPECT_GT(f.delta_aic, 10.0);
+    if (f.law == "shear_rate") {
+      EXPECT_GT(f.delta_aic, 10.0);
+    }
   }
 }
 

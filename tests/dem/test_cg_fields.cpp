@@ -125,8 +125,11 @@ TEST(CgFields, StaticStressBalancesTheWeightAndItsVirial) {
   }
   EXPECT_GT(checked, 500);
   // Inside a column every particle touches two neighbours.
-  for (std::size_t k = 0; k < grid.bins; ++k)
-    if (grid.centre(k) > 3.5 && grid.centre(k) < n - 2.5) EXPECT_NEAR(profile[CgField::Z_S][k], 2.0, 1e-9);
+  for (std::size_t k = 0; k < grid.bins; ++k) {
+    if (grid.centre(k) > 3.5 && grid.centre(k) < n - 2.5) {
+      EXPECT_NEAR(profile[CgField::Z_S][k], 2.0, 1e-9);
+    }
+  }
 }
 
 TEST(CgFields, UniformRandomPackingGivesItsSolidFractionWithinNoise) {
@@ -236,7 +239,9 @@ TEST(CgFields, EmptyBinsHoldZerosAndOnlyRequestedFieldsAreComputed) {
     ASSERT_EQ(v.size(), grid.bins) << info.name;
     for (std::size_t k = 0; k < grid.bins; ++k) {
       EXPECT_TRUE(std::isfinite(v[k])) << info.name << " bin " << k;
-      if (grid.centre(k) > 13.0) EXPECT_EQ(v[k], 0.0) << info.name << " bin " << k;
+      if (grid.centre(k) > 13.0) {
+        EXPECT_EQ(v[k], 0.0) << info.name << " bin " << k;
+      }
     }
   }
   // A contact naming a particle far outside the frame would be read if contacts were visited.
