@@ -78,4 +78,9 @@ g1, g2, l1, l2 = (float(v) for v in sys.argv[1:])
 if not math.isnan(l1):
     print("ratio granseg/LAMMPS: 1 worker %.2f (target >= 1.5), 2 workers %.2f" % (g1 / l1, g2 / l2))
 print("granseg at 2 threads: %.1f M (target >= 25 M)" % g2)
+# The 25 M target was set when LAMMPS ran this scene at 7.9 M on 1 rank on this machine, i.e.
+# 25 / 7.9 = 3.16 times the 1-rank anchor. The host's speed drifts by tens of per cent between
+# runs, so the same target is also printed against the anchor measured in this run.
+if not math.isnan(l1):
+    print("granseg at 2 threads / LAMMPS 1 rank: %.2f (the 25 M target is 3.16 at the issue's 7.9 M anchor)" % (g2 / l1))
 PY
