@@ -27,10 +27,12 @@ struct KinematicsFitSettings {
   // Half-width (in d_S, converted to bins of the profile) of the local linear regression that
   // smooths dv_x/dz. The kinematic segregation term reads the table's gradient, the second
   // derivative of v_x: at the old +-0.5 d_S its noise in the creep zone had either sign and the
-  // inverse fit settled on a tiny kappa. A scan of 0.5, 1, 1.5 and 2.25 d_S on the paper mixture
-  // and the default case (bench/pipeline/results/accuracy.md) put 1.5 d_S best on both; the
-  // curvature bias of a linear fit to exp(-z/lambda) over +-L is about +(L/lambda)^2/10, 1.6 % at
-  // the paper's lambda = 3.8 d_S.
+  // inverse fit settled on a tiny kappa. In a scan from 0.5 to 3 d_S on the paper mixture and the
+  // default case (bench/pipeline/results/accuracy.md), 1.5 d_S cut the held-out SI-change error
+  // of the best law on both files (1.57 -> 0.53, 0.78 -> 0.25) and raised the default case's
+  // skill (-0.15 -> 0.13), at a small loss on the paper's (0.45 -> 0.42); wider widths cost more
+  // skill. The curvature bias of a linear fit to exp(-z/lambda) over +-L is about
+  // +(L/lambda)^2/10, 1.6 % at the paper's lambda = 3.8 d_S.
   double smoothing_half_length = 1.5;
   // The shear rate the table never goes below, as a fraction of its largest value: the creep
   // zone's rate is not zero, and a zero would switch diffusion off there.

@@ -115,7 +115,7 @@ TEST(KinematicsFit, SmoothingWidthIsALengthNotABinCount) {
 }
 
 TEST(KinematicsFit, ShearRateGradientIsSmoothEnoughForTheKinematicTerm) {
-  // Noise of 0.3 % of the slip velocity, as in a 50-record DEM average: the gradient of the
+  // White noise of 0.3 % of the slip velocity on every bin: the gradient of the
   // default table stays within 15 % of the shear band's mean |dgdot/dz|, the old +-0.5 d_S
   // smoothing does not.
   KinematicsFitSettings narrow;
