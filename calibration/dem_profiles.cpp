@@ -51,10 +51,11 @@ double crossing(const std::string& path, const std::vector<double>& z, const std
   throw InputError(path + ": /observables/profiles/phi never reaches " + format_number(level) + ": no bed found");
 }
 
-// D per bin from var(dz) = 2 D tau + b over the lags, with each species' mean displacement (its
-// drift) removed before pooling.
-DiffusionProfile diffusion_from_sums(const H5File& file, double z_offset, double fit_end_time) {
-  DiffusionProfile out;
+}  // namespace
+
+DisplacementSums read_displacement_sums(const std::string& dem_path, double fit_end_time) {
+  DisplacementSums out;
+  const H5File file = H5File::open_read(dem_path);
   const std::string base = "/observables/displacements";
   if (!file.exists(base + "/count/value")) return out;
   const auto z = file.read_doubles(base + "/z");
@@ -88,6 +89,26 @@ DiffusionProfile diffusion_from_sums(const H5File& file, double z_offset, double
   for (std::size_t k = 0; k < frame; ++k)
     if (!std::isfinite(n[k]) || !std::isfinite(s1[k]) || !std::isfinite(s2[k]))
       throw InputError(file.path() + ": " + base + ": the displacement sums hold non-finite values");
+  out.z = z;
+  out.lag_time = lag_time;
+  out.count = std::move(n);
+  out.sum_dz = std::move(s1);
+  out.sum_dz2 = std::move(s2);
+  out.records = used;
+  return out;
+}
+
+// D per bin from var(dz) = 2 D tau + b over the lags, with each species' mean displacement (its
+// drift) removed before pooling.
+DiffusionProfile diffusion_from_sums(const DisplacementSums& sums, double z_offset) {
+  DiffusionProfile out;
+  if (sums.empty()) return out;
+  const std::vector<double>& z = sums.z;
+  const std::vector<double>& lag_time = sums.lag_time;
+  const std::vector<double>& n = sums.count;
+  const std::vector<double>& s1 = sums.sum_dz;
+  const std::vector<double>& s2 = sums.sum_dz2;
+  const std::size_t L = lag_time.size(), nz = z.size();
   const std::size_t min_samples = 30;
   for (std::size_t b = 0; b < nz; ++b) {
     std::vector<double> X, y;
@@ -132,8 +153,6 @@ DiffusionProfile diffusion_from_sums(const H5File& file, double z_offset, double
   }
   return out;
 }
-
-}  // namespace
 
 bool is_hdf5_file(const std::string& path) {
   static const char signature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
@@ -253,8 +272,7 @@ BedData load_bed_data(const std::string& dem_path, const BedScene& scene, double
                        std::to_string(i / count) + " lies outside [0, 1]");
 
   const double fit_end = bed.times.front() + fit_fraction * (bed.times.back() - bed.times.front());
-  const H5File file = H5File::open_read(dem_path);
-  bed.diffusion = diffusion_from_sums(file, z_lo, fit_end);
+  bed.diffusion = diffusion_from_sums(read_displacement_sums(dem_path, fit_end), z_lo);
 
   std::ostringstream data;
   data.precision(17);

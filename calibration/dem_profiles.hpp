@@ -42,7 +42,7 @@ struct BedScene {
 BedScene bed_scene(const dem::SceneConfig& scene);
 
 struct BedData {
-  std::string source;     // the DEM file
+  std::string source;     // the DEM file (an ensemble: the files, joined by ", ")
   double z_offset = 0.0;  // continuum z = DEM z - z_offset
   double H = 0.0;
   double R = 1.5, d_S = 1.0, U = 2.0;
@@ -54,9 +54,27 @@ struct BedData {
   // (continuum z); empty when the file holds no displacement sums written by the fit window's end.
   DiffusionProfile diffusion;
   std::string data_hash;  // of the profile data used
+  // The seeds of the realisations averaged, in order, when the data is an ensemble mean of two or
+  // more DEM files (bed_ensemble.hpp); empty for one file (its stored case holds its seed).
+  std::vector<std::uint64_t> seeds;
   std::size_t records() const { return times.size(); }
   std::size_t bins() const { return z.size(); }
 };
+
+// The displacement sums a DEM file stores, added over the records written by `fit_end_time`
+// (DEM coordinates, [species][lag][z] with species 0 = small, 1 = large). Kept apart from the fit
+// so that realisations of one case can add their sums before D is formed (bed_ensemble.hpp).
+struct DisplacementSums {
+  std::vector<double> z;         // displacement bin centres, DEM coordinates
+  std::vector<double> lag_time;
+  std::vector<double> count, sum_dz, sum_dz2;
+  std::size_t records = 0;       // sum records added; 0: none (no sums, or none by fit_end_time)
+  bool empty() const { return records == 0; }
+};
+DisplacementSums read_displacement_sums(const std::string& dem_path, double fit_end_time);
+// D per bin from var(dz) = 2 D tau + b over the lags (the DEM bins shifted by -z_offset); an
+// empty profile for empty sums.
+DiffusionProfile diffusion_from_sums(const DisplacementSums& sums, double z_offset);
 
 // `fit_fraction`: the diffusion uses the displacement sums up to the end of the fit window (the
 // first fit_fraction of the profile time span), as the other fits do.

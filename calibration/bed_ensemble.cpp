@@ -1,0 +1,201 @@
+#include "calibration/bed_ensemble.hpp"
+
+#include "common/errors.hpp"
+#include "common/provenance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ostream>
+
+namespace granseg::calibration {
+
+namespace {
+
+bool close_relative(double a, double b, double tolerance) {
+  return std::abs(a - b) <= tolerance * std::max(std::abs(a), std::abs(b));
+}
+
+std::string value_at(const Json& doc, const std::string& pointer) {
+  const Json::json_pointer p(pointer);
+  return doc.contains(p) ? doc.at(p).dump() : std::string("(absent)");
+}
+
+// The members must be realisations of one case: the first JSON pointer at which a member's
+// reduced case differs from the first member's is the error.
+void require_same_case(const std::vector<std::string>& paths, const std::vector<StoredDemCase>& stored) {
+  const Json reference = case_without_realisation_keys(stored.front().resolved);
+  for (std::size_t m = 1; m < paths.size(); ++m) {
+    const Json mine = case_without_realisation_keys(stored[m].resolved);
+    const Json patch = Json::diff(reference, mine);
+    if (patch.empty()) continue;
+    const std::string pointer = patch.front()["path"].get<std::string>();
+    throw InputError(paths[m] + ": /parameters/case" + pointer + " = " + value_at(mine, pointer) + ", but " +
+                     paths.front() + " has " + value_at(reference, pointer) +
+                     ": the realisations of an ensemble must be the same case but for the seed");
+  }
+}
+
+// The records all members share; their times must agree record by record.
+std::size_t common_records(const std::vector<std::string>& paths, const std::vector<BedData>& members,
+                           std::ostream* log) {
+  std::size_t common = members.front().records(), shortest = 0, longest = 0;
+  for (std::size_t m = 1; m < members.size(); ++m) {
+    if (members[m].records() < common) {
+      common = members[m].records();
+      shortest = m;
+    }
+    if (members[m].records() > members[longest].records()) longest = m;
+  }
+  for (std::size_t m = 1; m < members.size(); ++m)
+    for (std::size_t k = 0; k < common; ++k)
+      if (!close_relative(members[m].times[k], members.front().times[k], 1e-9))
+        throw InputError(paths[m] + ": /observables/profiles/phi/time[" + std::to_string(k) + "] = " +
+                         format_number(members[m].times[k]) + ", but " + paths.front() + " has " +
+                         format_number(members.front().times[k]) +
+                         ": the realisations of an ensemble must write their profiles at the same times");
+  if (common < 3)
+    throw InputError(paths[shortest] + ": " + std::to_string(common) +
+                     " profile records; an ensemble needs at least 3 records common to every file");
+  if (log && members[longest].records() > common)
+    *log << "granseg: note: " << paths[longest] << " has " << members[longest].records() << " profile records, "
+         << paths[shortest] << " only " << common << ": the ensemble uses the first " << common
+         << " records of every file (t <= " << format_number(members.front().times[common - 1], 6) << ")\n";
+  return common;
+}
+
+// Member m's field at record k on the first member's z grid (continuum coordinates).
+std::vector<double> row_on(const BedData& member, const std::vector<double>& field, std::size_t k,
+                           const std::vector<double>& z) {
+  const std::size_t nb = member.bins();
+  const std::vector<double> row(field.begin() + static_cast<std::ptrdiff_t>(k * nb),
+                                field.begin() + static_cast<std::ptrdiff_t>((k + 1) * nb));
+  std::vector<double> out;
+  out.reserve(z.size());
+  for (double zz : z) out.push_back(interpolate_clamped(member.z, row, zz));
+  return out;
+}
+
+// The members' displacement sums of the ensemble's fit window added bin by bin, in the first
+// member's continuum coordinates. Every member has sums or none has (the same case writes the same
+// records); lags must agree, and bins must sit at the same continuum heights within half a bin.
+DiffusionProfile pooled_diffusion(const std::vector<std::string>& paths, const std::vector<BedData>& members,
+                                  double fit_end_time) {
+  std::vector<DisplacementSums> sums;
+  for (const auto& path : paths) sums.push_back(read_displacement_sums(path, fit_end_time));
+  const DisplacementSums& first = sums.front();
+  const std::string where = "/observables/displacements";
+  for (std::size_t m = 1; m < sums.size(); ++m)
+    if (sums[m].empty() != first.empty())
+      throw InputError((first.empty() ? paths[m] : paths.front()) + ": " + where + " holds sums written by t = " +
+                       format_number(fit_end_time, 6) + ", but " + (first.empty() ? paths.front() : paths[m]) +
+                       " holds none: the realisations do not sample the same displacements");
+  if (first.empty()) return {};
+  DisplacementSums pooled = first;
+  const std::size_t nz = first.z.size();
+  // Half the displacement bin: the bed edges of two realisations differ by a fraction of a profile
+  // bin, far less; a shift of half a displacement bin would pool different depths.
+  const double tolerance = 0.5 * (nz > 1 ? first.z[1] - first.z[0] : members.front().d_S);
+  for (std::size_t m = 1; m < sums.size(); ++m) {
+    const DisplacementSums& s = sums[m];
+    bool same_lags = s.lag_time.size() == first.lag_time.size();
+    for (std::size_t l = 0; same_lags && l < s.lag_time.size(); ++l)
+      same_lags = close_relative(s.lag_time[l], first.lag_time[l], 1e-9);
+    if (!same_lags)
+      throw InputError(paths[m] + ": " + where + "/lag_time differs from " + paths.front() + "'s");
+    if (s.z.size() != nz)
+      throw InputError(paths[m] + ": " + where + "/z has " + std::to_string(s.z.size()) + " bins, " + paths.front() +
+                       " has " + std::to_string(nz));
+    for (std::size_t b = 0; b < nz; ++b) {
+      const double here = s.z[b] - members[m].z_offset, there = first.z[b] - members.front().z_offset;
+      if (!(std::abs(here - there) <= tolerance))
+        throw InputError(paths[m] + ": " + where + "/z[" + std::to_string(b) + "] lies at " + format_number(here, 6) +
+                         " above the bed, in " + paths.front() + " at " + format_number(there, 6) +
+                         ": the displacement bins differ by more than half a bin");
+    }
+    for (std::size_t k = 0; k < pooled.count.size(); ++k) {
+      pooled.count[k] += s.count[k];
+      pooled.sum_dz[k] += s.sum_dz[k];
+      pooled.sum_dz2[k] += s.sum_dz2[k];
+    }
+    pooled.records += s.records;
+  }
+  return diffusion_from_sums(pooled, members.front().z_offset);
+}
+
+}  // namespace
+
+Json case_without_realisation_keys(const Json& resolved) {
+  Json out = Json::object();
+  if (resolved.contains("schema")) out["schema"] = resolved["schema"];
+  if (!resolved.contains("dem")) return out;
+  Json dem = resolved["dem"];
+  if (dem.is_object()) {
+    dem.erase("threads");
+    if (dem.contains("output") && dem["output"].is_object()) {
+      Json& output = dem["output"];
+      output.erase("progress");
+      for (const char* key : {"checkpoint", "lammps_dump"})
+        if (output.contains(key) && output[key].is_object()) {
+          output[key].erase("path");
+          if (output[key].empty()) output.erase(key);  // a block that held only a path held nothing
+        }
+      if (output.empty()) dem.erase("output");
+    }
+  }
+  out["dem"] = dem;
+  return out;
+}
+
+BedData load_bed_ensemble(const std::vector<std::string>& paths, const BedScene& scene, double bed_threshold,
+                          double fit_fraction, std::ostream* log) {
+  if (paths.empty()) throw InputError("no DEM file given");
+  if (paths.size() == 1) return load_bed_data(paths.front(), scene, bed_threshold, fit_fraction);
+
+  std::vector<StoredDemCase> stored;
+  for (const auto& path : paths) stored.push_back(read_stored_dem_case(path));
+  require_same_case(paths, stored);
+  std::vector<BedData> members;
+  for (const auto& path : paths) members.push_back(load_bed_data(path, scene, bed_threshold, fit_fraction));
+  const std::size_t records = common_records(paths, members, log);
+
+  // The first member's grid, bed edges and H: the averaged fields live on its z, and its H keeps
+  // the closure's bed (H, z_offset_in_dem) the one those fields describe. A mean H would differ
+  // by a fraction of a bin, below the profiles' resolution, and put the continuum's top cells
+  // where the fields are only clamped.
+  const BedData& first = members.front();
+  BedData out;
+  out.z_offset = first.z_offset;
+  out.H = first.H;
+  out.R = first.R;
+  out.d_S = first.d_S;
+  out.U = first.U;
+  out.z = first.z;
+  out.times.assign(first.times.begin(), first.times.begin() + static_cast<std::ptrdiff_t>(records));
+  const std::size_t nb = out.bins();
+  const double N = static_cast<double>(members.size());
+  for (auto field : {&BedData::c, &BedData::phi, &BedData::vx, &BedData::shear_rate, &BedData::T, &BedData::p,
+                     &BedData::I, &BedData::omega_L, &BedData::omega_S}) {
+    std::vector<double>& mean = out.*field;
+    mean.assign((first.*field).begin(), (first.*field).begin() + static_cast<std::ptrdiff_t>(records * nb));
+    for (std::size_t m = 1; m < members.size(); ++m)
+      for (std::size_t k = 0; k < records; ++k) {
+        const std::vector<double> row = row_on(members[m], members[m].*field, k, out.z);
+        for (std::size_t j = 0; j < nb; ++j) mean[k * nb + j] += row[j];
+      }
+    for (double& v : mean) v /= N;
+  }
+
+  const double fit_end = out.times.front() + fit_fraction * (out.times.back() - out.times.front());
+  out.diffusion = pooled_diffusion(paths, members, fit_end);
+
+  std::string hashes = "ensemble of " + std::to_string(members.size()) + ", records " + std::to_string(records) + ":";
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    out.source += (m ? ", " : "") + paths[m];
+    hashes += " " + members[m].data_hash;
+    out.seeds.push_back(stored[m].seed);
+  }
+  out.data_hash = hash_text(hashes);
+  return out;
+}
+
+}  // namespace granseg::calibration
