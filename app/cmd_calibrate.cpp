@@ -1,15 +1,18 @@
 // `granseg calibrate DATA... -o closure.json`: fitted closures from DEM data, written atomically.
-// DATA is either one granseg DEM output (recognised by its HDF5 signature, whatever its name) or
-// LAMMPS dump files (patterns allowed), never both. A thin layer over calibration/:
+// DATA is either granseg DEM outputs (recognised by their HDF5 signature, whatever their names)
+// or LAMMPS dump files (patterns allowed), never both. A thin layer over calibration/:
 //  - granseg HDF5: the bed pipeline of `granseg run` (calibration/bed_calibration.hpp): the scene
-//    (R, U) comes from the resolved case stored in the file, the report settings (fit_fraction,
-//    cells, tolerances, candidates) from its stored report block, or from --case CASE.json's, else
-//    the defaults. The closure equals the one `granseg run` writes for the same data.
+//    (R, U) comes from the resolved case stored in the (first) file, the report settings
+//    (fit_fraction, cells, tolerances, candidates) from its stored report block, or from --case
+//    CASE.json's, else the defaults. One file: the closure equals the one `granseg run` writes for
+//    the same data. Several files: realisations of one case (different seeds), fitted on their
+//    ensemble mean (calibration/bed_ensemble.hpp).
 //  - LAMMPS dumps: coarse-grain the frames (calibration/frame_calibration.hpp); --types says which
 //    atom types are small, large and wall.
 #include "app/commands.hpp"
 #include "app/run_pipeline.hpp"
 #include "calibration/bed_calibration.hpp"
+#include "calibration/bed_ensemble.hpp"
 #include "calibration/closure_file.hpp"
 #include "calibration/dem_profiles.hpp"
 #include "calibration/frame_calibration.hpp"
@@ -40,7 +43,7 @@ struct CalibrateOptions {
   std::vector<std::string> dump_only_given;  // LAMMPS-only options the user gave
 };
 
-void print_summary(std::size_t what, const char* unit, const std::string& output, const Json& closure) {
+void print_summary(std::size_t what, const std::string& unit, const std::string& output, const Json& closure) {
   const auto law = [&](const char* block) {
     const Json& b = closure[block];
     return b["law"].get<std::string>() + (b["quality"]["identifiable"].get<bool>()
@@ -51,7 +54,8 @@ void print_summary(std::size_t what, const char* unit, const std::string& output
             << law("segregation") << "\n  diffusion law " << law("diffusion") << "\n";
 }
 
-void calibrate_granseg_file(const CalibrateOptions& o, const std::string& path) {
+void calibrate_granseg_files(const CalibrateOptions& o, const std::vector<std::string>& paths) {
+  const std::string& path = paths.front();
   for (const auto& option : o.dump_only_given)
     throw InputError("calibrate: " + option + " applies to LAMMPS dumps; " + path +
                      " is a granseg DEM file, whose scene comes from the case it stores");
@@ -73,14 +77,19 @@ void calibrate_granseg_file(const CalibrateOptions& o, const std::string& path) 
     throw InputError(origin + ": " + e.what());
   }
   const calibration::BedData bed =
-      calibration::load_bed_data(path, calibration::bed_scene(stored.scene), settings.calibration.bed_threshold,
-                                 settings.calibration.fit_fraction);
+      calibration::load_bed_ensemble(paths, calibration::bed_scene(stored.scene), settings.calibration.bed_threshold,
+                                     settings.calibration.fit_fraction, &std::cerr);
   const calibration::Calibration cal = calibration::calibrate(bed, settings.calibration);
   // The settings are those `granseg run` records (the resolved report block), plus where the data came from.
   Json closure = calibration::closure_json(bed, cal, resolved_report);
-  closure["settings"]["data"] = Json::array({path});
+  closure["settings"]["data"] = paths;
+  if (paths.size() > 1) closure["settings"]["data_seeds"] = bed.seeds;
   calibration::write_closure_file(o.output, closure);
-  print_summary(bed.records(), "profile records", o.output, closure);
+  if (paths.size() > 1)
+    print_summary(paths.size(), "realisations (mean of " + std::to_string(bed.records()) + " profile records)", o.output,
+                  closure);
+  else
+    print_summary(bed.records(), "profile records", o.output, closure);
 }
 
 void calibrate_dumps(const CalibrateOptions& o, const std::vector<std::string>& paths) {
@@ -119,11 +128,18 @@ void run_calibrate(const CalibrateOptions& o) {
   for (const auto& p : paths)
     if (calibration::is_hdf5_file(p)) granseg_files.push_back(p);
   if (granseg_files.empty()) return calibrate_dumps(o, paths);
-  if (paths.size() > 1)
-    throw InputError("calibrate: " + granseg_files.front() + " is an HDF5 file: give exactly one granseg DEM file " +
-                     "(got " + std::to_string(paths.size()) + " data files; runs are not pooled, and LAMMPS dumps " +
-                     "cannot be mixed with granseg files)");
-  calibrate_granseg_file(o, granseg_files.front());
+  if (granseg_files.size() != paths.size()) {
+    std::string dump;
+    for (const auto& p : paths)
+      if (!calibration::is_hdf5_file(p)) {
+        dump = p;
+        break;
+      }
+    throw InputError("calibrate: " + granseg_files.front() + " is a granseg HDF5 file but " + dump +
+                     " is not: LAMMPS dumps cannot be mixed with granseg DEM files (give only .h5 realisations " +
+                     "of one case, or only dumps)");
+  }
+  calibrate_granseg_files(o, granseg_files);
 }
 
 }  // namespace
@@ -132,7 +148,8 @@ void add_calibrate_command(CLI::App& parent) {
   auto options = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = parent.add_subcommand("calibrate", "Fit closures (kinematics, diffusion, segregation laws) from DEM data");
   cmd->add_option("data", options->data,
-                  "one granseg DEM output (.h5, recognised by content), or LAMMPS dump files or patterns "
+                  "granseg DEM outputs (.h5, recognised by content; several: realisations of one case, fitted "
+                  "on their mean), or LAMMPS dump files or patterns "
                   "(dump custom: id type radius x y z vx vy vz)");
   cmd->add_option("-o,--output", options->output, "Closure file to write (JSON)");
   cmd->add_option("--case", options->case_path,

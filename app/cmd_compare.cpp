@@ -1,6 +1,7 @@
-// `granseg compare CASE.json closure.json DEM.h5 [-o comparison.h5] [--per-time]`: every
-// segregation law a closure file holds, run by the continuum from the DEM's own profiles, held
-// against that DEM output. A thin layer over calibration/ (dem_profiles, closure_predictions,
+// `granseg compare CASE.json closure.json DEM.h5 [DEM2.h5 ...] [-o comparison.h5] [--per-time]`:
+// every segregation law a closure file holds, run by the continuum from the DEM's own profiles,
+// held against that DEM output (several files: realisations of one case, against their ensemble
+// mean, calibration/bed_ensemble.hpp). A thin layer over calibration/ (dem_profiles, closure_predictions,
 // comparison); the same numbers as the comparison of `granseg run`.
 //
 // What each input supplies:
@@ -9,13 +10,15 @@
 //    block is optional; when given it must describe the DEM file's mixture and wall speed (R and
 //    U), so a case paired with the wrong DEM file is an input error. Other blocks are not read.
 //  - closure.json: the kinematic tables, the diffusion and every candidate law with its values.
-//  - DEM.h5 (a granseg DEM output): the profiles C_L(z, t), the scene (R, U from its stored case).
+//  - DEM.h5 (a granseg DEM output): the profiles C_L(z, t), the scene (R, U from its stored case);
+//    with several files each is checked against CASE, and the first's scene is used.
 // Prints one table line per law to stdout (--per-time adds RMS(t) for every DEM output time) and
 // writes comparison.h5 atomically (stamped with the case, its seed and provenance; the inputs
 // under /comparison/sources).
 #include "app/commands.hpp"
 #include "app/run_pipeline.hpp"
 #include "calibration/bed_calibration.hpp"
+#include "calibration/bed_ensemble.hpp"
 #include "calibration/closure_file.hpp"
 #include "calibration/closure_predictions.hpp"
 #include "calibration/comparison.hpp"
@@ -42,7 +45,7 @@ using namespace granseg::calibration;
 struct CompareOptions {
   std::string case_path;
   std::string closure_path;
-  std::string dem_path;
+  std::vector<std::string> dem_paths;
   std::string output = "comparison.h5";
   bool per_time = false;
 };
@@ -134,13 +137,17 @@ void run_compare(const CompareOptions& o) {
                               : pipeline::read_report_block(Json::object(), "/report", resolved_report);
   const fs::path target = checked_output(o.output);
   const Json closure = read_closure_file(o.closure_path);
-  const StoredDemCase stored = read_stored_dem_case(o.dem_path);
-  check_case_scene(doc, stored, o.dem_path);
+  std::vector<StoredDemCase> stored;
+  for (const auto& path : o.dem_paths) {
+    stored.push_back(read_stored_dem_case(path));
+    check_case_scene(doc, stored.back(), path);
+  }
   Json resolved = doc.resolved();
   if (!doc.has_block("report")) resolved["report"] = resolved_report;
 
   const BedCalibrationSettings& cs = settings.calibration;
-  const BedData bed = load_bed_data(o.dem_path, bed_scene(stored.scene), cs.bed_threshold, cs.fit_fraction);
+  const BedData bed =
+      load_bed_ensemble(o.dem_paths, bed_scene(stored.front().scene), cs.bed_threshold, cs.fit_fraction, &std::cerr);
   const ClosurePredictions preds = predictions_from_closure(closure, o.closure_path, bed, cs);
   const std::size_t fit_records = fit_window_records(bed.times, cs.fit_fraction);
   const bool same_data = closure["data_hash"].get<std::string>() == bed.data_hash;
@@ -154,11 +161,20 @@ void run_compare(const CompareOptions& o) {
               << "): the held-out records include fitted data\n";
   const Comparison cmp = compare_predictions(bed, preds.laws, fit_records);
 
+  // One file: its path, case hash and seed as before; an ensemble: the lists, in the files' order.
+  Json dem_paths = Json::array(), case_hashes = Json::array(), seeds = Json::array();
+  for (std::size_t m = 0; m < o.dem_paths.size(); ++m) {
+    dem_paths.push_back(o.dem_paths[m]);
+    case_hashes.push_back(stored[m].case_hash);
+    seeds.push_back(stored[m].seed);
+  }
+  const bool one = o.dem_paths.size() == 1;
   Json sources = {{"closure", o.closure_path},
                   {"closure_data_hash", closure["data_hash"]},
-                  {"dem", o.dem_path},
-                  {"dem_case_hash", stored.case_hash},
-                  {"dem_seed", stored.seed},
+                  {"dem", one ? dem_paths.front() : dem_paths},
+                  {"dem_case_hash", one ? case_hashes.front() : case_hashes},
+                  {"dem_seed", one ? seeds.front() : seeds},
+                  {"dem_realisations", o.dem_paths.size()},
                   {"dem_data_hash", bed.data_hash},
                   {"same_data", same_data},
                   {"candidates_from", preds.candidates_from},
@@ -180,7 +196,9 @@ void add_compare_command(CLI::App& parent) {
       ->required();
   cmd->add_option("closure", options->closure_path, "closure file (JSON) from granseg calibrate or granseg run")
       ->required();
-  cmd->add_option("dem", options->dem_path, "granseg DEM output (HDF5) with profiles")->required();
+  cmd->add_option("dem", options->dem_paths,
+                  "granseg DEM output (HDF5) with profiles; several: realisations of one case, compared as their mean")
+      ->required();
   cmd->add_option("-o,--output", options->output, "comparison file to write (HDF5; default comparison.h5)");
   cmd->add_flag("--per-time", options->per_time, "also print the RMS of every law at every DEM output time");
   cmd->callback([options] { run_compare(*options); });

@@ -281,7 +281,8 @@ TEST_F(CompareCommand, CalibrateRejectsBadGransegFiles) {
     plain.write("/x", std::vector<double>{1.0});
   }
   expect_input_error("calibrate plain.h5 -o closure.json", {"plain.h5", "not a granseg output"}, "closure.json");
-  expect_input_error("calibrate dem.h5 short.h5 -o closure.json", {"exactly one granseg DEM file"}, "closure.json");
+  // Several granseg files are an ensemble (test_bed_ensemble.cpp); each member is checked as one file is.
+  expect_input_error("calibrate dem.h5 short.h5 -o closure.json", {"short.h5", "2 profile records"}, "closure.json");
   expect_input_error("calibrate dem.h5 --types small=1,large=2 -o closure.json",
                      {"--types", "applies to LAMMPS dumps", "dem.h5"}, "closure.json");
   Json bad_case = synthetic_case(1.5);
