@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <ostream>
 
 namespace granseg::calibration {
@@ -75,9 +76,38 @@ std::vector<double> row_on(const BedData& member, const std::vector<double>& fie
   return out;
 }
 
-// The members' displacement sums of the ensemble's fit window added bin by bin, in the first
-// member's continuum coordinates. Every member has sums or none has (the same case writes the same
-// records); lags must agree, and bins must sit at the same continuum heights within half a bin.
+// A displacement grid's bin intervals in continuum coordinates. The DEM spans its displacement
+// bins from the bottom to the settled top plus headroom with round(height / bin_width) bins, so
+// two realisations' grids differ a little in spacing and often by a bin in count. Upper edges are
+// the next bin's lower edge, computed alike, so that identical grids give identical intervals.
+struct BinEdges {
+  std::vector<double> lower, upper;
+};
+BinEdges bin_edges(const std::vector<double>& z, double z_offset) {
+  const std::size_t n = z.size();
+  const double width = n > 1 ? z[1] - z[0] : 0.0;
+  BinEdges e;
+  for (std::size_t i = 0; i < n; ++i) e.lower.push_back(z[i] - z_offset - 0.5 * width);
+  for (std::size_t i = 0; i < n; ++i) e.upper.push_back(i + 1 < n ? e.lower[i + 1] : z[i] - z_offset + 0.5 * width);
+  return e;
+}
+
+// The share of member bin [a, b] that lies in target bin j, the target's end bins open-ended (the
+// DEM itself counts a start outside its bins in the nearest end bin). A bin without width (a grid
+// of one bin) goes wholly where its centre lies.
+double overlap_share(double a, double b, const BinEdges& target, std::size_t j) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double lo = j == 0 ? -inf : target.lower[j];
+  const double hi = j + 1 == target.lower.size() ? inf : target.upper[j];
+  if (!(b > a)) return a >= lo && a < hi ? 1.0 : 0.0;
+  return std::max(0.0, std::min(b, hi) - std::max(a, lo)) / (b - a);
+}
+
+// The members' displacement sums of the ensemble's fit window added bin by bin on the first
+// member's bins (continuum coordinates): each member bin's count and moments are split among the
+// first's bins by the overlap of the intervals, as if its starts were spread evenly over the bin
+// (identical grids: bin to bin). Every member has sums or none has (the same case writes the same
+// records); lags must agree, and the bin spacings within 25 % (the same bin_width).
 DiffusionProfile pooled_diffusion(const std::vector<std::string>& paths, const std::vector<BedData>& members,
                                   double fit_end_time) {
   std::vector<DisplacementSums> sums;
@@ -90,33 +120,32 @@ DiffusionProfile pooled_diffusion(const std::vector<std::string>& paths, const s
                        format_number(fit_end_time, 6) + ", but " + (first.empty() ? paths.front() : paths[m]) +
                        " holds none: the realisations do not sample the same displacements");
   if (first.empty()) return {};
+  const std::size_t nz = first.z.size(), L = first.lag_time.size();
+  const BinEdges target = bin_edges(first.z, members.front().z_offset);
+  const double spacing = nz > 1 ? first.z[1] - first.z[0] : 0.0;
   DisplacementSums pooled = first;
-  const std::size_t nz = first.z.size();
-  // Half the displacement bin: the bed edges of two realisations differ by a fraction of a profile
-  // bin, far less; a shift of half a displacement bin would pool different depths.
-  const double tolerance = 0.5 * (nz > 1 ? first.z[1] - first.z[0] : members.front().d_S);
   for (std::size_t m = 1; m < sums.size(); ++m) {
     const DisplacementSums& s = sums[m];
-    bool same_lags = s.lag_time.size() == first.lag_time.size();
-    for (std::size_t l = 0; same_lags && l < s.lag_time.size(); ++l)
-      same_lags = close_relative(s.lag_time[l], first.lag_time[l], 1e-9);
-    if (!same_lags)
-      throw InputError(paths[m] + ": " + where + "/lag_time differs from " + paths.front() + "'s");
-    if (s.z.size() != nz)
-      throw InputError(paths[m] + ": " + where + "/z has " + std::to_string(s.z.size()) + " bins, " + paths.front() +
-                       " has " + std::to_string(nz));
-    for (std::size_t b = 0; b < nz; ++b) {
-      const double here = s.z[b] - members[m].z_offset, there = first.z[b] - members.front().z_offset;
-      if (!(std::abs(here - there) <= tolerance))
-        throw InputError(paths[m] + ": " + where + "/z[" + std::to_string(b) + "] lies at " + format_number(here, 6) +
-                         " above the bed, in " + paths.front() + " at " + format_number(there, 6) +
-                         ": the displacement bins differ by more than half a bin");
-    }
-    for (std::size_t k = 0; k < pooled.count.size(); ++k) {
-      pooled.count[k] += s.count[k];
-      pooled.sum_dz[k] += s.sum_dz[k];
-      pooled.sum_dz2[k] += s.sum_dz2[k];
-    }
+    bool same_lags = s.lag_time.size() == L;
+    for (std::size_t l = 0; same_lags && l < L; ++l) same_lags = close_relative(s.lag_time[l], first.lag_time[l], 1e-9);
+    if (!same_lags) throw InputError(paths[m] + ": " + where + "/lag_time differs from " + paths.front() + "'s");
+    const std::size_t n = s.z.size();
+    const double own_spacing = n > 1 ? s.z[1] - s.z[0] : 0.0;
+    if (n > 1 && nz > 1 && std::abs(own_spacing - spacing) > 0.25 * spacing)
+      throw InputError(paths[m] + ": " + where + "/z: bins " + format_number(own_spacing, 6) + " apart, " +
+                       paths.front() + "'s " + format_number(spacing, 6) +
+                       ": the realisations bin their displacements differently");
+    const BinEdges own = bin_edges(s.z, members[m].z_offset);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < nz; ++j) {
+        const double share = overlap_share(own.lower[i], own.upper[i], target, j);
+        if (share == 0.0) continue;
+        for (std::size_t k = 0; k < 2 * L; ++k) {  // species x lag
+          pooled.count[k * nz + j] += share * s.count[k * n + i];
+          pooled.sum_dz[k * nz + j] += share * s.sum_dz[k * n + i];
+          pooled.sum_dz2[k * nz + j] += share * s.sum_dz2[k * n + i];
+        }
+      }
     pooled.records += s.records;
   }
   return diffusion_from_sums(pooled, members.front().z_offset);

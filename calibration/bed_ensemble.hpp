@@ -12,9 +12,12 @@
 //  - every [times][z] field is the mean over members on the FIRST member's z grid (continuum
 //    coordinates): the other members' bed edges differ by a fraction of a bin, so their rows are
 //    interpolated (interpolate_clamped) onto it. z_offset and H are the first member's too;
-//  - the diffusion comes from the members' displacement sums added bin by bin before D is formed
-//    (the same var(dz) fit as one file, on all displacements), so it is the profile one longer run
-//    would give, not an average of noisy per-run fits.
+//  - the diffusion comes from the members' displacement sums added before D is formed (the same
+//    var(dz) fit as one file, on all displacements), so it is the profile one longer run would
+//    give, not an average of noisy per-run fits. The DEM fits its displacement bins to each run's
+//    settled height, so realisations' bins differ slightly in spacing and count: a member's sums
+//    are split among the first member's bins by the overlap of the bin intervals (bin to bin when
+//    the grids agree).
 #include "calibration/dem_profiles.hpp"
 #include "common/json_input.hpp"
 
@@ -34,7 +37,7 @@ Json case_without_realisation_keys(const Json& resolved);
 // with `source` the paths joined by ", ", `data_hash` a hash over the members' data hashes in
 // order (and the records used), `seeds` the members' seeds. InputError (naming both files) for
 // members of different cases (with the first differing JSON pointer), times that disagree,
-// fewer than 3 common records, or displacement bins and lags that differ.
+// fewer than 3 common records, displacement lags that differ or bin spacings 25 % apart.
 BedData load_bed_ensemble(const std::vector<std::string>& paths, const BedScene& scene, double bed_threshold,
                           double fit_fraction, std::ostream* log = nullptr);
 
