@@ -5,9 +5,12 @@
 // into place only when everything succeeded. Every input (case blocks, plot script, interpreter)
 // is checked before the DEM starts, so bad input costs nothing and leaves nothing behind.
 // Ctrl-C (or SIGTERM) stops the DEM at its next chunk, or the pipeline at the next stage; the
-// command then fails and the temporary report folder is removed.
+// command then fails and the temporary report folder is removed. With report/realisations = N > 1
+// the DEM runs N times, seeds seed, seed + 1, ... (dem.h5, dem_2.h5, ...; each stores its own seed
+// in its resolved case), and the later stages use the ensemble mean (calibration/bed_ensemble.hpp).
 #include "app/commands.hpp"
 #include "app/run_pipeline.hpp"
+#include "calibration/bed_ensemble.hpp"
 #include "calibration/closure_file.hpp"
 #include "common/atomic_output.hpp"
 #include "common/case_document.hpp"
@@ -62,12 +65,12 @@ void write_text(const fs::path& path, const std::string& text) {
   if (!out) throw RunError(path.string() + ": cannot write");
 }
 
-// The DEM output this run just wrote: a problem with it is the run's failure (exit 3), not the
+// The DEM outputs this run just wrote: a problem with them is the run's failure (exit 3), not the
 // user's input, as it would be for `granseg calibrate` or `granseg compare`.
-BedData bed_of_own_run(const std::string& dem_path, const dem::SceneConfig& scene,
+BedData bed_of_own_run(const std::vector<std::string>& dem_paths, const dem::SceneConfig& scene,
                        const BedCalibrationSettings& settings) {
   try {
-    return load_bed_data(dem_path, bed_scene(scene), settings.bed_threshold, settings.fit_fraction);
+    return load_bed_ensemble(dem_paths, bed_scene(scene), settings.bed_threshold, settings.fit_fraction, &std::cerr);
   } catch (const InputError& e) {
     throw RunError(e.what());
   }
@@ -123,12 +126,29 @@ void run_pipeline(const RunOptions& options) {
   StageClock clock;
 
   clock.start("dem");
-  const DemStageReport dem = run_dem_stage(scene, dem_output, resolved, doc.seed(), dir / "dem.h5", &interrupt_flag());
+  DemStageReport dem;  // of the first realisation (the report's DEM line)
+  std::vector<std::string> dem_paths;
+  Json dem_names = Json::array(), dem_seeds = Json::array();
+  for (long r = 0; r < settings.realisations; ++r) {
+    const std::uint64_t seed = doc.seed() + static_cast<std::uint64_t>(r);
+    const std::string name = r == 0 ? "dem.h5" : "dem_" + std::to_string(r + 1) + ".h5";
+    Json member = resolved;
+    member["seed"] = seed;
+    if (settings.realisations > 1)
+      std::cerr << "granseg run: DEM realisation " << r + 1 << " of " << settings.realisations << " (seed " << seed
+                << ") -> " << name << "\n";
+    const DemStageReport report = run_dem_stage(scene, dem_output, member, seed, dir / name, &interrupt_flag());
+    if (r == 0) dem = report;
+    dem_paths.push_back((dir / name).string());
+    dem_names.push_back(name);
+    dem_seeds.push_back(seed);
+    throw_if_interrupted("during the DEM stage; no report folder was written");
+  }
   clock.stop();
 
   throw_if_interrupted("after the DEM stage; no report folder was written");
   clock.start("calibrate");
-  const BedData bed = bed_of_own_run((dir / "dem.h5").string(), scene, settings.calibration);
+  const BedData bed = bed_of_own_run(dem_paths, scene, settings.calibration);
   const Calibration cal = calibrate(bed, settings.calibration);
   write_closure_file((dir / "closure.json").string(), closure_json(bed, cal, resolved["report"]));
   clock.stop();
@@ -148,7 +168,11 @@ void run_pipeline(const RunOptions& options) {
   clock.start("compare");
   const Comparison cmp = compare_predictions(bed, prediction_laws(cal), cal.fit_records);
   const std::string comparison_path = (dir / "comparison.h5").string();
-  write_comparison_h5(comparison_path, bed, cmp, cal.preferred, resolved, doc.seed());
+  // An ensemble's comparison names its DEM files and seeds (one run: its dem.h5 and the case's seed).
+  const Json sources = settings.realisations > 1
+                           ? Json{{"dem", dem_names}, {"dem_seed", dem_seeds}, {"dem_realisations", settings.realisations}}
+                           : Json::object();
+  write_comparison_h5(comparison_path, bed, cmp, cal.preferred, resolved, doc.seed(), sources);
   {
     H5File file = H5File::open_write(comparison_path);
     write_law_fits(file, cal.laws);

@@ -27,6 +27,10 @@ struct RunSettings {
   bool plots = true;
   std::string python = "/usr/bin/python3";
   std::string plot_script;       // empty: scripts/plot_report.py of the source tree
+  // `granseg run`: DEM realisations with seeds seed, seed + 1, ... (dem.h5, dem_2.h5, ...),
+  // calibrated and compared on their ensemble mean (calibration/bed_ensemble.hpp). calibrate and
+  // compare accept the key and ignore it: they take the files they are given.
+  long realisations = 1;
 };
 RunSettings parse_run_settings(const JsonReader& report);
 // The report block of a case (an absent block reads as {}), with its resolved form.

@@ -4,6 +4,7 @@
 #include "app/run_pipeline.hpp"
 #include "common/errors.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -38,6 +39,19 @@ Json law_scores_json(const LawComparison& law) {
   return scores;
 }
 
+// The seeds of an ensemble's realisations, "1, 2, 3".
+std::string seeds_text(const BedData& bed) {
+  std::string text;
+  for (std::size_t m = 0; m < bed.seeds.size(); ++m) text += (m ? ", " : "") + std::to_string(bed.seeds[m]);
+  return text;
+}
+
+// "" for one DEM run; "3 realisations (seeds 1, 2, 3); the first: " for an ensemble.
+std::string realisations_text(const BedData& bed) {
+  if (bed.seeds.size() < 2) return "";
+  return std::to_string(bed.seeds.size()) + " realisations (seeds " + seeds_text(bed) + "); the first: ";
+}
+
 }  // namespace
 
 RunSettings parse_run_settings(const JsonReader& report) {
@@ -46,6 +60,7 @@ RunSettings parse_run_settings(const JsonReader& report) {
   s.plots = report.boolean("plots", true);
   s.python = report.string("python", "/usr/bin/python3");
   s.plot_script = report.string("plot_script", "");
+  s.realisations = report.integer("realisations", 1, 1, 100);
   report.finish();
   return s;
 }
@@ -69,7 +84,7 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
   for (const auto& t : times) {
     std::string what;
     if (t.stage == "dem")
-      what = std::to_string(dem.flowing) + " flowing grains, settled in " + num(dem.settle.time) +
+      what = realisations_text(bed) + std::to_string(dem.flowing) + " flowing grains, settled in " + num(dem.settle.time) +
              " time units, sheared to t = " + num(dem.end_time) + " (dx = " + num(dem.end_time * bed.U) + " d_S), " +
              num(static_cast<double>(dem.particle_steps)) + " particle-steps on " + std::to_string(dem.threads) +
              " thread(s)";
@@ -85,7 +100,12 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
     md << "| " << t.stage << " | " << num(t.seconds, 3) << " | " << what << " |\n";
   }
 
-  md << "\n## Data\n\nBed: H = " << num(bed.H) << " d_S (DEM z = " << num(bed.z_offset)
+  md << "\n## Data\n\n";
+  if (bed.seeds.size() > 1)
+    md << "The mean of " << bed.seeds.size() << " DEM realisations of this case (`dem.h5`, `dem_2.h5`, ...; seeds "
+       << seeds_text(bed) << "), record by record on the first one's bed grid; the diffusion from their pooled "
+       << "displacement sums. ";
+  md << "Bed: H = " << num(bed.H) << " d_S (DEM z = " << num(bed.z_offset)
      << " is z = 0 here), R = " << num(bed.R) << ", U = " << num(bed.U) << ". " << bed.records()
      << " DEM profile records from t = " << num(bed.times.front()) << " to " << num(bed.times.back())
      << ". Fit window: records 0.." << cal.fit_records - 1 << " (t <= " << num(cal.fit_end_time)
@@ -156,7 +176,7 @@ Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& 
     for (const auto& cand : cal.candidates)
       if (cand.name == law.name) laws[law.name]["fit"] = cand.fit.to_json();
   }
-  return {{"stage_seconds", stages},
+  Json out = {{"stage_seconds", stages},
           {"bed", {{"H", bed.H}, {"records", bed.records()}, {"t_start", bed.times.front()}, {"t_end", bed.times.back()}}},
           {"fit_records", cal.fit_records},
           {"fit_end_time", cal.fit_end_time},
@@ -168,7 +188,10 @@ Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& 
                          {"from_default", cal.diffusion_from_default}}},
           {"kinematics", {{"velocity", cal.kinematics.velocity.to_json()},
                           {"temperature_law", cal.kinematics.temperature_law.to_json()}}},
-          {"laws", laws}};
+          {"laws", laws},
+          {"realisations", std::max<std::size_t>(1, bed.seeds.size())}};
+  if (bed.seeds.size() > 1) out["dem_seeds"] = bed.seeds;
+  return out;
 }
 
 }  // namespace granseg::app::pipeline

@@ -6,7 +6,9 @@
 //  - a member whose bed starts a fraction of a bin higher is interpolated onto the first's grid;
 //  - members of different cases, disagreeing times or displacement bins are refused; a shorter
 //    member cuts the ensemble to the common records, with one line on the log;
-//  - the commands take several files: seeds and paths in their outputs, dumps not mixed in.
+//  - the commands take several files: seeds and paths in their outputs, dumps not mixed in;
+//  - `granseg run` with report/realisations = 2 runs seeds 7 and 8 and writes the closure that
+//    `granseg calibrate` on its two DEM files writes (one extra tiny DEM pair, a few seconds).
 #include "calibration/bed_ensemble.hpp"
 #include "calibration/closure_file.hpp"
 #include "common/errors.hpp"
@@ -19,8 +21,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace granseg::calibration {
@@ -33,7 +37,7 @@ namespace fs = std::filesystem;
 // z_lo = 0.25 + 0.5 * 0.3 / edge_phi (0.5 for edge_phi = 0.6), the top at 10.5.
 // C_L = offset + slope_k (z - 5) / 10 in bed coordinates z = z_DEM - z_lo, slope_k = -0.8 + 0.05 k
 // at t_k = time_scale * k. vx = 1 + 0.1 z. Displacement sums as in test_heldout_scores.cpp:
-// 4 bins (DEM centres 1.75 + 2.5 b + disp_shift), lags 1, 2, 4, var(dz) = 2 D tau + k tau^2.
+// 4 bins (DEM centres 1.75 + 2.5 b by default), lags 1, 2, 4, var(dz) = 2 D tau + k tau^2.
 constexpr std::size_t bins = 24, lags = 3, disp_bins = 4;
 constexpr double curvature = 2e-4;
 double measured(double D) { return D + curvature * 18.0 / 7.0; }  // the straight-line fit's D over tau = 1, 2, 4
@@ -49,7 +53,9 @@ struct Member {
   double D = 0.01;
   double count = 200.0;
   std::vector<double> sum_times = {5.0};
-  double disp_shift = 0.0;
+  double disp_shift = 0.0;   // displacement bins moved up by this (DEM coordinates)
+  double disp_width = 2.5;   // their spacing (centres 0.5 + disp_width (b + 1/2) + disp_shift)
+  std::vector<double> lag_times = {1.0, 2.0, 4.0};
 };
 
 double z_lo_of(const Member& m) { return 0.25 + 0.5 * 0.3 / m.edge_phi; }
@@ -93,9 +99,10 @@ void write_member(const fs::path& path, const Member& m) {
   field("omega_S", [](std::size_t, std::size_t, double) { return 0.0; });
   const std::string base = "/observables/displacements";
   std::vector<double> dz;
-  for (std::size_t b = 0; b < disp_bins; ++b) dz.push_back(1.75 + 2.5 * static_cast<double>(b) + m.disp_shift);
+  for (std::size_t b = 0; b < disp_bins; ++b)
+    dz.push_back(0.5 + m.disp_width * (static_cast<double>(b) + 0.5) + m.disp_shift);
   f.write(base + "/z", dz);
-  const std::vector<double> tau = {1.0, 2.0, 4.0};
+  const std::vector<double>& tau = m.lag_times;
   f.write(base + "/lag_time", tau);
   std::vector<double> count, s1, s2;
   for (std::size_t r = 0; r < m.sum_times.size(); ++r)
@@ -279,14 +286,47 @@ TEST_F(BedEnsemble, TimesThatDisagreeAreRefusedAndAShorterRunCutsTheEnsemble) {
   EXPECT_NE(refusal({a, member("e.h5", three)}).find("2 profile records"), std::string::npos);
 }
 
-TEST_F(BedEnsemble, DisplacementBinsThatDifferAreRefused) {
+// Realisations' displacement grids differ (the DEM fits them to each settled bed): a member's
+// bin sums are split among the first's bins by overlap, the end bins open-ended. With the same
+// var(dz) law in each member bin, a pooled bin's D is the count-weighted mean of the D's put in it.
+TEST_F(BedEnsemble, DisplacementSumsOfShiftedBinsAreSplitByOverlap) {
+  const std::string a = member("a.h5", {});  // D = 0.01, 200 per species and lag in each bin
   Member moved;
-  moved.disp_shift = 1.5;  // more than half of the 2.5 bin
+  moved.D = 0.03;
+  const auto expect_pooled = [&](const BedData& pooled, const std::vector<double>& other_counts, const char* what) {
+    ASSERT_EQ(pooled.diffusion.z.size(), disp_bins) << what;
+    for (std::size_t b = 0; b < disp_bins; ++b) {
+      const double n = 200.0 + other_counts[b];
+      EXPECT_NEAR(pooled.diffusion.D[b], measured((200.0 * 0.01 + other_counts[b] * 0.03) / n), 1e-10) << what << b;
+      // 2 species x 3 lags, each lag's total truncated to whole samples
+      EXPECT_NEAR(static_cast<double>(pooled.diffusion.samples[b]), 6 * n, 3.0) << what << b;
+    }
+  };
+  // A whole bin up: member bin b fills bin b + 1; its top two bins both land in the open top bin.
+  moved.disp_shift = 2.5;
+  expect_pooled(ensemble({a, member("whole.h5", moved)}), {0.0, 200.0, 200.0, 400.0}, "whole bin ");
+  // Half a bin up: each member bin is shared half and half by two bins, its top bin all in the last.
+  moved.disp_shift = 1.25;
+  expect_pooled(ensemble({a, member("half.h5", moved)}), {100.0, 200.0, 200.0, 300.0}, "half bin ");
+  // A grid 2.4 apart (bins [0, 2.4], [2.4, 4.8], ... above the bed bottom, against [0, 2.5], ...):
+  // bin 0 all in bin 0, bin 1 0.1 / 2.4 in bin 0 and 2.3 / 2.4 in bin 1, and so on.
+  moved.disp_shift = 0.0;
+  moved.disp_width = 2.4;
+  const double w = 200.0 / 2.4;
+  expect_pooled(ensemble({a, member("coarse.h5", moved)}), {2.5 * w, 2.5 * w, 2.5 * w, 2.1 * w}, "coarser ");
+}
+
+TEST_F(BedEnsemble, DisplacementLagsOrSpacingsThatDifferAreRefused) {
   const std::string a = member("a.h5", {});
-  const std::string why = refusal({a, member("b.h5", moved)});
-  EXPECT_NE(why.find("/observables/displacements/z[0]"), std::string::npos) << why;
-  moved.disp_shift = 0.5;  // within half a bin: pooled
-  EXPECT_EQ(refusal({a, member("c.h5", moved)}), "");
+  Member lags;
+  lags.lag_times = {1.0, 2.0, 8.0};
+  const std::string why_lags = refusal({a, member("lags.h5", lags)});
+  EXPECT_NE(why_lags.find("/observables/displacements/lag_time"), std::string::npos) << why_lags;
+  Member wide;
+  wide.disp_width = 3.5;  // 40 % wider bins: another bin_width, not another settled height
+  const std::string why_wide = refusal({a, member("wide.h5", wide)});
+  EXPECT_NE(why_wide.find("/observables/displacements/z"), std::string::npos) << why_wide;
+  EXPECT_NE(why_wide.find("wide.h5"), std::string::npos) << why_wide;
 }
 
 // ---- the commands ----
@@ -351,6 +391,62 @@ TEST_F(BedEnsemble, CommandsOnTheTinyRunPairedWithItself) {
   EXPECT_EQ(sources["dem_realisations"], 2);
   EXPECT_TRUE(sources["same_data"].get<bool>());
   EXPECT_EQ(Json::parse(on_one.read_string("/comparison/sources"))["dem"], "a.h5");
+}
+
+// ---- granseg run with report/realisations ----
+
+TEST_F(BedEnsemble, RunRefusesABadRealisationCount) {
+  for (const Json& bad : {Json(0), Json(1.5), Json("2")}) {
+    Json c = testing::tiny_case();
+    c["report"]["realisations"] = bad;
+    std::ofstream(dir / "case.json") << c.dump(2);
+    const CliResult r = run_granseg(dir, "run case.json -o report");
+    EXPECT_EQ(r.status, 2) << bad << "\n" << r.err;
+    EXPECT_NE(r.err.find("/report/realisations"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "report"));
+  }
+}
+
+// Two tiny realisations: seeds 7 and 8 in dem.h5 and dem_2.h5 (each stores its own), and the
+// run's closure is the one `granseg calibrate` writes for the two files.
+TEST_F(BedEnsemble, RunWithTwoRealisationsCalibratesOnTheirMean) {
+  Json c = testing::tiny_case();
+  c["report"]["realisations"] = 2;
+  c["report"]["plots"] = false;
+  std::ofstream(dir / "case.json") << c.dump(2);
+  CliResult r = run_granseg(dir, "run case.json -o report --threads 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("DEM realisation 2 of 2 (seed 8)"), std::string::npos) << r.err;
+  for (const auto& [name, seed] : {std::pair<const char*, int>{"dem.h5", 7}, {"dem_2.h5", 8}}) {
+    const H5File f = H5File::open_read((dir / "report" / name).string());
+    EXPECT_EQ(f.read_ints("/parameters/seed").at(0), seed) << name;
+    const Json stored = read_stamped_case(f);
+    EXPECT_EQ(stored["seed"], seed) << name;
+    EXPECT_EQ(stored["report"]["realisations"], 2) << name;
+  }
+  const Json summary = read_json_file((dir / "report" / "summary.json").string());
+  EXPECT_EQ(summary["realisations"], 2);
+  EXPECT_EQ(summary["dem_seeds"], Json::array({7, 8}));
+  const Json sources =
+      Json::parse(H5File::open_read((dir / "report" / "comparison.h5").string()).read_string("/comparison/sources"));
+  EXPECT_EQ(sources["dem"], Json::array({"dem.h5", "dem_2.h5"}));
+  EXPECT_EQ(sources["dem_seed"], Json::array({7, 8}));
+
+  r = run_granseg(dir, "calibrate report/dem.h5 report/dem_2.h5 -o closure.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  Json mine = read_closure_file((dir / "closure.json").string());
+  Json run = read_closure_file((dir / "report" / "closure.json").string());
+  EXPECT_EQ(mine["settings"]["data_seeds"], Json::array({7, 8}));
+  mine["settings"].erase("data");
+  mine["settings"].erase("data_seeds");
+  mine.erase("provenance");
+  run.erase("provenance");
+  EXPECT_EQ(mine, run) << "calibrate on the two files and run with two realisations disagree";
+  // Not the first realisation alone.
+  const Json first = read_closure_file((dir / "report" / "closure.json").string());
+  r = run_granseg(dir, "calibrate report/dem.h5 -o single.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(read_closure_file((dir / "single.json").string())["data_hash"], first["data_hash"]);
 }
 
 }  // namespace
