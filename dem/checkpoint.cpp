@@ -227,6 +227,8 @@ Simulation Simulation::resume(const std::string& path, SceneConfig config) {
     // Another thread count changes the order of the force sums: the run continues correctly
     // but not bit-identically, so the list (history kept) is rebuilt with the new partition.
     list.rebuild(s, false, sim.threads_);
+  } else {
+    list.finish_partition(s.n_flowing);
   }
   return sim;
 }

@@ -132,76 +132,85 @@ void Simulation::reduce_pass_with(int t, bool kick, bool next_first_half) {
   std::int64_t first_bad = -1;
   double worst = pair_worst_[t];
   std::int64_t wa = pair_worst_i_[t], wb = pair_worst_j_[t];
-  const std::size_t rb = n * t / nt, re = n * (t + 1) / nt;
-  for (std::size_t cb = rb; cb < re; cb += side_wall_chunk) {
-    const std::size_t ce = std::min(re, cb + side_wall_chunk);
-    // The side-wall contacts of this chunk's grains, gathered into a block and run through the
-    // vectorised law; a grain off the wall forgets its wall spring. (A branch here, not a
-    // branch-free append: few grains touch a wall, and they come in runs along the cell order.)
-    std::size_t count = 0;
-    if (side_walls) {
-      for (std::size_t i = cb; i < std::min(ce, n_flowing); ++i) {
-        const double ri = rad[i];
-        for (int w = 0; w < 2; ++w) {
-          const double gap = w == 0 ? pos[i].y : width - pos[i].y;
-          Vec3& hist = side_shear_[2 * i + w];
-          if (gap >= ri) {
-            hist = Vec3{};
-            continue;
+  // Thread t's grains, then the wall it holds: the bottom wall goes with the lowest grains
+  // (thread 0), the lid with the highest (the last thread), as in step().
+  const auto [gb, ge] = grain_range(t);
+  std::pair<std::size_t, std::size_t> ranges[3] = {{gb, ge}, {0, 0}, {0, 0}};
+  if (t == 0) ranges[1] = {state_.bottom_begin(), state_.top_begin()};
+  if (t == nt - 1) ranges[2] = {state_.top_begin(), n};
+  for (const auto& [rb, re] : ranges) {
+    for (std::size_t cb = rb; cb < re; cb += side_wall_chunk) {
+      const std::size_t ce = std::min(re, cb + side_wall_chunk);
+      // The side-wall contacts of this chunk's grains, gathered into a block and run through the
+      // vectorised law; a grain off the wall forgets its wall spring. (A branch here, not a
+      // branch-free append: few grains touch a wall, and they come in runs along the cell order.)
+      std::size_t count = 0;
+      if (side_walls) {
+        for (std::size_t i = cb; i < std::min(ce, n_flowing); ++i) {
+          const double ri = rad[i];
+          for (int w = 0; w < 2; ++w) {
+            const double gap = w == 0 ? pos[i].y : width - pos[i].y;
+            Vec3& hist = side_shear_[2 * i + w];
+            if (gap >= ri) {
+              hist = Vec3{};
+              continue;
+            }
+            const Vec3 rw = ri * omg[i];
+            walls.grain[count] = static_cast<std::int32_t>(i);
+            walls.side[count] = w;
+            block.nx[count] = 0.0, block.ny[count] = w == 0 ? 1.0 : -1.0, block.nz[count] = 0.0;
+            block.overlap[count] = ri - gap;
+            block.meff[count] = mass[i];
+            block.vx[count] = vel[i].x, block.vy[count] = vel[i].y, block.vz[count] = vel[i].z;
+            block.wx[count] = rw.x, block.wy[count] = rw.y, block.wz[count] = rw.z;
+            block.sx[count] = hist.x, block.sy[count] = hist.y, block.sz[count] = hist.z;
+            ++count;
           }
-          const Vec3 rw = ri * omg[i];
-          walls.grain[count] = static_cast<std::int32_t>(i);
-          walls.side[count] = w;
-          block.nx[count] = 0.0, block.ny[count] = w == 0 ? 1.0 : -1.0, block.nz[count] = 0.0;
-          block.overlap[count] = ri - gap;
-          block.meff[count] = mass[i];
-          block.vx[count] = vel[i].x, block.vy[count] = vel[i].y, block.vz[count] = vel[i].z;
-          block.wx[count] = rw.x, block.wy[count] = rw.y, block.wz[count] = rw.z;
-          block.sx[count] = hist.x, block.sy[count] = hist.y, block.sz[count] = hist.z;
-          ++count;
         }
+        if (count > 0) apply_contact_law<friction>(block, count, k, mu_wall);
       }
-      if (count > 0) apply_contact_law<friction>(block, count, k, mu_wall);
-    }
-    std::size_t next = 0;  // the chunk's next wall contact
-    for (std::size_t i = cb; i < ce; ++i) {
-      Vec3 fi = thread_force_[0][i];
-      Vec3 ti = thread_torque_[0][i];
-      thread_force_[0][i] = thread_torque_[0][i] = Vec3{};
-      for (int s = 1; s < nt; ++s) {
-        if (i < static_cast<std::size_t>(list_.thread_begin[s])) break;  // buffers s.. are zero here
-        fi += thread_force_[s][i];
-        ti += thread_torque_[s][i];
-        thread_force_[s][i] = thread_torque_[s][i] = Vec3{};
-      }
-      if (i < n_flowing) {
-        const double ri = rad[i];
-        const double m = mass[i];
-        for (; next < count && walls.grain[next] == static_cast<std::int32_t>(i); ++next) {
-          const Vec3 f_wall{block.fx[next], block.fy[next], block.fz[next]};
-          const Vec3 arm{block.tx[next], block.ty[next], block.tz[next]};
-          fi += f_wall;
-          ti -= ri * arm;
-          (walls.side[next] == 0 ? low : high) -= f_wall.y;
-          side_shear_[2 * i + walls.side[next]] = {block.sx[next], block.sy[next], block.sz[next]};
-          const double ratio = block.overlap[next] / (2.0 * ri);
-          if (ratio > worst) worst = ratio, wa = static_cast<std::int64_t>(i), wb = -1;
+      std::size_t next = 0;  // the chunk's next wall contact
+      for (std::size_t i = cb; i < ce; ++i) {
+        // The thread buffers in a fixed order, skipping the parts a pair pass cannot have filled
+        // (thread_reach), which are zero: a sum of fewer terms, the same bits.
+        Vec3 fi{}, ti{};
+        for (int s = 0; s < nt; ++s) {
+          if (i < n_flowing && (i < static_cast<std::size_t>(list_.thread_begin[s]) ||
+                                i >= static_cast<std::size_t>(list_.thread_reach[s])))
+            continue;
+          fi += thread_force_[s][i];
+          ti += thread_torque_[s][i];
+          thread_force_[s][i] = thread_torque_[s][i] = Vec3{};
         }
-        if (gravity) fi.z -= m;  // g = 1
-        if (settling) fi -= (settle_damping * m) * vel[i];
-        if (kick) {
-          vel[i] += (half * inv_m[i]) * fi;
-          omg[i] += (half * inv_i[i]) * ti;
+        if (i < n_flowing) {
+          const double ri = rad[i];
+          const double m = mass[i];
+          for (; next < count && walls.grain[next] == static_cast<std::int32_t>(i); ++next) {
+            const Vec3 f_wall{block.fx[next], block.fy[next], block.fz[next]};
+            const Vec3 arm{block.tx[next], block.ty[next], block.tz[next]};
+            fi += f_wall;
+            ti -= ri * arm;
+            (walls.side[next] == 0 ? low : high) -= f_wall.y;
+            side_shear_[2 * i + walls.side[next]] = {block.sx[next], block.sy[next], block.sz[next]};
+            const double ratio = block.overlap[next] / (2.0 * ri);
+            if (ratio > worst) worst = ratio, wa = static_cast<std::int64_t>(i), wb = -1;
+          }
+          if (gravity) fi.z -= m;  // g = 1
+          if (settling) fi -= (settle_damping * m) * vel[i];
+          if (kick) {
+            vel[i] += (half * inv_m[i]) * fi;
+            omg[i] += (half * inv_i[i]) * ti;
+          }
+          const Vec3 p = pos[i], v = vel[i], w = omg[i];
+          if (first_bad < 0 && !std::isfinite(p.x + p.y + p.z + v.x + v.y + v.z + w.x + w.y + w.z))
+            first_bad = static_cast<std::int64_t>(i);
+          if (next_first_half)  // the next step's first half, while the grain is in cache
+            drift2 = std::max(drift2, half_kick_and_drift(pos[i], vel[i], omg[i], fi, ti, half * inv_m[i],
+                                                          half * inv_i[i], dt, ref ? ref + i : nullptr));
         }
-        const Vec3 p = pos[i], v = vel[i], w = omg[i];
-        if (first_bad < 0 && !std::isfinite(p.x + p.y + p.z + v.x + v.y + v.z + w.x + w.y + w.z))
-          first_bad = static_cast<std::int64_t>(i);
-        if (next_first_half)  // the next step's first half, while the grain is in cache
-          drift2 = std::max(drift2, half_kick_and_drift(pos[i], vel[i], omg[i], fi, ti, half * inv_m[i],
-                                                        half * inv_i[i], dt, ref ? ref + i : nullptr));
+        force[i] = fi;
+        torque[i] = ti;
       }
-      force[i] = fi;
-      torque[i] = ti;
     }
   }
   thread_worst_[t] = worst;

@@ -221,23 +221,65 @@ void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int thre
     }
   }
   reference = state.position;
-  // Static partition of the pair loop, balanced by an estimate of its cost: a listed pair costs
-  // its gap test, a touching one (counted at the build) also the contact law, about 3.5 gap
-  // tests (from a profile of the sheared paper cell); each sphere a little. Static, so that the
-  // same thread count always sums the same forces in the same order.
-  constexpr double touching_cost = 3.5, sphere_cost = 0.5;
-  thread_begin.assign(threads + 1, static_cast<std::int32_t>(n));
-  thread_begin[0] = 0;
+  // Static partition of the pair loop by owner, balanced by a cost model in units of one gap
+  // test: a listed pair costs its gap test, a touching one (counted at the build) also the
+  // contact law, about 3.5 gap tests, and each grain `grain_cost`. Every thread but the first
+  // is charged `band_cost` for each grain of the band that the previous thread's pairs reach
+  // (thread_reach), measured on a first partition, after which the partition is redone. The two
+  // constants are fitted, not derived: with them the two threads' pair passes on the sheared
+  // paper cell took 2.30 and 2.27 G cycles (2.13 and 2.42 with a grain cost of 0.5 and no band
+  // term). Wall spheres own no pairs. Static, so that the same thread count always sums the
+  // same forces in the same order.
+  constexpr double touching_cost = 3.5, grain_cost = 4.5, band_cost = 12;
+  const auto cost = [&](std::size_t i) { return (first[i + 1] - first[i]) + touching_cost * touching_[i] + grain_cost; };
   double total = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-    total += (first[i + 1] - first[i]) + touching_cost * touching_[i] + sphere_cost;
-  double done = 0.0;
-  int t = 1;
-  for (std::size_t i = 0; i < n && t < threads; ++i) {
-    if (done >= total * t / threads) thread_begin[t++] = static_cast<std::int32_t>(i);
-    done += (first[i + 1] - first[i]) + touching_cost * touching_[i] + sphere_cost;
+  for (std::size_t i = 0; i < n_flowing; ++i) total += cost(i);
+  const auto partition = [&](double band) {
+    // shares S_t + band [t > 0] all equal: boundary t after t (total + (T - 1) band) / T - (t - 1) band
+    thread_begin.assign(threads + 1, static_cast<std::int32_t>(n));
+    thread_begin[0] = 0;
+    const double share = (total + (threads - 1) * band) / threads;
+    double done = 0.0;
+    int t = 1;
+    for (std::size_t i = 0; i < n_flowing && t < threads; ++i) {
+      if (done >= t * share - (t - 1) * band) thread_begin[t++] = static_cast<std::int32_t>(i);
+      done += cost(i);
+    }
+    finish_partition(n_flowing);
+  };
+  partition(0.0);
+  if (threads > 1) {
+    double band_grains = 0.0;
+    for (int t = 1; t < threads; ++t) band_grains += thread_reach[t - 1] - thread_begin[t];
+    partition(band_cost * band_grains / (threads - 1));
   }
   ++builds_;
+}
+
+void NeighbourList::finish_partition(std::size_t n_flowing) {
+  const std::size_t threads = thread_begin.size() - 1;
+  thread_reach.assign(threads, 0);
+  for (std::size_t t = 0; t < threads; ++t) {
+    std::int32_t reach = thread_begin[t + 1];
+    for (std::int32_t i = thread_begin[t]; i < thread_begin[t + 1]; ++i)
+      for (std::int32_t k = first[i]; k < first[i + 1]; ++k)
+        if (static_cast<std::size_t>(partner[k]) < n_flowing) reach = std::max(reach, partner[k] + 1);
+    thread_reach[t] = reach;
+  }
+  // The reduction's partition: a grain costs about the same everywhere, except in the band a
+  // thread's buffer shares with the previous thread's (thread_reach), where two buffers are
+  // summed and the cache lines the other core wrote move over, about three times a plain grain
+  // (per-thread timings of the sheared paper cell). The pair partition puts the whole band on
+  // one thread's reduction; moving the boundary into the band by 0.3 of its width balanced the
+  // two threads' reduction times (0.99 and 0.98 against 0.86 and 1.04 G cycles unshifted).
+  constexpr double band_share = 0.3;
+  reduce_begin.assign(threads + 1, static_cast<std::int32_t>(n_flowing));
+  reduce_begin[0] = 0;
+  for (std::size_t t = 1; t < threads; ++t) {
+    const double band = std::max(0, thread_reach[t - 1] - thread_begin[t]);
+    const auto shifted = thread_begin[t] + static_cast<std::int32_t>(band_share * band);
+    reduce_begin[t] = std::clamp(shifted, reduce_begin[t - 1], static_cast<std::int32_t>(n_flowing));
+  }
 }
 
 }  // namespace granseg::dem

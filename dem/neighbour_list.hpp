@@ -42,6 +42,16 @@ class NeighbourList {
   std::vector<Vec3> shear;      // tangential history, displacement of i relative to j
   std::vector<Vec3> reference;  // positions at the last build
   std::vector<std::int32_t> thread_begin;  // sphere range of each thread, balanced by pair count
+  // Per thread: one past the highest grain its pairs touch (owner or grain partner). Its force
+  // buffer can be non-zero only on grains [thread_begin[t], thread_reach[t]) and on the wall
+  // spheres, so a reduction reads no more of it than that.
+  std::vector<std::int32_t> thread_reach;
+  // Grains [reduce_begin[t], reduce_begin[t + 1]) are reduced and integrated by thread t: a
+  // partition of its own, since the reduction has a cost profile of its own (below).
+  std::vector<std::int32_t> reduce_begin;
+  // Derives thread_reach and reduce_begin from first, partner and thread_begin (rebuild does; a
+  // list read back from a checkpoint must).
+  void finish_partition(std::size_t n_flowing);
 
   double skin() const { return skin_; }
   // The grain order applied by the last rebuild: new index k held grain old index permutation[k]

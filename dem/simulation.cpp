@@ -74,12 +74,10 @@ void Simulation::first_half_grains(int t) {
   const double* inv_m = state_.inv_mass.data();
   const double* inv_i = state_.inv_inertia.data();
   // The largest squared drift since the last list build comes out of the same pass, so the
-  // rebuild test needs no serial sweep over the particles. Same share of the spheres as the
-  // thread's reduce_pass, so the data it touches is still in its cache.
+  // rebuild test needs no serial sweep over the particles. Same grains as the thread's pair and
+  // reduce passes, so the data it touches is still in its cache.
   const Vec3* ref = list_.reference.size() == state_.size() ? list_.reference.data() : nullptr;
-  const std::size_t n = state_.size();
-  const std::size_t rb = n * t / threads_;
-  const std::size_t re = std::min(n * (t + 1) / threads_, state_.n_flowing);
+  const auto [rb, re] = grain_range(t);
   double drift2 = ref ? 0.0 : std::numeric_limits<double>::infinity();
   for (std::size_t i = rb; i < re; ++i)
     drift2 = std::max(drift2, half_kick_and_drift(x[i], v[i], w[i], f[i], tq[i], half * inv_m[i], half * inv_i[i], dt,
@@ -87,35 +85,46 @@ void Simulation::first_half_grains(int t) {
   thread_drift2_[t] = drift2;
 }
 
-void Simulation::first_half_walls() {
+std::pair<std::size_t, std::size_t> Simulation::grain_range(int t) const {
+  return {static_cast<std::size_t>(list_.reduce_begin[t]), static_cast<std::size_t>(list_.reduce_begin[t + 1])};
+}
+
+void Simulation::first_half_bottom() {
   const double dt = constants_.dt;
-  const double half = 0.5 * dt;
   Vec3* x = state_.position.data();
   Vec3* v = state_.velocity.data();
   const Vec3* ref = list_.reference.size() == state_.size() ? list_.reference.data() : nullptr;
-  double drift2 = ref ? 0.0 : std::numeric_limits<double>::infinity();
   const double u = bottom_velocity();
   for (std::size_t i = state_.bottom_begin(); i < state_.top_begin(); ++i) {
     v[i] = {u, 0.0, 0.0};
     x[i].x += dt * u;
   }
-  // Wall spheres move rigidly: one of each wall stands for all.
-  if (ref && state_.n_bottom > 0)
-    drift2 = std::max(drift2, norm2(x[state_.bottom_begin()] - ref[state_.bottom_begin()]));
+  // The wall moves rigidly: one of its spheres stands for all.
+  double drift2 = ref ? 0.0 : std::numeric_limits<double>::infinity();
+  if (ref && state_.n_bottom > 0) drift2 = norm2(x[state_.bottom_begin()] - ref[state_.bottom_begin()]);
+  bottom_drift2_ = drift2;
+}
+
+void Simulation::first_half_top() {
+  const Vec3* ref = list_.reference.size() == state_.size() ? list_.reference.data() : nullptr;
+  double drift2 = ref ? 0.0 : std::numeric_limits<double>::infinity();
   if (state_.n_top > 0) {
-    lid_.velocity += half * lid_net_force() / lid_.mass;
+    const double dt = constants_.dt;
+    lid_.velocity += 0.5 * dt * lid_net_force() / lid_.mass;
     lid_.z += dt * lid_.velocity;
+    Vec3* x = state_.position.data();
+    Vec3* v = state_.velocity.data();
     for (std::size_t i = state_.top_begin(); i < state_.size(); ++i) {
       v[i] = {0.0, 0.0, lid_.velocity};
       x[i].z = lid_.z;
     }
-    if (ref) drift2 = std::max(drift2, norm2(x[state_.top_begin()] - ref[state_.top_begin()]));
+    if (ref) drift2 = norm2(x[state_.top_begin()] - ref[state_.top_begin()]);
   }
-  wall_drift2_ = drift2;
+  top_drift2_ = drift2;
 }
 
 double Simulation::largest_drift2() const {
-  double drift2 = wall_drift2_;
+  double drift2 = std::max(bottom_drift2_, top_drift2_);
   for (int t = 0; t < threads_; ++t) drift2 = std::max(drift2, thread_drift2_[t]);
   return drift2;
 }
@@ -202,9 +211,12 @@ void Simulation::step(std::int64_t n) {
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
     {
       const int t = omp_get_thread_num();
-      const bool walls_here = t == threads_ - 1;  // its share ends with the wall spheres
+      // The bottom wall goes with the lowest grains, the lid with the highest: each wall's
+      // spheres are moved and reduced by the thread whose grains touch them.
+      const bool bottom_here = t == 0, top_here = t == threads_ - 1;
       first_half_grains(t);
-      if (walls_here) first_half_walls();
+      if (bottom_here) first_half_bottom();
+      if (top_here) first_half_top();
 #pragma omp barrier
       bool rebuild = list_.drift_needs_rebuild(largest_drift2());  // the same in every thread
       for (std::int64_t s = 0; !rebuild && s < remaining; ++s) {
@@ -212,10 +224,11 @@ void Simulation::step(std::int64_t n) {
 #pragma omp barrier
         const bool more = s + 1 < remaining;
         reduce_pass(t, true, more);
-        if (walls_here) {
+        if (bottom_here && more) first_half_bottom();
+        if (top_here) {
           sum_lid_force();
           integrate_second_half();
-          if (more) first_half_walls();
+          if (more) first_half_top();
         }
 #pragma omp barrier
         if (t == 0) {

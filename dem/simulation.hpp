@@ -28,6 +28,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <utility>
 #include <random>
 #include <string>
 #include <vector>
@@ -137,11 +138,15 @@ class Simulation {
   void pair_pass_with(int t);
   template <bool friction>
   void reduce_pass_with(int t, bool kick, bool next_first_half);
+  // Thread t's grains: the owners of its share of the pair list (list_.thread_begin), which it
+  // also reduces and integrates, so that a grain's data stays in one core's cache.
+  std::pair<std::size_t, std::size_t> grain_range(int t) const;
   // Velocity Verlet around the force passes: first half-kick and drift of thread t's grains,
-  // and (the thread holding the wall spheres) of the walls and the lid; after the forces the
-  // lid's second half-kick (integrate_second_half) and the clocks (finish_step).
+  // of the bottom wall (thread 0) and of the lid (the last thread); after the forces the lid's
+  // second half-kick (integrate_second_half) and the clocks (finish_step).
   void first_half_grains(int t);
-  void first_half_walls();
+  void first_half_bottom();
+  void first_half_top();
   // Velocity Verlet's first half for one grain: half-kick with the last force and torque, then
   // the drift. Returns the squared distance from `ref` (its position at the last list build),
   // 0 without one. Shared by first_half_grains and the fold into reduce_pass.
@@ -192,7 +197,8 @@ class Simulation {
   double max_overlap_ratio_ = 0.0;
   std::int64_t worst_i_ = -1, worst_j_ = -1;
   std::int64_t non_finite_ = -1;  // lowest grain index with a non-finite state at the last force pass
-  double wall_drift2_ = 0.0;      // squared displacement of the walls since the last list build
+  // squared displacement of each wall since the last list build (written by different threads)
+  double bottom_drift2_ = 0.0, top_drift2_ = 0.0;
   bool nonfinite_ = false;
   std::int64_t nonfinite_id_ = -1;
 };

@@ -157,6 +157,47 @@ TEST(EngineScene, ResumedRunMatchesTheUninterruptedOneBitForBit) {
   }
 }
 
+// The threads split the grains into shares whose force buffers overlap in a band (the previous
+// share's pairs reach into the next one's grains), and the reduction reads each buffer only
+// where a pair pass can have written it. A wrong band would drop forces: from one state, the
+// thread counts 1, 2 and 3 must give the same motion up to the rounding of the sum order.
+TEST(EngineScene, ThreadCountsAgreeUpToRoundingFromOneState) {
+  SceneConfig config = config_from(small_cell("mixed", 1));
+  config.settle.max_time = 0.5;
+  config.settle.min_time = 0.5;
+  const auto path = std::filesystem::temp_directory_path() / "granseg_engine_thread_counts.h5";
+  Simulation a(config, 9);
+  a.settle();
+  a.step(300);
+  a.save_checkpoint(path.string(), Json{{"test", "thread counts"}});
+  std::vector<Simulation> runs;
+  for (int threads : {1, 2, 3}) {
+    SceneConfig c = config;
+    c.threads = threads;
+    runs.push_back(Simulation::resume(path.string(), c));
+    runs.back().step(20);
+  }
+  std::filesystem::remove(path);
+  const ParticleState& ref = runs[0].state();
+  double v_scale = 0.0;
+  for (std::size_t i = 0; i < ref.n_flowing; ++i) v_scale = std::max(v_scale, std::sqrt(norm2(ref.velocity[i])));
+  ASSERT_GT(v_scale, 0.0);
+  for (std::size_t r = 1; r < runs.size(); ++r) {
+    const Simulation& run = runs[r];
+    const auto& list = run.neighbours();
+    for (std::size_t t = 0; t + 1 < list.thread_reach.size(); ++t)
+      EXPECT_GT(list.thread_reach[t], list.thread_begin[t + 1]) << "no band between shares " << t << " and " << t + 1;
+    ASSERT_EQ(run.state().id, ref.id);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      worst = std::max(worst, std::sqrt(norm2(run.state().velocity[i] - ref.velocity[i])));
+      worst = std::max(worst, std::sqrt(norm2(run.state().omega[i] - ref.omega[i])));
+    }
+    EXPECT_LT(worst, 1e-10 * v_scale) << (r + 1) << " threads";
+    EXPECT_NEAR(run.lid().z, runs[0].lid().z, 1e-12);
+  }
+}
+
 TEST(EngineScene, InstabilityNamesTheStepAndParticle) {
   SceneConfig config = testing::free_space_config({{"dt_fraction", 0.2}});
   // A head-on impact far too fast for the stiffness: the overlap passes 5 % of a diameter.
