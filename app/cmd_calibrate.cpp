@@ -21,6 +21,7 @@
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -135,6 +136,9 @@ void run_calibrate(const CalibrateOptions& o) {
         dump = p;
         break;
       }
+    std::error_code missing;
+    if (!std::filesystem::is_regular_file(dump, missing))
+      throw InputError("calibrate: " + dump + ": no such file (the other data files are granseg HDF5 realisations)");
     throw InputError("calibrate: " + granseg_files.front() + " is a granseg HDF5 file but " + dump +
                      " is not: LAMMPS dumps cannot be mixed with granseg DEM files (give only .h5 realisations " +
                      "of one case, or only dumps)");

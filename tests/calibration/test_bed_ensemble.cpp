@@ -344,6 +344,9 @@ TEST_F(BedEnsemble, CalibrateRefusesDumpsMixedWithGransegFiles) {
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("run.0.dump"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("cannot be mixed"), std::string::npos) << r.err;
+  r = run_granseg(dir, "calibrate a.h5 missing.h5 -o closure.json");  // a typo, not a dump
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("missing.h5: no such file"), std::string::npos) << r.err;
   r = run_granseg(dir, "calibrate a.h5 b.h5 -o closure.json");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("/parameters/case/dem/mixture/size_ratio"), std::string::npos) << r.err;
