@@ -134,7 +134,7 @@ void Simulation::reduce_pass_with(int t, bool kick, bool next_first_half) {
   std::int64_t wa = pair_worst_i_[t], wb = pair_worst_j_[t];
   // Thread t's grains, then the wall it holds: the bottom wall goes with the lowest grains
   // (thread 0), the lid with the highest (the last thread), as in step().
-  const auto [gb, ge] = grain_range(t);
+  const auto [gb, ge] = reduce_share(t);
   std::pair<std::size_t, std::size_t> ranges[3] = {{gb, ge}, {0, 0}, {0, 0}};
   if (t == 0) ranges[1] = {state_.bottom_begin(), state_.top_begin()};
   if (t == nt - 1) ranges[2] = {state_.top_begin(), n};

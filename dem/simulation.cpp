@@ -74,10 +74,10 @@ void Simulation::first_half_grains(int t) {
   const double* inv_m = state_.inv_mass.data();
   const double* inv_i = state_.inv_inertia.data();
   // The largest squared drift since the last list build comes out of the same pass, so the
-  // rebuild test needs no serial sweep over the particles. Same grains as the thread's pair and
-  // reduce passes, so the data it touches is still in its cache.
+  // rebuild test needs no serial sweep over the particles. Same grains as the thread's reduce
+  // pass, so the data it touches is still in its cache.
   const Vec3* ref = list_.reference.size() == state_.size() ? list_.reference.data() : nullptr;
-  const auto [rb, re] = grain_range(t);
+  const auto [rb, re] = reduce_share(t);
   double drift2 = ref ? 0.0 : std::numeric_limits<double>::infinity();
   for (std::size_t i = rb; i < re; ++i)
     drift2 = std::max(drift2, half_kick_and_drift(x[i], v[i], w[i], f[i], tq[i], half * inv_m[i], half * inv_i[i], dt,
@@ -85,7 +85,7 @@ void Simulation::first_half_grains(int t) {
   thread_drift2_[t] = drift2;
 }
 
-std::pair<std::size_t, std::size_t> Simulation::grain_range(int t) const {
+std::pair<std::size_t, std::size_t> Simulation::reduce_share(int t) const {
   return {static_cast<std::size_t>(list_.reduce_begin[t]), static_cast<std::size_t>(list_.reduce_begin[t + 1])};
 }
 

@@ -138,9 +138,10 @@ class Simulation {
   void pair_pass_with(int t);
   template <bool friction>
   void reduce_pass_with(int t, bool kick, bool next_first_half);
-  // Thread t's grains: the owners of its share of the pair list (list_.thread_begin), which it
-  // also reduces and integrates, so that a grain's data stays in one core's cache.
-  std::pair<std::size_t, std::size_t> grain_range(int t) const;
+  // The grains thread t reduces and integrates (list_.reduce_begin): the owners of its share of
+  // the pair list (list_.thread_begin) shifted into the band the previous share reaches, where
+  // a reduction costs more (NeighbourList::finish_partition).
+  std::pair<std::size_t, std::size_t> reduce_share(int t) const;
   // Velocity Verlet around the force passes: first half-kick and drift of thread t's grains,
   // of the bottom wall (thread 0) and of the lid (the last thread); after the forces the lid's
   // second half-kick (integrate_second_half) and the clocks (finish_step).
