@@ -184,7 +184,8 @@ BedData load_bed_ensemble(const std::vector<std::string>& paths, const BedScene&
   for (const auto& path : paths) stored.push_back(read_stored_dem_case(path));
   require_same_case(paths, stored);
   std::vector<BedData> members;
-  for (const auto& path : paths) members.push_back(load_bed_data(path, scene, bed_threshold, fit_fraction));
+  // Profiles only: the diffusion comes once, from the pooled sums of the common fit window.
+  for (const auto& path : paths) members.push_back(load_bed_profiles(path, scene, bed_threshold));
   const std::size_t records = common_records(paths, members, log);
 
   // The first member's grid, bed edges and H: the averaged fields live on its z, and its H keeps

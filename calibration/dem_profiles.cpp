@@ -220,7 +220,7 @@ std::vector<double> bed_profile_on_cells(const BedData& bed, std::size_t record,
   return out;
 }
 
-BedData load_bed_data(const std::string& dem_path, const BedScene& scene, double bed_threshold, double fit_fraction) {
+BedData load_bed_profiles(const std::string& dem_path, const BedScene& scene, double bed_threshold) {
   BedData bed;
   bed.source = dem_path;
   bed.R = scene.R;
@@ -271,15 +271,19 @@ BedData load_bed_data(const std::string& dem_path, const BedScene& scene, double
       throw InputError(dem_path + ": /observables/profiles/c: value " + format_number(bed.c[i]) + " at record " +
                        std::to_string(i / count) + " lies outside [0, 1]");
 
-  const double fit_end = bed.times.front() + fit_fraction * (bed.times.back() - bed.times.front());
-  bed.diffusion = diffusion_from_sums(read_displacement_sums(dem_path, fit_end), z_lo);
-
   std::ostringstream data;
   data.precision(17);
   for (double v : bed.times) data << v << ' ';
   for (double v : bed.c) data << v << ' ';
   for (double v : bed.vx) data << v << ' ';
   bed.data_hash = hash_text(data.str());
+  return bed;
+}
+
+BedData load_bed_data(const std::string& dem_path, const BedScene& scene, double bed_threshold, double fit_fraction) {
+  BedData bed = load_bed_profiles(dem_path, scene, bed_threshold);
+  const double fit_end = bed.times.front() + fit_fraction * (bed.times.back() - bed.times.front());
+  bed.diffusion = diffusion_from_sums(read_displacement_sums(dem_path, fit_end), bed.z_offset);
   return bed;
 }
 

@@ -76,6 +76,10 @@ DisplacementSums read_displacement_sums(const std::string& dem_path, double fit_
 // empty profile for empty sums.
 DiffusionProfile diffusion_from_sums(const DisplacementSums& sums, double z_offset);
 
+// Everything of load_bed_data but the diffusion (left empty): for an ensemble, which pools the
+// members' displacement sums over the common fit window instead (bed_ensemble.hpp).
+BedData load_bed_profiles(const std::string& dem_path, const BedScene& scene, double bed_threshold);
+
 // `fit_fraction`: the diffusion uses the displacement sums up to the end of the fit window (the
 // first fit_fraction of the profile time span), as the other fits do.
 BedData load_bed_data(const std::string& dem_path, const BedScene& scene, double bed_threshold, double fit_fraction);
