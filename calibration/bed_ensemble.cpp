@@ -110,9 +110,9 @@ double overlap_share(double a, double b, const BinEdges& target, std::size_t j) 
 // records); lags must agree, and the bin spacings within 25 % (the same bin_width).
 DiffusionProfile pooled_diffusion(const std::vector<std::string>& paths, const std::vector<BedData>& members,
                                   double fit_end_time) {
-  std::vector<DisplacementSums> sums;
+  std::vector<StoredDisplacementSums> sums;
   for (const auto& path : paths) sums.push_back(read_displacement_sums(path, fit_end_time));
-  const DisplacementSums& first = sums.front();
+  const StoredDisplacementSums& first = sums.front();
   const std::string where = "/observables/displacements";
   for (std::size_t m = 1; m < sums.size(); ++m)
     if (sums[m].empty() != first.empty())
@@ -123,9 +123,9 @@ DiffusionProfile pooled_diffusion(const std::vector<std::string>& paths, const s
   const std::size_t nz = first.z.size(), L = first.lag_time.size();
   const BinEdges target = bin_edges(first.z, members.front().z_offset);
   const double spacing = nz > 1 ? first.z[1] - first.z[0] : 0.0;
-  DisplacementSums pooled = first;
+  StoredDisplacementSums pooled = first;
   for (std::size_t m = 1; m < sums.size(); ++m) {
-    const DisplacementSums& s = sums[m];
+    const StoredDisplacementSums& s = sums[m];
     bool same_lags = s.lag_time.size() == L;
     for (std::size_t l = 0; same_lags && l < L; ++l) same_lags = close_relative(s.lag_time[l], first.lag_time[l], 1e-9);
     if (!same_lags) throw InputError(paths[m] + ": " + where + "/lag_time differs from " + paths.front() + "'s");

@@ -53,8 +53,8 @@ double crossing(const std::string& path, const std::vector<double>& z, const std
 
 }  // namespace
 
-DisplacementSums read_displacement_sums(const std::string& dem_path, double fit_end_time) {
-  DisplacementSums out;
+StoredDisplacementSums read_displacement_sums(const std::string& dem_path, double fit_end_time) {
+  StoredDisplacementSums out;
   const H5File file = H5File::open_read(dem_path);
   const std::string base = "/observables/displacements";
   if (!file.exists(base + "/count/value")) return out;
@@ -100,7 +100,7 @@ DisplacementSums read_displacement_sums(const std::string& dem_path, double fit_
 
 // D per bin from var(dz) = 2 D tau + b over the lags, with each species' mean displacement (its
 // drift) removed before pooling.
-DiffusionProfile diffusion_from_sums(const DisplacementSums& sums, double z_offset) {
+DiffusionProfile diffusion_from_sums(const StoredDisplacementSums& sums, double z_offset) {
   DiffusionProfile out;
   if (sums.empty()) return out;
   const std::vector<double>& z = sums.z;

@@ -64,17 +64,19 @@ struct BedData {
 // The displacement sums a DEM file stores, added over the records written by `fit_end_time`
 // (DEM coordinates, [species][lag][z] with species 0 = small, 1 = large). Kept apart from the fit
 // so that realisations of one case can add their sums before D is formed (bed_ensemble.hpp).
-struct DisplacementSums {
+// The file's view of dem::DisplacementSums (bin centres and lag times, as written, instead of the
+// tracker's grid and lags in samples), summed over records.
+struct StoredDisplacementSums {
   std::vector<double> z;         // displacement bin centres, DEM coordinates
   std::vector<double> lag_time;
   std::vector<double> count, sum_dz, sum_dz2;
   std::size_t records = 0;       // sum records added; 0: none (no sums, or none by fit_end_time)
   bool empty() const { return records == 0; }
 };
-DisplacementSums read_displacement_sums(const std::string& dem_path, double fit_end_time);
+StoredDisplacementSums read_displacement_sums(const std::string& dem_path, double fit_end_time);
 // D per bin from var(dz) = 2 D tau + b over the lags (the DEM bins shifted by -z_offset); an
 // empty profile for empty sums.
-DiffusionProfile diffusion_from_sums(const DisplacementSums& sums, double z_offset);
+DiffusionProfile diffusion_from_sums(const StoredDisplacementSums& sums, double z_offset);
 
 // Everything of load_bed_data but the diffusion (left empty): for an ensemble, which pools the
 // members' displacement sums over the common fit window instead (bed_ensemble.hpp).
