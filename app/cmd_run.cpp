@@ -142,7 +142,8 @@ void run_pipeline(const RunOptions& options) {
     dem_paths.push_back((dir / name).string());
     dem_names.push_back(name);
     dem_seeds.push_back(seed);
-    throw_if_interrupted("during the DEM stage; no report folder was written");
+    if (r + 1 < settings.realisations)  // between realisations; after the last, the check below
+      throw_if_interrupted("during the DEM stage; no report folder was written");
   }
   clock.stop();
 
