@@ -41,6 +41,11 @@ int projection_callback(realtype, N_Vector y, N_Vector correction, realtype, N_V
   return static_cast<CvodeIntegrator*>(user)->project_no_throw(N_VGetArrayPointer(y), N_VGetArrayPointer(correction));
 }
 
+int sensitivity_callback(int, realtype t, N_Vector y, N_Vector, N_Vector* yS, N_Vector* ySdot, void* user, N_Vector,
+                         N_Vector) {
+  return static_cast<CvodeIntegrator*>(user)->sensitivity_no_throw(t, N_VGetArrayPointer(y), yS, ySdot);
+}
+
 // Failures are reported once, as a RunError naming the function; CVODE's own printout would
 // be a second, differently worded message.
 void silent_error_handler(int, const char*, const char*, char*, void*) {}
@@ -55,6 +60,8 @@ struct CvodeIntegrator::Handles {
   SUNMatrix matrix = nullptr;
   SUNLinearSolver solver = nullptr;
   void* cvode = nullptr;
+  N_Vector* yS = nullptr;  // sensitivity vectors, `sensitivities` of them, set up in CVODES
+  int sensitivities = 0;
 
   Handles() { check_flag(SUNContext_Create(nullptr, &context), "SUNContext_Create"); }
   ~Handles() {
@@ -62,7 +69,10 @@ struct CvodeIntegrator::Handles {
     if (context) SUNContext_Free(&context);
   }
   void release() {
-    if (cvode) CVodeFree(&cvode);
+    if (cvode) CVodeFree(&cvode);  // frees CVODES's sensitivity memory as well
+    if (yS) N_VDestroyVectorArray(yS, sensitivities);
+    yS = nullptr;
+    sensitivities = 0;
     if (solver) SUNLinSolFree(solver);
     if (matrix) SUNMatDestroy(matrix);
     if (dky) N_VDestroy(dky);
@@ -124,6 +134,41 @@ void CvodeIntegrator::initialize(OdeSystem& system, double t0, const double* y0,
     check_flag(CVodeReInit(h_->cvode, t0, h_->y), "CVodeReInit");
   }
   apply(settings);
+  start_sensitivities(system.sensitivity_count(), settings);
+}
+
+// After CVodeInit or CVodeReInit. The same count re-initialises (CVodeSensReInit); another count
+// frees CVODES's sensitivity memory and starts it again; 0 switches sensitivities off for this run.
+void CvodeIntegrator::start_sensitivities(std::size_t count, const IntegratorSettings& settings) {
+  sensitivities_ = count;
+  if (count == 0) {
+    if (h_->yS) check_flag(CVodeSensToggleOff(h_->cvode), "CVodeSensToggleOff");
+    return;
+  }
+  const int ns = static_cast<int>(count);
+  if (h_->yS && h_->sensitivities != ns) {
+    CVodeSensFree(h_->cvode);
+    N_VDestroyVectorArray(h_->yS, h_->sensitivities);
+    h_->yS = nullptr;
+    h_->sensitivities = 0;
+  }
+  const bool fresh = h_->yS == nullptr;
+  if (fresh) {
+    h_->yS = check_pointer(N_VCloneVectorArray(ns, h_->y), "N_VCloneVectorArray");
+    h_->sensitivities = ns;
+  }
+  for (int k = 0; k < ns; ++k) N_VConst(0.0, h_->yS[k]);  // the initial state does not depend on p
+  if (fresh) {
+    check_flag(CVodeSensInit(h_->cvode, ns, CV_STAGGERED, sensitivity_callback, h_->yS), "CVodeSensInit");
+  } else {
+    check_flag(CVodeSensReInit(h_->cvode, CV_STAGGERED, h_->yS), "CVodeSensReInit");
+  }
+  std::vector<realtype> atol(count, settings.atol);
+  check_flag(CVodeSensSStolerances(h_->cvode, settings.rtol, atol.data()), "CVodeSensSStolerances");
+  // In the error test: derivatives for a fit are only worth having to the state's accuracy.
+  check_flag(CVodeSetSensErrCon(h_->cvode, SUNTRUE), "CVodeSetSensErrCon");
+  s_rows_.assign(count, nullptr);
+  sdot_rows_.assign(count, nullptr);
 }
 
 // Set on every (re)start: a reused integrator may run a case with other settings.
@@ -175,6 +220,18 @@ void CvodeIntegrator::derivative(double t, std::vector<double>& dydt) {
   dydt.assign(d, d + n_);
 }
 
+void CvodeIntegrator::sensitivities(std::vector<double>& out) {
+  out.clear();
+  if (sensitivities_ == 0) return;
+  realtype t = 0.0;
+  check_flag(CVodeGetSens(h_->cvode, &t, h_->yS), "CVodeGetSens");
+  out.reserve(sensitivities_ * n_);
+  for (std::size_t k = 0; k < sensitivities_; ++k) {
+    const double* s = N_VGetArrayPointer(h_->yS[k]);
+    out.insert(out.end(), s, s + n_);
+  }
+}
+
 IntegratorCounters CvodeIntegrator::counters() const {
   IntegratorCounters c;
   long jac = 0, rhs_ls = 0;
@@ -207,6 +264,24 @@ int CvodeIntegrator::project_no_throw(const double* y, double* correction) noexc
   try {
     system_->project(y, correction);
     return 0;
+  } catch (...) {
+    pending_ = std::current_exception();
+    return -1;
+  }
+}
+
+int CvodeIntegrator::sensitivity_no_throw(double t, const double* y, void* s, void* sdot) noexcept {
+  try {
+    N_Vector* yS = static_cast<N_Vector*>(s);
+    N_Vector* ySdot = static_cast<N_Vector*>(sdot);
+    for (std::size_t k = 0; k < sensitivities_; ++k) {
+      s_rows_[k] = N_VGetArrayPointer(yS[k]);
+      sdot_rows_[k] = N_VGetArrayPointer(ySdot[k]);
+    }
+    system_->sensitivity_rhs(t, y, s_rows_.data(), sdot_rows_.data());
+    return 0;
+  } catch (const RecoverableEvaluationError&) {
+    return 1;
   } catch (...) {
     pending_ = std::current_exception();
     return -1;

@@ -4,6 +4,8 @@
 // wrapper that turns exceptions into CVODE return codes (1 recoverable, -1 fatal) and keeps the
 // exception to rethrow once CVODE has returned; every SUNDIALS flag is checked and turned into a
 // RunError that names the SUNDIALS function; context, vectors, matrix and solver are RAII.
+// Forward sensitivities (CVODES, staggered corrector, in the error test) run when the system
+// declares parameters; their right-hand side is the system's, so it can use its analytic Jacobian.
 #include <cstddef>
 #include <exception>
 #include <memory>
@@ -30,6 +32,12 @@ class OdeSystem {
   virtual void project(const double* /*y*/, double* correction) {
     for (std::size_t i = 0; i < size(); ++i) correction[i] = 0.0;
   }
+  // Forward sensitivities s_k = dy/dp_k, k < sensitivity_count() (0: none, the default). They
+  // start at 0 and are judged with the state's tolerances, so a system should scale its
+  // parameters to make s_k about as large as y (e.g. derivatives in ln p).
+  virtual std::size_t sensitivity_count() const { return 0; }
+  // ds_k/dt = J(y) s_k + df/dp_k for every k.
+  virtual void sensitivity_rhs(double /*t*/, const double* /*y*/, const double* const* /*s*/, double* const* /*sdot*/) {}
 };
 
 // CVODE's tolerances and the optional inputs granseg sets (continuum/CASE.md, "solver").
@@ -68,6 +76,9 @@ class CvodeIntegrator {
   const double* state() const;
   // dy/dt at t (from CVODE's interpolating polynomial, no extra right-hand side evaluation).
   void derivative(double t, std::vector<double>& dydt);
+  // The sensitivities at the time the last advance() reached, [k][i] row-major (CVodeGetSens);
+  // empty when the system has none.
+  void sensitivities(std::vector<double>& out);
   IntegratorCounters counters() const;
   // True when the last advance() hit CVODE's per-call step limit (CV_TOO_MUCH_WORK).
   bool hit_step_limit() const { return hit_step_limit_; }
@@ -76,6 +87,7 @@ class CvodeIntegrator {
   int eval_no_throw(double t, const double* y, double* ydot) noexcept;
   int jacobian_no_throw(double t, const double* y, void* matrix) noexcept;
   int project_no_throw(const double* y, double* correction) noexcept;
+  int sensitivity_no_throw(double t, const double* y, void* s, void* sdot) noexcept;
 
  private:
   struct Handles;
@@ -84,10 +96,14 @@ class CvodeIntegrator {
   OdeSystem* system_ = nullptr;
   std::size_t n_ = 0;
   std::vector<double> lower_, diag_, upper_;
+  std::size_t sensitivities_ = 0;  // of the running problem (0: off)
+  std::vector<const double*> s_rows_;
+  std::vector<double*> sdot_rows_;
   std::exception_ptr pending_;
   bool hit_step_limit_ = false;
   void allocate(std::size_t n, const double* y0, double t0);
   void apply(const IntegratorSettings& settings);
+  void start_sensitivities(std::size_t count, const IntegratorSettings& settings);
 };
 
 }  // namespace granseg::continuum

@@ -129,11 +129,11 @@ double DiscreteModel::initial_mean(const ContinuumCase& spec) {
 DiscreteModel::DiscreteModel(const ContinuumCase& spec)
     : spec_(spec), grid_(make_grid(spec.grid, spec.H)), H_(spec.H) {
   const std::size_t n = grid_.size();
-  std::vector<double> z_faces(grid_.faces.begin() + 1, grid_.faces.end() - 1);
+  z_faces_.assign(grid_.faces.begin() + 1, grid_.faces.end() - 1);
   spacing_.resize(n - 1);
   for (std::size_t f = 0; f + 1 < n; ++f) spacing_[f] = grid_.centres[f + 1] - grid_.centres[f];
 
-  ClosureScales scales = closure_scales(spec, z_faces);
+  ClosureScales scales = closure_scales(spec, z_faces_);
   q0_ = std::move(scales.q0);
   K_ = std::move(scales.K);
   m_ = scales.dbar_exponent;
@@ -216,6 +216,52 @@ void DiscreteModel::jacobian(const double* c, double* lower, double* diag, doubl
     upper[f] -= dJ_dcj / hi;
     lower[f + 1] += dJ_dci / hj;
     diag[f + 1] += dJ_dcj / hj;
+  }
+}
+
+ClosureDerivative DiscreteModel::closure_derivative(const ContinuumCase& plus, const ContinuumCase& minus,
+                                                   double span) const {
+  for (const ContinuumCase* side : {&plus, &minus}) {
+    if (side->grid.cells != spec_.grid.cells || side->grid.kind != spec_.grid.kind || side->grid.ratio != spec_.grid.ratio ||
+        side->H != spec_.H || side->diffusion.name != spec_.diffusion.name || side->d_mean != spec_.d_mean)
+      throw InputError("closure derivative: the perturbed cases must share the model's grid, H, diffusion term and d_mean");
+  }
+  if (!(span != 0.0) || !std::isfinite(span)) throw InputError("closure derivative: the span must be finite and non-zero");
+  const ClosureScales up = closure_scales(plus, z_faces_), down = closure_scales(minus, z_faces_);
+  ClosureDerivative d;
+  d.dq0.resize(z_faces_.size());
+  d.dK.resize(z_faces_.size());
+  for (std::size_t f = 0; f < z_faces_.size(); ++f) {
+    d.dq0[f] = (up.q0[f] - down.q0[f]) / span;
+    d.dK[f] = (up.K[f] - down.K[f]) / span;
+  }
+  d.dalpha = (plus.factors.asymmetry_alpha - minus.factors.asymmetry_alpha) / span;
+  return d;
+}
+
+void DiscreteModel::parameter_rhs(const double* c, const ClosureDerivative& derivative, double* out) const {
+  const std::size_t n = grid_.size();
+  if (derivative.dq0.size() + 1 != n || derivative.dK.size() + 1 != n)
+    throw InputError("parameter derivative: " + std::to_string(derivative.dq0.size()) + " faces for " +
+                     std::to_string(n) + " cells");
+  for (std::size_t i = 0; i < n; ++i) out[i] = 0.0;
+  for (std::size_t f = 0; f + 1 < n; ++f) {
+    const double ci = c[f], cj = c[f + 1];
+    // The face mean, as rhs() takes it (frozen coefficients do not depend on it; their alpha
+    // derivative does).
+    const double face_c = 0.5 * (ci + cj);
+    double q, dq_dc, D, dD_dc;
+    face_closures(f, face_c, q, dq_dc, D, dD_dc);
+    const double d = dbar(face_c);
+    const double dbar_power = m_ == 2 ? d * d : d;
+    // q = q0 (1 - alpha c), D = K dbar^m: their derivatives in x at this face concentration.
+    const double dq = derivative.dq0[f] * asymmetry_factor(alpha_, face_c) - q0_[f] * face_c * derivative.dalpha;
+    const double dD = derivative.dK[f] * dbar_power;
+    // face_coefficients differentiates a and b along whatever (dq, dD) describe: here along x.
+    const FaceCoefficients k = face_coefficients(q, dq, D, dD, spacing_[f]);
+    const double dJ = k.da * ci * (1.0 - cj) - k.db * cj * (1.0 - ci);
+    out[f] -= dJ / grid_.widths[f];
+    out[f + 1] += dJ / grid_.widths[f + 1];
   }
 }
 

@@ -18,6 +18,13 @@ struct Grid {
 
 Grid make_grid(const GridSpec& spec, double H);
 
+// How the c-independent closure parts at the interior faces change with one parameter x:
+// dq0/dx and dK/dx per face (D = K dbar^m), and d alpha/dx of the asymmetry factor.
+struct ClosureDerivative {
+  std::vector<double> dq0, dK;
+  double dalpha = 0.0;
+};
+
 class DiscreteModel {
  public:
   explicit DiscreteModel(const ContinuumCase& spec);
@@ -35,6 +42,15 @@ class DiscreteModel {
   void rhs(const double* c, double* dcdt) const;
   // d(dc_i/dt)/dc_j for j = i-1, i, i+1 (lower[0] and upper[N-1] are unused).
   void jacobian(const double* c, double* lower, double* diag, double* upper) const;
+  // The closure derivative from two cases that differ only in closure parameters, taken at
+  // x + span/2 (plus) and x - span/2 (minus): central differences of q0, K and alpha. Exact to
+  // round-off when they are linear in x, as every segregation and diffusion term and the
+  // asymmetry factor are in each of their parameters (pressure weakening is not: second order).
+  // InputError when the cases are not on this model's grid and diffusion law.
+  ClosureDerivative closure_derivative(const ContinuumCase& plus, const ContinuumCase& minus, double span) const;
+  // d(dc/dt)/dx at state c: the flux's chain rule through the face coefficients (no differences).
+  void parameter_rhs(const double* c, const ClosureDerivative& derivative, double* out) const;
+
   // The flux through interior face f (for tests).
   double face_flux(std::size_t f, const double* c) const;
 
@@ -53,6 +69,7 @@ class DiscreteModel {
   Grid grid_;
   double H_;
   std::vector<double> spacing_;  // centre-to-centre distance at interior faces
+  std::vector<double> z_faces_;  // heights of the interior faces
   std::vector<double> q0_;       // summed segregation, z-only factors applied
   std::vector<double> K_;        // D = K dbar^m
   // When q/D does not depend on c the face coefficients are constants, computed once.

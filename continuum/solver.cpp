@@ -43,6 +43,30 @@ class ModelSystem final : public OdeSystem {
   void jacobian(double, const double* y, double* lower, double* diag, double* upper) override {
     model_.jacobian(y, lower, diag, upper);
   }
+  void differentiate_by(std::vector<ClosureDerivative> derivatives) {
+    derivatives_ = std::move(derivatives);
+    lower_.assign(model_.size(), 0.0);
+    diag_.assign(model_.size(), 0.0);
+    upper_.assign(model_.size(), 0.0);
+  }
+  std::size_t sensitivity_count() const override { return derivatives_.size(); }
+  // ds/dt = J s + df/dx with the analytic tridiagonal J, once per call for all parameters.
+  void sensitivity_rhs(double, const double* y, const double* const* s, double* const* sdot) override {
+    const std::size_t n = model_.size();
+    model_.jacobian(y, lower_.data(), diag_.data(), upper_.data());
+    for (std::size_t k = 0; k < derivatives_.size(); ++k) {
+      model_.parameter_rhs(y, derivatives_[k], sdot[k]);
+      const double* sk = s[k];
+      double* out = sdot[k];
+      for (std::size_t i = 0; i < n; ++i) {
+        double js = diag_[i] * sk[i];
+        if (i > 0) js += lower_[i] * sk[i - 1];
+        if (i + 1 < n) js += upper_[i] * sk[i + 1];
+        out[i] += js;
+        if (!std::isfinite(out[i])) throw RecoverableEvaluationError("non-finite sensitivity right-hand side");
+      }
+    }
+  }
   // The semi-discrete system keeps 0 <= c <= 1 exactly, but a BDF step may overshoot a bound by
   // about atol where c approaches it. Such overshoots are moved back onto the bound and their
   // mass is returned to the cells in proportion to h c (1-c), so the mass sum is unchanged.
@@ -77,6 +101,8 @@ class ModelSystem final : public OdeSystem {
   Clock::time_point deadline_;
   double max_wall_seconds_;
   unsigned evaluations_ = 0;
+  std::vector<ClosureDerivative> derivatives_;
+  std::vector<double> lower_, diag_, upper_;
 };
 
 void record(ContinuumResult& result, const Grid& grid, double t, const double* c) {
@@ -110,6 +136,11 @@ TransientSolver::TransientSolver() : impl_(std::make_unique<Impl>()) {}
 TransientSolver::~TransientSolver() = default;
 
 ContinuumResult TransientSolver::run(const ContinuumCase& spec, const std::vector<double>& initial) {
+  return run(spec, initial, {});
+}
+
+ContinuumResult TransientSolver::run(const ContinuumCase& spec, const std::vector<double>& initial,
+                                     const std::vector<ClosurePerturbation>& perturbations) {
   const auto started = Clock::now();
   if (spec.mode != ContinuumCase::Mode::transient) {
     ContinuumCase as_transient = spec;
@@ -133,6 +164,15 @@ ContinuumResult TransientSolver::run(const ContinuumCase& spec, const std::vecto
   record(result, grid, 0.0, c0.data());
 
   ModelSystem system(model, spec.solver.max_wall_seconds);
+  const std::size_t parameters = perturbations.size();
+  std::vector<std::vector<double>> sensitivity_rows(parameters);  // [k][records * cells]
+  if (parameters > 0) {
+    std::vector<ClosureDerivative> derivatives;
+    for (const auto& p : perturbations) derivatives.push_back(model.closure_derivative(p.plus, p.minus, p.span));
+    system.differentiate_by(std::move(derivatives));
+    for (auto& row : sensitivity_rows) row.assign(grid.size(), 0.0);  // record 0: the start is fixed
+  }
+  std::vector<double> sensitivities_now;
   CvodeIntegrator& integrator = impl_->integrator;
   IntegratorSettings settings;
   settings.rtol = spec.solver.rtol;
@@ -171,7 +211,19 @@ ContinuumResult TransientSolver::run(const ContinuumCase& spec, const std::vecto
       if (!std::isfinite(c[i])) throw RunError("the solution became non-finite at t = " + text(t));
     }
     record(result, grid, t_out, c);
+    if (parameters > 0) {
+      integrator.sensitivities(sensitivities_now);
+      for (std::size_t k = 0; k < parameters; ++k) {
+        const double* sk = sensitivities_now.data() + k * grid.size();
+        for (std::size_t i = 0; i < grid.size(); ++i) {
+          if (!std::isfinite(sk[i])) throw RunError("a sensitivity became non-finite at t = " + text(t));
+        }
+        sensitivity_rows[k].insert(sensitivity_rows[k].end(), sk, sk + grid.size());
+      }
+    }
   }
+  result.sensitivity_count = parameters;
+  for (const auto& row : sensitivity_rows) result.sensitivities.insert(result.sensitivities.end(), row.begin(), row.end());
   if (!result.stopped_early) result.stop_time = t;
   const IntegratorCounters counters = integrator.counters();
   result.stats.steps = counters.steps;

@@ -30,10 +30,17 @@ struct ContinuumResult {
   bool stopped_early = false;         // the stop tolerance was met at stop_time
   double stop_time = 0.0;
   SolverStats stats;
+  // Forward sensitivities dc/dx_k of every record (zero at the start), [k][records][cells]
+  // row-major; empty unless the run was asked for them (TransientSolver::run with perturbations).
+  std::vector<double> sensitivities;
+  std::size_t sensitivity_count = 0;
 
   std::size_t cells() const { return z.size(); }
   std::size_t records() const { return times.size(); }
   const double* profile(std::size_t record) const { return profiles.data() + record * z.size(); }
+  const double* sensitivity(std::size_t k, std::size_t record) const {
+    return sensitivities.data() + (k * records() + record) * z.size();
+  }
   std::vector<double> final_profile() const;
 };
 
@@ -47,6 +54,13 @@ ContinuumResult solve_transient(const ContinuumCase& spec, const std::vector<dou
 // The steady profile with the case's mass; one record.
 ContinuumResult solve_steady(const ContinuumCase& spec);
 
+// One parameter x to differentiate the solution by: the case at x + span/2 and at x - span/2,
+// differing from the run's case only in closure parameters (DiscreteModel::closure_derivative).
+struct ClosurePerturbation {
+  ContinuumCase plus, minus;
+  double span = 1.0;
+};
+
 // Reusable CVODE memory for many runs of the same size (sweeps, inverse fits): the second and
 // later runs of the same cell count re-initialise instead of re-allocating.
 class TransientSolver {
@@ -57,6 +71,10 @@ class TransientSolver {
   TransientSolver& operator=(const TransientSolver&) = delete;
 
   ContinuumResult run(const ContinuumCase& spec, const std::vector<double>& initial = {});
+  // The same run with CVODES forward sensitivities dc/dx_k, one per perturbation, integrated
+  // with the state under the same tolerances (x should be scaled so that dc/dx is O(c)).
+  ContinuumResult run(const ContinuumCase& spec, const std::vector<double>& initial,
+                      const std::vector<ClosurePerturbation>& perturbations);
 
  private:
   struct Impl;

@@ -1,0 +1,168 @@
+// CVODES forward sensitivities of the transient solve with respect to closure parameters:
+// the parameter derivative of the right-hand side against differences of the right-hand side,
+// and whole sensitivity trajectories against central differences of two whole runs.
+#include "case_helpers.hpp"
+#include "common/errors.hpp"
+#include "continuum/model.hpp"
+#include "continuum/solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+namespace granseg::continuum {
+namespace {
+
+// Kinematic plus temperature segregation, shear-rate diffusion, all fields non-trivial, on a
+// stretched grid; concentration-weighted dbar and the asymmetry factor make the face
+// coefficients depend on c (the general path of the flux).
+ContinuumCase coupled_case(long cells) {
+  ContinuumCase spec = testing::anchor_case(cells);
+  spec.grid.kind = GridSpec::Kind::stretched;
+  spec.grid.ratio = 1.02;
+  spec.kinematics.temperature = TemperatureSpec{TemperatureSpec::Kind::power_of_shear, 0.7, 1.5, {}};
+  spec.kinematics.pressure = PressureSpec{};
+  spec.kinematics.pressure->load = 3.0;
+  spec.kinematics.solid_fraction = SolidFractionSpec{SolidFractionSpec::Kind::table, 0.6, {{0, 10, 25}, {0.55, 0.6, 0.58}}};
+  spec.segregation = {{"kinematic", {0.1, 0.2}}, {"temperature", {-0.02}}};
+  spec.d_mean.reset();
+  spec.factors.asymmetry_alpha = 0.3;
+  return spec;
+}
+
+// One closure parameter of a case, by where it lives.
+struct Knob {
+  const char* name;
+  std::function<double&(ContinuumCase&)> at;
+};
+
+std::vector<Knob> knobs() {
+  return {{"S", [](ContinuumCase& c) -> double& { return c.segregation[0].parameters[0]; }},
+          {"kappa", [](ContinuumCase& c) -> double& { return c.segregation[0].parameters[1]; }},
+          {"S_T", [](ContinuumCase& c) -> double& { return c.segregation[1].parameters[0]; }},
+          {"A", [](ContinuumCase& c) -> double& { return c.diffusion.parameters[0]; }},
+          {"alpha", [](ContinuumCase& c) -> double& { return c.factors.asymmetry_alpha; }}};
+}
+
+ClosurePerturbation perturb(const ContinuumCase& spec, const Knob& knob, double h) {
+  ClosurePerturbation p{spec, spec, 2 * h};
+  knob.at(p.plus) += h;
+  knob.at(p.minus) -= h;
+  return p;
+}
+
+TEST(Sensitivities, ParameterDerivativeOfTheRightHandSideMatchesDifferences) {
+  for (const bool frozen : {false, true}) {
+    ContinuumCase spec = coupled_case(40);
+    if (frozen) {  // fixed dbar and no asymmetry: coefficients computed once (alpha still varies)
+      spec.d_mean = 1.25;
+      spec.factors.asymmetry_alpha = 0.0;
+    }
+    const DiscreteModel model(spec);
+    const std::size_t n = model.size();
+    std::mt19937 random(5);
+    std::uniform_real_distribution<double> uniform(0.02, 0.98);
+    std::vector<double> c(n), analytic(n), up(n), down(n);
+    for (auto& x : c) x = uniform(random);
+    for (const Knob& knob : knobs()) {
+      if (frozen && std::string(knob.name) == "alpha") continue;  // alpha = 0 -/+ h leaves the valid range
+      const double h = 1e-4 * std::max(std::fabs(knob.at(spec)), 1e-2);
+      const ClosurePerturbation p = perturb(spec, knob, h);
+      model.parameter_rhs(c.data(), model.closure_derivative(p.plus, p.minus, p.span), analytic.data());
+      DiscreteModel(p.plus).rhs(c.data(), up.data());
+      DiscreteModel(p.minus).rhs(c.data(), down.data());
+      double scale = 0.0, worst = 0.0;
+      for (std::size_t i = 0; i < n; ++i) scale = std::max(scale, std::fabs(analytic[i]));
+      ASSERT_GT(scale, 0.0) << knob.name;
+      for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, std::fabs(analytic[i] - (up[i] - down[i]) / (2 * h)));
+      EXPECT_LT(worst / scale, 1e-6) << knob.name << (frozen ? " (frozen coefficients)" : "");
+    }
+  }
+}
+
+TEST(Sensitivities, TrajectoriesMatchCentralDifferencesOfWholeRuns) {
+  ContinuumCase spec = coupled_case(60);
+  spec.initial.kind = InitialSpec::Kind::mixed;
+  spec.time.t_end = 200.0;
+  spec.time.outputs = {10.0, 50.0, 200.0};
+  spec.time.stop_tolerance = 0.0;
+  spec.solver.rtol = 1e-10;
+  spec.solver.atol = 1e-14;
+  std::vector<ClosurePerturbation> perturbations;
+  std::vector<double> steps;
+  for (const Knob& knob : knobs()) {
+    // Scaled to the parameter, as a fit would (dc/d ln x for the positive ones).
+    const double scale = std::max(std::fabs(knob.at(spec)), 1e-2);
+    const double h = 1e-5 * scale;
+    ClosurePerturbation p = perturb(spec, knob, h);
+    p.span /= scale;
+    perturbations.push_back(p);
+    steps.push_back(h);
+  }
+  TransientSolver solver;
+  const ContinuumResult with = solver.run(spec, {}, perturbations);
+  ASSERT_EQ(with.sensitivity_count, perturbations.size());
+  ASSERT_EQ(with.sensitivities.size(), perturbations.size() * with.records() * with.cells());
+  const auto knob_list = knobs();
+  for (std::size_t k = 0; k < perturbations.size(); ++k) {
+    const ContinuumResult up = solve_transient(perturbations[k].plus);
+    const ContinuumResult down = solve_transient(perturbations[k].minus);
+    const double scale = std::max(std::fabs(knob_list[k].at(spec)), 1e-2);
+    for (std::size_t r = 0; r < with.records(); ++r) {
+      double biggest = 0.0, worst = 0.0;
+      for (std::size_t i = 0; i < with.cells(); ++i) {
+        const double fd = (up.profile(r)[i] - down.profile(r)[i]) / (2 * steps[k]) * scale;
+        biggest = std::max(biggest, std::fabs(fd));
+        worst = std::max(worst, std::fabs(with.sensitivity(k, r)[i] - fd));
+      }
+      if (r == 0) {
+        EXPECT_EQ(worst, 0.0) << knob_list[k].name << ": the start does not depend on the parameter";
+        continue;
+      }
+      ASSERT_GT(biggest, 1e-6) << knob_list[k].name << " record " << r;
+      EXPECT_LT(worst / biggest, 2e-4) << knob_list[k].name << " record " << r;
+    }
+  }
+}
+
+TEST(Sensitivities, AReusedSolverRunsWithoutThemAsAFreshOne) {
+  ContinuumCase spec = coupled_case(40);
+  spec.time.t_end = 100.0;
+  spec.time.outputs = {20.0, 100.0};
+  TransientSolver solver;
+  const ContinuumResult first = solver.run(spec, {}, {perturb(spec, knobs()[0], 1e-5)});
+  EXPECT_EQ(first.sensitivity_count, 1u);
+  const ContinuumResult plain = solver.run(spec);
+  const ContinuumResult fresh = solve_transient(spec);
+  EXPECT_EQ(plain.sensitivity_count, 0u);
+  EXPECT_TRUE(plain.sensitivities.empty());
+  EXPECT_EQ(plain.profiles, fresh.profiles);
+  EXPECT_EQ(plain.stats.steps, fresh.stats.steps);
+  // Two, then one again: CVODES's sensitivity memory is rebuilt for another count.
+  const ContinuumResult two = solver.run(spec, {}, {perturb(spec, knobs()[0], 1e-5), perturb(spec, knobs()[3], 1e-6)});
+  const ContinuumResult one = solver.run(spec, {}, {perturb(spec, knobs()[3], 1e-6)});
+  ASSERT_EQ(two.sensitivity_count, 2u);
+  ASSERT_EQ(one.sensitivity_count, 1u);
+  for (std::size_t i = 0; i < one.cells(); ++i)
+    EXPECT_NEAR(one.sensitivity(0, 2)[i], two.sensitivity(1, 2)[i], 1e-6 * (1 + std::fabs(one.sensitivity(0, 2)[i])));
+}
+
+TEST(Sensitivities, APerturbationOnAnotherGridIsRefused) {
+  ContinuumCase spec = coupled_case(40);
+  ClosurePerturbation p = perturb(spec, knobs()[0], 1e-5);
+  p.minus.grid.cells = 41;
+  TransientSolver solver;
+  try {
+    solver.run(spec, {}, {p});
+    FAIL() << "a perturbed case on another grid was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("grid"), std::string::npos) << e.what();
+  }
+  p = perturb(spec, knobs()[0], 0.0);
+  EXPECT_THROW(solver.run(spec, {}, {p}), InputError);
+}
+
+}  // namespace
+}  // namespace granseg::continuum
