@@ -165,8 +165,10 @@ void CvodeIntegrator::start_sensitivities(std::size_t count, const IntegratorSet
   }
   std::vector<realtype> atol(count, settings.atol);
   check_flag(CVodeSensSStolerances(h_->cvode, settings.rtol, atol.data()), "CVodeSensSStolerances");
-  // In the error test: derivatives for a fit are only worth having to the state's accuracy.
-  check_flag(CVodeSetSensErrCon(h_->cvode, SUNTRUE), "CVodeSetSensErrCon");
+  // Out of the error test: the steps stay those the state needs. In the error test they took
+  // 1.7 times the steps on the paper-mixture fits, for derivatives that agree with tight
+  // differences of whole runs to 2e-4 either way (tests/continuum/test_sensitivities.cpp).
+  check_flag(CVodeSetSensErrCon(h_->cvode, SUNFALSE), "CVodeSetSensErrCon");
   s_rows_.assign(count, nullptr);
   sdot_rows_.assign(count, nullptr);
 }

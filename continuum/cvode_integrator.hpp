@@ -4,7 +4,7 @@
 // wrapper that turns exceptions into CVODE return codes (1 recoverable, -1 fatal) and keeps the
 // exception to rethrow once CVODE has returned; every SUNDIALS flag is checked and turned into a
 // RunError that names the SUNDIALS function; context, vectors, matrix and solver are RAII.
-// Forward sensitivities (CVODES, staggered corrector, in the error test) run when the system
+// Forward sensitivities (CVODES, staggered corrector, outside the error test) run when the system
 // declares parameters; their right-hand side is the system's, so it can use its analytic Jacobian.
 #include <cstddef>
 #include <exception>

@@ -239,12 +239,14 @@ ClosureDerivative DiscreteModel::closure_derivative(const ContinuumCase& plus, c
   return d;
 }
 
-void DiscreteModel::parameter_rhs(const double* c, const ClosureDerivative& derivative, double* out) const {
+void DiscreteModel::parameter_rhs(const double* c, const std::vector<ClosureDerivative>& derivatives,
+                                  double* out) const {
   const std::size_t n = grid_.size();
-  if (derivative.dq0.size() + 1 != n || derivative.dK.size() + 1 != n)
-    throw InputError("parameter derivative: " + std::to_string(derivative.dq0.size()) + " faces for " +
-                     std::to_string(n) + " cells");
-  for (std::size_t i = 0; i < n; ++i) out[i] = 0.0;
+  for (const auto& d : derivatives)
+    if (d.dq0.size() + 1 != n || d.dK.size() + 1 != n)
+      throw InputError("parameter derivative: " + std::to_string(d.dq0.size()) + " faces for " + std::to_string(n) +
+                       " cells");
+  for (std::size_t i = 0; i < n * derivatives.size(); ++i) out[i] = 0.0;
   for (std::size_t f = 0; f + 1 < n; ++f) {
     const double ci = c[f], cj = c[f + 1];
     // The face mean, as rhs() takes it (frozen coefficients do not depend on it; their alpha
@@ -254,14 +256,21 @@ void DiscreteModel::parameter_rhs(const double* c, const ClosureDerivative& deri
     face_closures(f, face_c, q, dq_dc, D, dD_dc);
     const double d = dbar(face_c);
     const double dbar_power = m_ == 2 ? d * d : d;
-    // q = q0 (1 - alpha c), D = K dbar^m: their derivatives in x at this face concentration.
-    const double dq = derivative.dq0[f] * asymmetry_factor(alpha_, face_c) - q0_[f] * face_c * derivative.dalpha;
-    const double dD = derivative.dK[f] * dbar_power;
-    // face_coefficients differentiates a and b along whatever (dq, dD) describe: here along x.
-    const FaceCoefficients k = face_coefficients(q, dq, D, dD, spacing_[f]);
-    const double dJ = k.da * ci * (1.0 - cj) - k.db * cj * (1.0 - ci);
-    out[f] -= dJ / grid_.widths[f];
-    out[f + 1] += dJ / grid_.widths[f + 1];
+    // face_coefficients differentiates a and b along whatever (dq, dD) describe, linearly in
+    // them: the partials in q and in D, once per face, serve every parameter.
+    const FaceCoefficients along_q = face_coefficients(q, 1.0, D, 0.0, spacing_[f]);
+    const FaceCoefficients along_D = face_coefficients(q, 0.0, D, 1.0, spacing_[f]);
+    const double left = ci * (1.0 - cj), right = cj * (1.0 - ci);
+    for (std::size_t k = 0; k < derivatives.size(); ++k) {
+      const ClosureDerivative& x = derivatives[k];
+      // q = q0 (1 - alpha c), D = K dbar^m: their derivatives in x at this face concentration.
+      const double dq = x.dq0[f] * asymmetry_factor(alpha_, face_c) - q0_[f] * face_c * x.dalpha;
+      const double dD = x.dK[f] * dbar_power;
+      const double da = along_q.da * dq + along_D.da * dD, db = along_q.db * dq + along_D.db * dD;
+      const double dJ = da * left - db * right;
+      out[k * n + f] -= dJ / grid_.widths[f];
+      out[k * n + f + 1] += dJ / grid_.widths[f + 1];
+    }
   }
 }
 

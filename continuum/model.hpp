@@ -48,8 +48,9 @@ class DiscreteModel {
   // asymmetry factor are in each of their parameters (pressure weakening is not: second order).
   // InputError when the cases are not on this model's grid and diffusion law.
   ClosureDerivative closure_derivative(const ContinuumCase& plus, const ContinuumCase& minus, double span) const;
-  // d(dc/dt)/dx at state c: the flux's chain rule through the face coefficients (no differences).
-  void parameter_rhs(const double* c, const ClosureDerivative& derivative, double* out) const;
+  // d(dc/dt)/dx_k at state c for every derivative k, into out[k * size() + i]: the flux's chain
+  // rule through the face coefficients (no differences).
+  void parameter_rhs(const double* c, const std::vector<ClosureDerivative>& derivatives, double* out) const;
 
   // The flux through interior face f (for tests).
   double face_flux(std::size_t f, const double* c) const;

@@ -48,21 +48,29 @@ class ModelSystem final : public OdeSystem {
     lower_.assign(model_.size(), 0.0);
     diag_.assign(model_.size(), 0.0);
     upper_.assign(model_.size(), 0.0);
+    parameter_rates_.assign(derivatives_.size() * model_.size(), 0.0);
+    cached_y_.clear();
   }
   std::size_t sensitivity_count() const override { return derivatives_.size(); }
-  // ds/dt = J s + df/dx with the analytic tridiagonal J, once per call for all parameters.
+  // ds/dt = J s + df/dx with the analytic tridiagonal J, for all parameters at once. J and df/dx
+  // depend on y alone, and CVODES's staggered corrector asks again at the same y for every
+  // sensitivity iteration of a step: they are kept until y changes.
   void sensitivity_rhs(double, const double* y, const double* const* s, double* const* sdot) override {
     const std::size_t n = model_.size();
-    model_.jacobian(y, lower_.data(), diag_.data(), upper_.data());
+    if (cached_y_.size() != n || !std::equal(y, y + n, cached_y_.begin())) {
+      model_.jacobian(y, lower_.data(), diag_.data(), upper_.data());
+      model_.parameter_rhs(y, derivatives_, parameter_rates_.data());
+      cached_y_.assign(y, y + n);
+    }
     for (std::size_t k = 0; k < derivatives_.size(); ++k) {
-      model_.parameter_rhs(y, derivatives_[k], sdot[k]);
       const double* sk = s[k];
+      const double* rate = parameter_rates_.data() + k * n;
       double* out = sdot[k];
       for (std::size_t i = 0; i < n; ++i) {
         double js = diag_[i] * sk[i];
         if (i > 0) js += lower_[i] * sk[i - 1];
         if (i + 1 < n) js += upper_[i] * sk[i + 1];
-        out[i] += js;
+        out[i] = rate[i] + js;
         if (!std::isfinite(out[i])) throw RecoverableEvaluationError("non-finite sensitivity right-hand side");
       }
     }
@@ -103,6 +111,8 @@ class ModelSystem final : public OdeSystem {
   unsigned evaluations_ = 0;
   std::vector<ClosureDerivative> derivatives_;
   std::vector<double> lower_, diag_, upper_;
+  std::vector<double> parameter_rates_;  // df/dx_k at cached_y_, [k][n]
+  std::vector<double> cached_y_;
 };
 
 void record(ContinuumResult& result, const Grid& grid, double t, const double* c) {

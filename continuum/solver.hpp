@@ -72,7 +72,7 @@ class TransientSolver {
 
   ContinuumResult run(const ContinuumCase& spec, const std::vector<double>& initial = {});
   // The same run with CVODES forward sensitivities dc/dx_k, one per perturbation, integrated
-  // with the state under the same tolerances (x should be scaled so that dc/dx is O(c)).
+  // on the state's steps with the state's tolerances (x should be scaled so that dc/dx is O(c)).
   ContinuumResult run(const ContinuumCase& spec, const std::vector<double>& initial,
                       const std::vector<ClosurePerturbation>& perturbations);
 

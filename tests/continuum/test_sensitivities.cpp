@@ -70,7 +70,7 @@ TEST(Sensitivities, ParameterDerivativeOfTheRightHandSideMatchesDifferences) {
       if (frozen && std::string(knob.name) == "alpha") continue;  // alpha = 0 -/+ h leaves the valid range
       const double h = 1e-4 * std::max(std::fabs(knob.at(spec)), 1e-2);
       const ClosurePerturbation p = perturb(spec, knob, h);
-      model.parameter_rhs(c.data(), model.closure_derivative(p.plus, p.minus, p.span), analytic.data());
+      model.parameter_rhs(c.data(), {model.closure_derivative(p.plus, p.minus, p.span)}, analytic.data());
       DiscreteModel(p.plus).rhs(c.data(), up.data());
       DiscreteModel(p.minus).rhs(c.data(), down.data());
       double scale = 0.0, worst = 0.0;
