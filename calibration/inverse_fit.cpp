@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace granseg::calibration {
 
@@ -23,8 +24,13 @@ double interpolate(const std::vector<double>& x, const double* y, double u) {
   return y[k - 1] + s * (y[k] - y[k - 1]);
 }
 
+// The continuum run from observed record 0, on the observed z at the observed times of records
+// [0, last]. With perturbations it also fills `derivatives` ([k][last + 1][bins]): the CVODES
+// sensitivities, interpolated like the profiles (linear interpolation commutes with d/dx).
 std::vector<double> predict_with(continuum::TransientSolver& solver, const continuum::ContinuumCase& base,
-                                 const ObservedProfiles& data, std::size_t last, long* steps = nullptr) {
+                                 const ObservedProfiles& data, std::size_t last, long* steps = nullptr,
+                                 const std::vector<continuum::ClosurePerturbation>& perturbations = {},
+                                 std::vector<double>* derivatives = nullptr) {
   if (last >= data.records() || last < 1) throw InputError("prediction: record range outside the observed records");
   continuum::ContinuumCase spec = base;
   const continuum::Grid grid = continuum::make_grid(spec.grid, spec.H);
@@ -42,12 +48,19 @@ std::vector<double> predict_with(continuum::TransientSolver& solver, const conti
   for (std::size_t k = 1; k <= last; ++k) spec.time.outputs.push_back(data.times[k] - data.times[0]);
   spec.time.t_end = spec.time.outputs.back();
   spec.time.stop_tolerance = 0.0;
-  const continuum::ContinuumResult result = solver.run(spec, c0);
+  const continuum::ContinuumResult result = solver.run(spec, c0, perturbations);
   if (steps) *steps = result.stats.steps;
-  std::vector<double> out((last + 1) * data.bins());
+  const std::size_t bins = data.bins();
+  std::vector<double> out((last + 1) * bins);
   for (std::size_t k = 0; k <= last; ++k)
-    for (std::size_t b = 0; b < data.bins(); ++b)
-      out[k * data.bins() + b] = interpolate(result.z, result.profile(k), data.z[b]);
+    for (std::size_t b = 0; b < bins; ++b) out[k * bins + b] = interpolate(result.z, result.profile(k), data.z[b]);
+  if (derivatives) {
+    derivatives->assign(perturbations.size() * (last + 1) * bins, 0.0);
+    for (std::size_t j = 0; j < perturbations.size(); ++j)
+      for (std::size_t k = 0; k <= last; ++k)
+        for (std::size_t b = 0; b < bins; ++b)
+          (*derivatives)[(j * (last + 1) + k) * bins + b] = interpolate(result.z, result.sensitivity(j, k), data.z[b]);
+  }
   return out;
 }
 
@@ -80,6 +93,26 @@ double to_theta(ParameterDomain d, double v) {
     case ParameterDomain::any: break;
   }
   return v;
+}
+
+// Parameter k of the law at values v, nudged both ways, as a perturbation in the fit variable
+// theta_k: the continuum then returns dc/dtheta_k. The nudge stays inside the parameter's domain;
+// its size does not matter where the closures are linear in the parameter (all laws here).
+// None where v does not move with theta (a logit saturated at 0 or 1): that column of the
+// Jacobian is 0.
+std::optional<continuum::ClosurePerturbation> perturbation_in_theta(const continuum::ContinuumCase& base,
+                                                                    const SegregationLaw& law,
+                                                                    const std::vector<double>& v, std::size_t k,
+                                                                    double theta) {
+  const ParameterDomain domain = law.parameters[k].domain;
+  const double dv_dtheta = natural_derivative(domain, theta);
+  double h = domain == ParameterDomain::unit_interval ? 1e-4 * std::min(v[k], 1.0 - v[k]) : 1e-4 * std::abs(v[k]);
+  if (domain == ParameterDomain::any && !(h > 0.0)) h = 1e-6;
+  if (!(h > 0.0) || !(dv_dtheta > 0.0)) return std::nullopt;
+  std::vector<double> up = v, down = v;
+  up[k] += h;
+  down[k] -= h;
+  return continuum::ClosurePerturbation{apply_law(base, law, up), apply_law(base, law, down), 2.0 * h / dv_dtheta};
 }
 
 }  // namespace
@@ -179,6 +212,29 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
     }
     for (std::size_t i = 0; i < n; ++i) r[i] = predicted[bins + i] - data.c[bins + i];
   };
+  // The same prediction with its CVODES sensitivities: J_ik = d r_i / d theta_k.
+  const auto residual_and_jacobian = [&](const std::vector<double>& theta, std::vector<double>& r,
+                                         std::vector<double>& J) {
+    const std::vector<double> v = natural(theta);
+    const continuum::ContinuumCase spec = apply_law(budgeted, law, v);
+    std::vector<continuum::ClosurePerturbation> perturbations;
+    std::vector<std::size_t> column;  // the Jacobian column of each perturbation
+    for (std::size_t k = 0; k < p; ++k) {
+      if (auto perturbation = perturbation_in_theta(budgeted, law, v, k, theta[k])) {
+        perturbations.push_back(std::move(*perturbation));
+        column.push_back(k);
+      }
+    }
+    std::vector<double> derivatives;
+    const std::vector<double> predicted =
+        predict_with(solver, spec, data, records - 1, nullptr, perturbations, &derivatives);
+    r.resize(n);
+    J.assign(n * p, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      r[i] = predicted[bins + i] - data.c[bins + i];
+      for (std::size_t j = 0; j < column.size(); ++j) J[i * p + column[j]] = derivatives[j * records * bins + bins + i];
+    }
+  };
   NonlinearOptions options = settings.solver;
   // The continuum is accurate to about rtol: finite-difference steps must stand well above that
   // noise, or the Jacobian is noise and the fit stalls where it started.
@@ -192,8 +248,10 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
   // Relative errors are judged in the natural variables below, not in ln or logit.
   FitOptions judge = options;
   options.max_relative_error = std::numeric_limits<double>::infinity();
-  FitResult fit = nonlinear_fit(residual, n, theta0, names, units,
-                                std::string("inverse fit of ") + law.name + " to C_L(z,t)", options);
+  const std::string model = std::string("inverse fit of ") + law.name + " to C_L(z,t)";
+  FitResult fit = settings.gradients == InverseFitSettings::Gradients::sensitivities
+                      ? nonlinear_fit(residual, residual_and_jacobian, n, theta0, names, units, model, options)
+                      : nonlinear_fit(residual, n, theta0, names, units, model, options);
 
   std::vector<double> dv(p);
   for (std::size_t k = 0; k < p; ++k) {

@@ -68,6 +68,8 @@ struct GslCall {
   std::vector<double> b;
   std::vector<double> r;
   std::string failure;
+  const ResidualJacobianFunction* jacobian = nullptr;
+  std::vector<double> J;  // n x p row-major
 };
 
 int gsl_residual(const gsl_vector* x, void* data, gsl_vector* f) {
@@ -79,6 +81,26 @@ int gsl_residual(const gsl_vector* x, void* data, gsl_vector* f) {
       if (!std::isfinite(call.r[i])) return GSL_EBADFUNC;
       gsl_vector_set(f, i, call.r[i]);
     }
+    return GSL_SUCCESS;
+  } catch (const std::exception& e) {
+    call.failure = e.what();
+    return GSL_EBADFUNC;
+  }
+}
+
+int gsl_jacobian(const gsl_vector* x, void* data, gsl_matrix* J) {
+  auto& call = *static_cast<GslCall*>(data);
+  try {
+    for (std::size_t k = 0; k < call.p; ++k) call.b[k] = gsl_vector_get(x, k);
+    (*call.jacobian)(call.b, call.r, call.J);
+    const std::size_t n = call.r.size();
+    if (call.J.size() != n * call.p) throw RunError("the model's Jacobian has the wrong size");
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = 0; k < call.p; ++k) {
+        const double v = call.J[i * call.p + k];
+        if (!std::isfinite(v)) return GSL_EBADFUNC;
+        gsl_matrix_set(J, i, k, v);
+      }
     return GSL_SUCCESS;
   } catch (const std::exception& e) {
     call.failure = e.what();
@@ -206,6 +228,13 @@ FitResult linear_fit(const std::vector<double>& X, const std::vector<double>& y,
 FitResult nonlinear_fit(const ResidualFunction& residual, std::size_t n, const std::vector<double>& b0,
                         const std::vector<std::string>& names, const std::vector<std::string>& units,
                         const std::string& model, const NonlinearOptions& options) {
+  return nonlinear_fit(residual, ResidualJacobianFunction(), n, b0, names, units, model, options);
+}
+
+FitResult nonlinear_fit(const ResidualFunction& residual, const ResidualJacobianFunction& jacobian, std::size_t n,
+                        const std::vector<double>& b0, const std::vector<std::string>& names,
+                        const std::vector<std::string>& units, const std::string& model,
+                        const NonlinearOptions& options) {
   const std::size_t p = b0.size();
   if (names.size() != p) throw std::invalid_argument("nonlinear_fit: names and start differ in length");
   FitResult fit;
@@ -218,10 +247,10 @@ FitResult nonlinear_fit(const ResidualFunction& residual, std::size_t n, const s
     return fit;
   }
 
-  GslCall call{&residual, p, b0, std::vector<double>(n), {}};
+  GslCall call{&residual, p, b0, std::vector<double>(n), {}, jacobian ? &jacobian : nullptr, {}};
   gsl_multifit_nlinear_fdf fdf{};
   fdf.f = gsl_residual;
-  fdf.df = nullptr;  // finite differences
+  fdf.df = jacobian ? gsl_jacobian : nullptr;  // nullptr: finite differences
   fdf.fvv = nullptr;
   fdf.n = n;
   fdf.p = p;
@@ -262,12 +291,20 @@ FitResult nonlinear_fit(const ResidualFunction& residual, std::size_t n, const s
     return fit;
   }
 
-  // Residual and a central-difference Jacobian at the optimum for the covariance.
+  // Residual and Jacobian at the optimum for the covariance: the model's own, or central differences.
   std::vector<double> r(n), rp(n), rm(n);
   Matrix J(n, p);
   try {
-    residual(best, r);
-    for (std::size_t k = 0; k < p; ++k) {
+    if (jacobian) {
+      std::vector<double> Jrows;
+      jacobian(best, r, Jrows);
+      if (r.size() != n || Jrows.size() != n * p) throw RunError("the model's Jacobian has the wrong size");
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t k = 0; k < p; ++k) J(i, k) = Jrows[i * p + k];
+    } else {
+      residual(best, r);
+    }
+    for (std::size_t k = 0; k < p && !jacobian; ++k) {
       const double h = options.jacobian_step * std::max(std::abs(best[k]), 1.0);
       auto bp = best, bm = best;
       bp[k] += h;

@@ -57,6 +57,11 @@ FitResult linear_fit(const std::vector<double>& X, const std::vector<double>& y,
 // fit reports as a failed evaluation. Residuals must already be weighted (r_i = (y_i - f_i)/sigma_i).
 using ResidualFunction = std::function<void(const std::vector<double>& b, std::vector<double>& r)>;
 
+// The residual and its Jacobian J_ik = dr_i/db_k (n x p, row-major) at b, for models that know
+// their derivatives (the inverse fit's CVODES sensitivities). May throw RunError like the residual.
+using ResidualJacobianFunction =
+    std::function<void(const std::vector<double>& b, std::vector<double>& r, std::vector<double>& J)>;
+
 struct NonlinearOptions : FitOptions {
   std::size_t max_iterations = 200;
   double x_tolerance = 1e-8;
@@ -75,6 +80,13 @@ struct NonlinearOptions : FitOptions {
 FitResult nonlinear_fit(const ResidualFunction& residual, std::size_t n, const std::vector<double>& b0,
                         const std::vector<std::string>& names, const std::vector<std::string>& units,
                         const std::string& model, const NonlinearOptions& options = {});
+// The same fit with the model's own Jacobian: Levenberg-Marquardt's steps and the covariance at
+// the optimum use `jacobian` instead of differences of `residual` (fd_step and jacobian_step are
+// then unused). The residual alone still serves the trial points.
+FitResult nonlinear_fit(const ResidualFunction& residual, const ResidualJacobianFunction& jacobian, std::size_t n,
+                        const std::vector<double>& b0, const std::vector<std::string>& names,
+                        const std::vector<std::string>& units, const std::string& model,
+                        const NonlinearOptions& options = {});
 
 // The verdict shared by both fits (exposed for tests): fills identifiable and reason.
 void judge_identifiability(FitResult& fit, double reciprocal_condition, const FitOptions& options);

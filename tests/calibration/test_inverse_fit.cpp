@@ -11,7 +11,7 @@ namespace granseg::calibration {
 namespace {
 
 // A shear band over a 25 d bed: gdot = 0.5 exp(-z/3) + 1e-3, D = 0.042 gdot dbar^2, hydrostatic
-// pressure (for the kinematic law's pressure head), 40 cells.
+// pressure (for the kinematic law's pressure head), a temperature, 40 cells.
 continuum::ContinuumCase base_case() {
   continuum::ContinuumCase spec;
   spec.H = 25.0;
@@ -27,6 +27,9 @@ continuum::ContinuumCase base_case() {
   pressure.load = 10.0;
   spec.kinematics.pressure = pressure;
   spec.kinematics.solid_fraction = continuum::SolidFractionSpec{};
+  // T = 0.7 gdot^1.5, for the laws with a temperature term (the others never evaluate it).
+  spec.kinematics.temperature =
+      continuum::TemperatureSpec{continuum::TemperatureSpec::Kind::power_of_shear, 0.7, 1.5, {}};
   spec.diffusion = {"shear_rate", {0.042}};
   spec.solver.rtol = 1e-7;
   spec.solver.atol = 1e-10;
@@ -93,6 +96,40 @@ TEST(InverseFit, AicPrefersTheTrueLawAndHeldOutSkillBeatsPersistence) {
   EXPECT_GT(score.skill, 0.0);
   EXPECT_LT(score.rms_model, 0.0075);  // about the noise
   EXPECT_LT(score.dSI_relative_error, 0.25);
+}
+
+// The Jacobian from CVODES sensitivities (the default) and from central differences of whole runs
+// lead to the same optimum and the same standard errors (the covariance is (J^T J)^-1 s^2, so
+// this compares the two Jacobians), for laws with positive, any-sign and unit-interval parameters.
+TEST(InverseFit, SensitivityAndDifferenceGradientsAgree) {
+  struct Case {
+    const char* law;
+    std::vector<double> truth, start;
+  };
+  for (const Case& c : {Case{"kinematic_asymmetric", {0.1, 0.25, 0.3}, {0.07, 0.2, 0.2}},
+                        Case{"shear_rate_temperature", {0.1, -0.03}, {0.08, 0.0}}}) {
+    const auto& law = find_segregation_law(c.law, "/");
+    const auto data = synthetic_data(law, c.truth, 21, 0.005, 6);
+    // Tight tolerances, so that the difference steps (30 sqrt(rtol) in the fit variable) are
+    // small enough for the differences to be the accurate reference.
+    continuum::ContinuumCase base = base_case();
+    base.solver.rtol = 1e-10;
+    base.solver.atol = 1e-13;
+    InverseFitSettings settings;
+    settings.start = c.start;
+    ASSERT_EQ(settings.gradients, InverseFitSettings::Gradients::sensitivities);
+    const InverseFit sens = fit_inverse(base, data, law, settings);
+    settings.gradients = InverseFitSettings::Gradients::finite_differences;
+    const InverseFit diff = fit_inverse(base, data, law, settings);
+    ASSERT_TRUE(sens.fit.identifiable) << c.law << ": " << sens.fit.reason;
+    ASSERT_TRUE(diff.fit.identifiable) << c.law << ": " << diff.fit.reason;
+    for (std::size_t k = 0; k < law.parameters.size(); ++k) {
+      const std::string name = law.parameters[k].name;
+      EXPECT_NEAR(sens.fit.value(name), diff.fit.value(name), 0.05 * diff.fit.error(name)) << c.law << " " << name;
+      EXPECT_NEAR(sens.fit.error(name), diff.fit.error(name), 0.01 * diff.fit.error(name)) << c.law << " " << name;
+      EXPECT_NEAR(sens.fit.value(name), c.truth[k], 3 * sens.fit.error(name)) << c.law << " " << name;
+    }
+  }
 }
 
 TEST(InverseFit, DataWithoutSegregationSignalIsNotIdentifiable) {
