@@ -54,6 +54,9 @@ BedCalibrationSettings parse_bed_calibration_settings(const JsonReader& report) 
   s.rtol = report.number("rtol", 1e-6, Range::open(0.0, 1.0));
   s.atol = report.number("atol", 1e-10, Range::positive());
   s.bed_threshold = report.number("bed_threshold", 0.5, Range::open(0.0, 1.0));
+  s.gradients = report.choice("gradients", {"sensitivities", "finite_differences"}, "sensitivities") == "sensitivities"
+                    ? InverseFitSettings::Gradients::sensitivities
+                    : InverseFitSettings::Gradients::finite_differences;
   if (report.has("candidates")) {
     const Json& list = report.raw("candidates");
     if (!list.is_array() || list.empty()) report.fail("candidates", "a non-empty array of law names", list);
@@ -255,6 +258,7 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
     }
     InverseFitSettings fit_settings;
     fit_settings.fit_records = cal.fit_records;
+    fit_settings.gradients = settings.gradients;
     fit_settings.solver.max_iterations = 100;
     fit_settings.start = start;
     const InverseFit inverse = fit_inverse(base, observed, law, fit_settings);

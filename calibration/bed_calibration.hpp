@@ -9,6 +9,7 @@
 // granseg HDF5 file share; closure_json() turns it into the closure file.
 #include "calibration/comparison.hpp"
 #include "calibration/dem_profiles.hpp"
+#include "calibration/inverse_fit.hpp"
 #include "calibration/kinematics_fit.hpp"
 #include "calibration/least_squares.hpp"
 #include "common/h5file.hpp"
@@ -27,6 +28,9 @@ struct BedCalibrationSettings {
   double rtol = 1e-6, atol = 1e-10;
   double bed_threshold = 0.5;    // bed edges: where the mean solid fraction crosses this share of its peak
   std::vector<std::string> candidates;  // subset of segregation_law_names(), default all
+  // The inverse fit's Jacobian: "sensitivities" (CVODES forward sensitivities) or
+  // "finite_differences" (central differences of whole runs).
+  InverseFitSettings::Gradients gradients = InverseFitSettings::Gradients::sensitivities;
 };
 // Reads those keys; leaves the reader unfinished (the app reads its own keys of the block).
 BedCalibrationSettings parse_bed_calibration_settings(const JsonReader& report);

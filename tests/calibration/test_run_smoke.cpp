@@ -93,6 +93,15 @@ TEST_F(RunSmoke, BadInputLeavesNoReportFolder) {
   EXPECT_FALSE(fs::exists(dir_ / "report"));
 
   bad = tiny_case();
+  bad["report"]["gradients"] = "adjoint";
+  write_case(bad);
+  run = run_granseg(dir_, "run case.json -o report");
+  EXPECT_EQ(run.status, 2) << run.err;
+  EXPECT_NE(run.err.find("/report/gradients"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("finite_differences"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(dir_ / "report"));
+
+  bad = tiny_case();
   bad["dem"]["mixture"]["size_ratio"] = 0.5;
   write_case(bad);
   run = run_granseg(dir_, "run case.json -o report");
