@@ -200,16 +200,21 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
   } catch (const RunError&) {
     // the start point itself fails: the fit reports it through its first evaluation
   }
-  const auto residual = [&](const std::vector<double>& theta, std::vector<double>& r) {
-    std::vector<double> predicted;
+  // A trial run that fails under the budget says so, with the budget.
+  const auto budgeted_run = [&](const continuum::ContinuumCase& spec,
+                                const std::vector<continuum::ClosurePerturbation>& perturbations,
+                                std::vector<double>* derivatives) {
     try {
-      predicted = predict_with(solver, apply_law(budgeted, law, natural(theta)), data, records - 1);
+      return predict_with(solver, spec, data, records - 1, nullptr, perturbations, derivatives);
     } catch (const RunError& e) {
       if (budgeted.solver.max_steps == base.solver.max_steps) throw;
       throw RunError(std::string(e.what()) + " (inverse-fit trials run with " +
                      std::to_string(budgeted.solver.max_steps) + " steps at most: 50 x the " +
                      std::to_string(start_steps) + " of the start point, at least 2000)");
     }
+  };
+  const auto residual = [&](const std::vector<double>& theta, std::vector<double>& r) {
+    const std::vector<double> predicted = budgeted_run(apply_law(budgeted, law, natural(theta)), {}, nullptr);
     for (std::size_t i = 0; i < n; ++i) r[i] = predicted[bins + i] - data.c[bins + i];
   };
   // The same prediction with its CVODES sensitivities: J_ik = d r_i / d theta_k.
@@ -226,8 +231,7 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
       }
     }
     std::vector<double> derivatives;
-    const std::vector<double> predicted =
-        predict_with(solver, spec, data, records - 1, nullptr, perturbations, &derivatives);
+    const std::vector<double> predicted = budgeted_run(spec, perturbations, &derivatives);
     r.resize(n);
     J.assign(n * p, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
@@ -236,8 +240,8 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
     }
   };
   NonlinearOptions options = settings.solver;
-  // The continuum is accurate to about rtol: finite-difference steps must stand well above that
-  // noise, or the Jacobian is noise and the fit stalls where it started.
+  // (Finite differences only.) The continuum is accurate to about rtol: finite-difference steps
+  // must stand well above that noise, or the Jacobian is noise and the fit stalls where it started.
   const double noise_step = 30.0 * std::sqrt(base.solver.rtol);
   options.fd_step = std::max(options.fd_step, noise_step);
   options.jacobian_step = std::max(options.jacobian_step, noise_step);

@@ -303,15 +303,15 @@ FitResult nonlinear_fit(const ResidualFunction& residual, const ResidualJacobian
         for (std::size_t k = 0; k < p; ++k) J(i, k) = Jrows[i * p + k];
     } else {
       residual(best, r);
-    }
-    for (std::size_t k = 0; k < p && !jacobian; ++k) {
-      const double h = options.jacobian_step * std::max(std::abs(best[k]), 1.0);
-      auto bp = best, bm = best;
-      bp[k] += h;
-      bm[k] -= h;
-      residual(bp, rp);
-      residual(bm, rm);
-      for (std::size_t i = 0; i < n; ++i) J(i, k) = (rp[i] - rm[i]) / (2.0 * h);
+      for (std::size_t k = 0; k < p; ++k) {
+        const double h = options.jacobian_step * std::max(std::abs(best[k]), 1.0);
+        auto bp = best, bm = best;
+        bp[k] += h;
+        bm[k] -= h;
+        residual(bp, rp);
+        residual(bm, rm);
+        for (std::size_t i = 0; i < n; ++i) J(i, k) = (rp[i] - rm[i]) / (2.0 * h);
+      }
     }
   } catch (const std::exception& e) {
     fit.identifiable = false;

@@ -250,64 +250,60 @@ IntegratorCounters CvodeIntegrator::counters() const {
   return c;
 }
 
-int CvodeIntegrator::eval_no_throw(double t, const double* y, double* ydot) noexcept {
+// CVODE's return-code convention for a callback body: 0 done, 1 recoverable (CVODE retries with
+// a smaller step), -1 fatal with the exception kept for advance() to rethrow.
+template <class Body>
+int CvodeIntegrator::guarded(Body&& body, bool recoverable) noexcept {
   try {
-    system_->eval(t, y, ydot);
+    body();
     return 0;
   } catch (const RecoverableEvaluationError&) {
-    return 1;
+    if (recoverable) return 1;
+    pending_ = std::current_exception();
+    return -1;
   } catch (...) {
     pending_ = std::current_exception();
     return -1;
   }
 }
 
+int CvodeIntegrator::eval_no_throw(double t, const double* y, double* ydot) noexcept {
+  return guarded([&] { system_->eval(t, y, ydot); }, true);
+}
+
+// A projection has no smaller step to retry with: every failure is fatal.
 int CvodeIntegrator::project_no_throw(const double* y, double* correction) noexcept {
-  try {
-    system_->project(y, correction);
-    return 0;
-  } catch (...) {
-    pending_ = std::current_exception();
-    return -1;
-  }
+  return guarded([&] { system_->project(y, correction); }, false);
 }
 
 int CvodeIntegrator::sensitivity_no_throw(double t, const double* y, void* s, void* sdot) noexcept {
-  try {
-    N_Vector* yS = static_cast<N_Vector*>(s);
-    N_Vector* ySdot = static_cast<N_Vector*>(sdot);
-    for (std::size_t k = 0; k < sensitivities_; ++k) {
-      s_rows_[k] = N_VGetArrayPointer(yS[k]);
-      sdot_rows_[k] = N_VGetArrayPointer(ySdot[k]);
-    }
-    system_->sensitivity_rhs(t, y, s_rows_.data(), sdot_rows_.data());
-    return 0;
-  } catch (const RecoverableEvaluationError&) {
-    return 1;
-  } catch (...) {
-    pending_ = std::current_exception();
-    return -1;
-  }
+  return guarded(
+      [&] {
+        N_Vector* yS = static_cast<N_Vector*>(s);
+        N_Vector* ySdot = static_cast<N_Vector*>(sdot);
+        for (std::size_t k = 0; k < sensitivities_; ++k) {
+          s_rows_[k] = N_VGetArrayPointer(yS[k]);
+          sdot_rows_[k] = N_VGetArrayPointer(ySdot[k]);
+        }
+        system_->sensitivity_rhs(t, y, s_rows_.data(), sdot_rows_.data());
+      },
+      true);
 }
 
 int CvodeIntegrator::jacobian_no_throw(double t, const double* y, void* matrix) noexcept {
-  try {
-    system_->jacobian(t, y, lower_.data(), diag_.data(), upper_.data());
-    SUNMatrix J = static_cast<SUNMatrix>(matrix);
-    for (std::size_t j = 0; j < n_; ++j) {
-      realtype* column = SUNBandMatrix_Column(J, static_cast<sunindextype>(j));
-      // column[i - j] is element (i, j): (j-1, j) is the upper diagonal of row j-1.
-      if (j > 0) column[-1] = upper_[j - 1];
-      column[0] = diag_[j];
-      if (j + 1 < n_) column[1] = lower_[j + 1];
-    }
-    return 0;
-  } catch (const RecoverableEvaluationError&) {
-    return 1;
-  } catch (...) {
-    pending_ = std::current_exception();
-    return -1;
-  }
+  return guarded(
+      [&] {
+        system_->jacobian(t, y, lower_.data(), diag_.data(), upper_.data());
+        SUNMatrix J = static_cast<SUNMatrix>(matrix);
+        for (std::size_t j = 0; j < n_; ++j) {
+          realtype* column = SUNBandMatrix_Column(J, static_cast<sunindextype>(j));
+          // column[i - j] is element (i, j): (j-1, j) is the upper diagonal of row j-1.
+          if (j > 0) column[-1] = upper_[j - 1];
+          column[0] = diag_[j];
+          if (j + 1 < n_) column[1] = lower_[j + 1];
+        }
+      },
+      true);
 }
 
 }  // namespace granseg::continuum

@@ -104,6 +104,8 @@ class CvodeIntegrator {
   void allocate(std::size_t n, const double* y0, double t0);
   void apply(const IntegratorSettings& settings);
   void start_sensitivities(std::size_t count, const IntegratorSettings& settings);
+  template <class Body>
+  int guarded(Body&& body, bool recoverable) noexcept;
 };
 
 }  // namespace granseg::continuum

@@ -12,17 +12,7 @@
 namespace granseg::continuum {
 namespace {
 
-// A case whose kinematic fields are all present and non-trivial, on a stretched grid.
-ContinuumCase rich_case() {
-  ContinuumCase spec = testing::anchor_case(40);
-  spec.grid.kind = GridSpec::Kind::stretched;
-  spec.grid.ratio = 1.03;
-  spec.kinematics.temperature = TemperatureSpec{TemperatureSpec::Kind::power_of_shear, 0.7, 1.5, {}};
-  spec.kinematics.pressure = PressureSpec{};
-  spec.kinematics.pressure->load = 3.0;
-  spec.kinematics.solid_fraction = SolidFractionSpec{SolidFractionSpec::Kind::table, 0.6, {{0, 10, 25}, {0.55, 0.6, 0.58}}};
-  return spec;
-}
+using testing::rich_case;
 
 TermSpec default_term(const std::vector<ParameterInfo>& parameters, double d_S, double R, double required) {
   TermSpec term;

@@ -16,16 +16,10 @@ namespace granseg::continuum {
 namespace {
 
 // Kinematic plus temperature segregation, shear-rate diffusion, all fields non-trivial, on a
-// stretched grid; concentration-weighted dbar and the asymmetry factor make the face
-// coefficients depend on c (the general path of the flux).
+// stretched grid (testing::rich_case); concentration-weighted dbar and the asymmetry factor
+// make the face coefficients depend on c (the general path of the flux).
 ContinuumCase coupled_case(long cells) {
-  ContinuumCase spec = testing::anchor_case(cells);
-  spec.grid.kind = GridSpec::Kind::stretched;
-  spec.grid.ratio = 1.02;
-  spec.kinematics.temperature = TemperatureSpec{TemperatureSpec::Kind::power_of_shear, 0.7, 1.5, {}};
-  spec.kinematics.pressure = PressureSpec{};
-  spec.kinematics.pressure->load = 3.0;
-  spec.kinematics.solid_fraction = SolidFractionSpec{SolidFractionSpec::Kind::table, 0.6, {{0, 10, 25}, {0.55, 0.6, 0.58}}};
+  ContinuumCase spec = testing::rich_case(cells);
   spec.segregation = {{"kinematic", {0.1, 0.2}}, {"temperature", {-0.02}}};
   spec.d_mean.reset();
   spec.factors.asymmetry_alpha = 0.3;
