@@ -175,13 +175,15 @@ ContinuumResult TransientSolver::run(const ContinuumCase& spec, const std::vecto
 
   ModelSystem system(model, spec.solver.max_wall_seconds);
   const std::size_t parameters = perturbations.size();
-  std::vector<std::vector<double>> sensitivity_rows(parameters);  // [k][records * cells]
+  const std::size_t records = spec.time.outputs.size() + 1;
   if (parameters > 0) {
     std::vector<ClosureDerivative> derivatives;
     for (const auto& p : perturbations) derivatives.push_back(model.closure_derivative(p.plus, p.minus, p.span));
     system.differentiate_by(std::move(derivatives));
-    for (auto& row : sensitivity_rows) row.assign(grid.size(), 0.0);  // record 0: the start is fixed
+    // [k][records][cells], written in place; record 0 stays 0: the start does not depend on x.
+    result.sensitivities.assign(parameters * records * grid.size(), 0.0);
   }
+  result.sensitivity_count = parameters;
   std::vector<double> sensitivities_now;
   CvodeIntegrator& integrator = impl_->integrator;
   IntegratorSettings settings;
@@ -223,17 +225,16 @@ ContinuumResult TransientSolver::run(const ContinuumCase& spec, const std::vecto
     record(result, grid, t_out, c);
     if (parameters > 0) {
       integrator.sensitivities(sensitivities_now);
+      const std::size_t r = result.records() - 1;  // the record just written
       for (std::size_t k = 0; k < parameters; ++k) {
         const double* sk = sensitivities_now.data() + k * grid.size();
         for (std::size_t i = 0; i < grid.size(); ++i) {
           if (!std::isfinite(sk[i])) throw RunError("a sensitivity became non-finite at t = " + text(t));
         }
-        sensitivity_rows[k].insert(sensitivity_rows[k].end(), sk, sk + grid.size());
+        std::copy(sk, sk + grid.size(), result.sensitivities.begin() + (k * records + r) * grid.size());
       }
     }
   }
-  result.sensitivity_count = parameters;
-  for (const auto& row : sensitivity_rows) result.sensitivities.insert(result.sensitivities.end(), row.begin(), row.end());
   if (!result.stopped_early) result.stop_time = t;
   const IntegratorCounters counters = integrator.counters();
   result.stats.steps = counters.steps;
