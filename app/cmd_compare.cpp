@@ -115,6 +115,16 @@ void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredict
               << "\n";
   }
   for (const auto& s : preds.skipped) std::cout << "skipped " << s << "\n";
+  if (std::isfinite(cmp.laws.front().dSI_dem_se)) {
+    std::cout << "\nstandard errors over the " << cmp.realisations
+              << " realisations (delete-one jackknife, closure held fixed): DEM dSI "
+              << format_number(cmp.laws.front().dSI_dem, 4) << " +- " << format_number(cmp.laws.front().dSI_dem_se, 4)
+              << "\n" << padded("law", w) << "     skill        +-  dSI model        +-   dSI err        +-\n";
+    for (const auto& law : cmp.laws)
+      std::cout << padded(law.name + (law.name == preds.preferred ? " *" : ""), w) << cell(law.skill, 10, 3)
+                << cell(law.skill_se, 10, 3) << cell(law.dSI_model, 11) << cell(law.dSI_model_se, 10)
+                << cell(law.dSI_error, 10, 3) << cell(law.dSI_error_se, 10, 3) << "\n";
+  }
   if (!per_time) return;
   std::cout << "\nRMS of C_L(z) per DEM output time (free runs from the DEM's first profile):\n"
             << "         t        dx    SI DEM";

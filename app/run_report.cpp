@@ -147,6 +147,17 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
        << num(law.skill, 3) << " | " << num(law.skill_free, 3) << " | " << num(law.dSI_dem) << " | "
        << num(law.dSI_model) << " | " << num(law.dSI_error, 3) << " | " << (law.bottom_peak ? "yes" : "no") << " |\n";
 
+  if (std::isfinite(cmp.laws.front().dSI_dem_se)) {
+    md << "\nThe DEM data are the mean of " << cmp.realisations
+       << " realisations. Standard errors over them (delete-one jackknife: every score recomputed on the mean "
+          "of the other realisations, closure held fixed): the DEM's dSI is "
+       << num(cmp.laws.front().dSI_dem) << " +- " << num(cmp.laws.front().dSI_dem_se) << ".\n\n"
+       << "| law | skill | +- | dSI model | +- | dSI rel. err | +- |\n|---|---|---|---|---|---|---|\n";
+    for (const auto& law : cmp.laws)
+      md << "| " << law.name << " | " << num(law.skill, 3) << " | " << num(law.skill_se, 3) << " | "
+         << num(law.dSI_model) << " | " << num(law.dSI_model_se) << " | " << num(law.dSI_error, 3) << " | "
+         << num(law.dSI_error_se, 3) << " |\n";
+  }
   md << "\n## Large-particle peak near the bottom\n\nThe DEM's last profile "
      << (cmp.dem_bottom_peak ? "has" : "does not have")
      << " a large-particle peak in the lowest quarter of the bed (a local maximum standing 0.05 above the "

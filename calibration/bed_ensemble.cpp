@@ -214,6 +214,16 @@ BedData load_bed_ensemble(const std::vector<std::string>& paths, const BedScene&
       }
     for (double& v : mean) v /= N;
   }
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    std::vector<double>& own = out.member_c.emplace_back();
+    own.reserve(records * nb);
+    for (std::size_t k = 0; k < records; ++k) {
+      const std::vector<double> row = m == 0 ? std::vector<double>(first.c.begin() + static_cast<std::ptrdiff_t>(k * nb),
+                                                                    first.c.begin() + static_cast<std::ptrdiff_t>((k + 1) * nb))
+                                             : row_on(members[m], members[m].c, k, out.z);
+      own.insert(own.end(), row.begin(), row.end());
+    }
+  }
 
   const double fit_end = out.times.front() + fit_fraction * (out.times.back() - out.times.front());
   out.diffusion = pooled_diffusion(paths, members, fit_end);

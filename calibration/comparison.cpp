@@ -1,5 +1,7 @@
 #include "calibration/comparison.hpp"
 
+#include "calibration/realisation_spread.hpp"
+
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"
@@ -25,7 +27,11 @@ std::vector<std::pair<const char*, double>> scalar_scores(const LawComparison& l
           {"dSI_relative_error", law.dSI_error},
           {"dSI_dem_endpoints", law.dSI_dem_endpoints},
           {"dSI_model_endpoints", law.dSI_model_endpoints},
-          {"aic_fit_window", law.aic}};
+          {"aic_fit_window", law.aic},
+          {"skill_standard_error", law.skill_se},
+          {"dSI_dem_standard_error", law.dSI_dem_se},
+          {"dSI_model_standard_error", law.dSI_model_se},
+          {"dSI_relative_error_standard_error", law.dSI_error_se}};
 }
 
 namespace {
@@ -119,6 +125,33 @@ bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c,
   return false;
 }
 
+HeldOutScores held_out_scores(const continuum::Grid& grid, const std::vector<double>& times,
+                              const std::vector<double>& dem_c, std::size_t from,
+                              const continuum::ContinuumResult& forecast) {
+  const std::size_t n = grid.size(), records = times.size();
+  const auto dem_row = [&](std::size_t k) { return dem_c.data() + k * n; };
+  HeldOutScores s;
+  double persistence = 0.0, forecast_sq = 0.0;
+  std::vector<double> dem_SI;
+  for (std::size_t k = from; k < records; ++k) {
+    dem_SI.push_back(continuum::segregation_index(grid, dem_row(k)).SI);
+    if (k == from) continue;
+    const double p = rms_between(dem_row(from), dem_row(k), n);
+    const double e = rms_between(forecast.profile(k - from), dem_row(k), n);
+    persistence += p * p;
+    forecast_sq += e * e;
+  }
+  const double held = static_cast<double>(records - 1 - from);
+  s.persistence_rms = std::sqrt(persistence / held);
+  s.forecast_rms = std::sqrt(forecast_sq / held);
+  s.skill = s.persistence_rms > 0 ? 1 - s.forecast_rms / s.persistence_rms : 0.0;
+  const std::vector<double> held_times(times.begin() + static_cast<std::ptrdiff_t>(from), times.end());
+  s.dSI_dem = trend_change(held_times, dem_SI);
+  s.dSI_model = trend_change(held_times, forecast.SI);
+  s.dSI_error = s.dSI_dem != 0 ? std::abs(s.dSI_model - s.dSI_dem) / std::abs(s.dSI_dem) : 0.0;
+  return s;
+}
+
 Comparison compare_predictions(const BedData& bed, const std::vector<PredictionLaw>& laws, std::size_t fit_records) {
   Comparison cmp;
   const std::size_t records = bed.records();
@@ -141,19 +174,9 @@ Comparison compare_predictions(const BedData& bed, const std::vector<PredictionL
   cmp.dem_bottom_peak =
       has_bottom_peak(cmp.z, std::vector<double>(dem_row(records - 1), dem_row(records - 1) + n), laws.front().spec.H);
 
-  double persistence = 0.0;
-  for (std::size_t k = from + 1; k < records; ++k) {
-    const double e = rms_between(dem_row(from), dem_row(k), n);
-    persistence += e * e;
-  }
-  const double held = static_cast<double>(records - 1 - from);
-  persistence = std::sqrt(persistence / held);
   // The floor over the held-out records only (the fit-end record is where every forecast starts).
   cmp.noise_floor_rms = records - from >= 3 ? straight_line_residual_rms(bed.times, cmp.dem_c, n, from + 1, records - 1) : 0.0;
-  cmp.skill_ceiling = persistence > 0 ? 1 - cmp.noise_floor_rms / persistence : 0.0;
-  const std::vector<double> held_times(bed.times.begin() + static_cast<std::ptrdiff_t>(from), bed.times.end());
-  const std::vector<double> dem_held_SI(cmp.dem_SI.begin() + static_cast<std::ptrdiff_t>(from), cmp.dem_SI.end());
-  const double dSI_dem = trend_change(held_times, dem_held_SI);
+  const double held = static_cast<double>(records - 1 - from);
 
   for (const auto& candidate : laws) {
     if (candidate.spec.grid.cells != laws.front().spec.grid.cells || candidate.spec.H != laws.front().spec.H)
@@ -167,7 +190,7 @@ Comparison compare_predictions(const BedData& bed, const std::vector<PredictionL
       throw RunError("continuum run of '" + candidate.name + "' stopped before the last DEM time");
     continuum::check_finite(free);
     continuum::check_finite(forecast);
-    double si2 = 0.0, held_sq = 0.0, held_free_sq = 0.0;
+    double si2 = 0.0, held_free_sq = 0.0;
     for (std::size_t k = 0; k < records; ++k) {
       law.c.insert(law.c.end(), free.profile(k), free.profile(k) + n);
       law.rms.push_back(rms_between(free.profile(k), dem_row(k), n));
@@ -175,27 +198,27 @@ Comparison compare_predictions(const BedData& bed, const std::vector<PredictionL
       const double dsi = free.SI[k] - cmp.dem_SI[k];
       si2 += dsi * dsi;
       law.si_max = std::max(law.si_max, std::abs(dsi));
-      if (k > from) {
-        held_free_sq += law.rms.back() * law.rms.back();
-        const double e = rms_between(forecast.profile(k - from), dem_row(k), n);
-        held_sq += e * e;
-      }
+      if (k > from) held_free_sq += law.rms.back() * law.rms.back();
     }
+    const HeldOutScores scores = held_out_scores(grid, bed.times, cmp.dem_c, from, forecast);
     law.rms_last = law.rms.back();
     law.si_rms = std::sqrt(si2 / static_cast<double>(records));
-    law.heldout_rms = std::sqrt(held_sq / held);
+    law.heldout_rms = scores.forecast_rms;
     law.heldout_rms_free = std::sqrt(held_free_sq / held);
-    law.persistence_rms = persistence;
-    law.skill = persistence > 0 ? 1 - law.heldout_rms / persistence : 0.0;
-    law.skill_free = persistence > 0 ? 1 - law.heldout_rms_free / persistence : 0.0;
-    law.dSI_dem = dSI_dem;
-    law.dSI_model = trend_change(held_times, forecast.SI);
+    law.persistence_rms = scores.persistence_rms;
+    law.skill = scores.skill;
+    law.skill_free = scores.persistence_rms > 0 ? 1 - law.heldout_rms_free / scores.persistence_rms : 0.0;
+    law.dSI_dem = scores.dSI_dem;
+    law.dSI_model = scores.dSI_model;
     law.dSI_dem_endpoints = cmp.dem_SI.back() - cmp.dem_SI[from];
     law.dSI_model_endpoints = forecast.SI.back() - forecast.SI.front();
-    law.dSI_error = law.dSI_dem != 0 ? std::abs(law.dSI_model - law.dSI_dem) / std::abs(law.dSI_dem) : 0.0;
+    law.dSI_error = scores.dSI_error;
     law.bottom_peak = has_bottom_peak(cmp.z, free.final_profile(), candidate.spec.H);
     cmp.laws.push_back(std::move(law));
   }
+  const double persistence = cmp.laws.front().persistence_rms;
+  cmp.skill_ceiling = persistence > 0 ? 1 - cmp.noise_floor_rms / persistence : 0.0;
+  add_realisation_spread(bed, laws, cmp);
   return cmp;
 }
 
@@ -220,6 +243,7 @@ void write_comparison_h5(const std::string& path, const BedData& bed, const Comp
   f.write_scalar("/comparison/dem/bottom_peak", static_cast<std::int64_t>(cmp.dem_bottom_peak));
   f.write_scalar("/comparison/dem/heldout_noise_floor_rms", cmp.noise_floor_rms);
   f.write_scalar("/comparison/dem/skill_ceiling", cmp.skill_ceiling);
+  f.write_scalar("/comparison/dem/realisations", static_cast<std::int64_t>(cmp.realisations));
   f.set_attribute("/comparison", "preferred", preferred);
   f.set_attribute("/comparison", "z_offset_in_dem", bed.z_offset);
   if (!sources.empty()) f.write_string("/comparison/sources", sources.dump(2));

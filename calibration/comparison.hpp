@@ -47,6 +47,17 @@ struct PredictionLaw {
 continuum::ContinuumResult predict(const continuum::ContinuumCase& spec, const BedData& bed, std::size_t from,
                                    std::size_t to);
 
+// The held-out scores of one forecast, started at DEM record `from`, against one DEM history on
+// the cells (dem_c is [records][cells], forecast records are DEM records from..end): the forecast's
+// and persistence's RMS, the skill, both dSI trends and the dSI error, as defined above.
+struct HeldOutScores {
+  double forecast_rms = 0.0, persistence_rms = 0.0, skill = 0.0;
+  double dSI_dem = 0.0, dSI_model = 0.0, dSI_error = 0.0;
+};
+HeldOutScores held_out_scores(const continuum::Grid& grid, const std::vector<double>& times,
+                              const std::vector<double>& dem_c, std::size_t from,
+                              const continuum::ContinuumResult& forecast);
+
 struct LawComparison {
   std::string name;
   std::vector<double> rms;             // C_L(z) RMS at every DEM record (free run from the start)
@@ -62,6 +73,12 @@ struct LawComparison {
   double dSI_dem_endpoints = 0.0, dSI_model_endpoints = 0.0;  // last minus first record
   bool bottom_peak = false;            // the predicted final profile has a large peak near the bottom
   double aic = 0.0;
+  // Jackknife standard errors over the realisations of an ensemble (realisation_spread.hpp); NaN,
+  // and so not written, for one DEM file or fewer than 3 realisations.
+  double skill_se = std::numeric_limits<double>::quiet_NaN();
+  double dSI_dem_se = std::numeric_limits<double>::quiet_NaN();
+  double dSI_model_se = std::numeric_limits<double>::quiet_NaN();
+  double dSI_error_se = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The scalar scores of a law by the names they carry in comparison.h5 and summary.json: one list
@@ -78,11 +95,14 @@ struct Comparison {
   bool dem_bottom_peak = false;
   double noise_floor_rms = 0.0;        // held-out RMS of the per-cell straight lines (see above)
   double skill_ceiling = 0.0;          // 1 - noise_floor_rms / persistence RMS
+  std::size_t realisations = 1;        // DEM realisations averaged (bed.member_c; 1 for one file)
   std::vector<LawComparison> laws;
 };
 
 // Every law on the cells of the first law's grid (all laws share one bed). RunError when a law's
 // run stops before the last DEM time; InputError for fewer than 2 fit or 1 held-out record.
+// An ensemble of 3 or more realisations also gets the jackknife standard errors of its held-out
+// scores (add_realisation_spread).
 Comparison compare_predictions(const BedData& bed, const std::vector<PredictionLaw>& laws, std::size_t fit_records);
 
 // The change of y over [t.front(), t.back()] by its least-squares straight line: slope times the
@@ -102,7 +122,9 @@ bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c,
 // comparison.h5: /comparison/{z,time,dx,fit_end_time,dem/{c,SI}} and, per law,
 // /comparison/candidates/<law>/{c,SI,rms} and its scores (rms_last, si_rms, si_max, heldout_rms,
 // heldout_rms_free_run, persistence_rms, skill, skill_free_run, dSI_dem, dSI_model,
-// dSI_relative_error, dSI_dem_endpoints, dSI_model_endpoints, bottom_peak, aic when known), and
+// dSI_relative_error, dSI_dem_endpoints, dSI_model_endpoints, bottom_peak, aic when known, and
+// for an ensemble skill_standard_error, dSI_dem_standard_error, dSI_model_standard_error,
+// dSI_relative_error_standard_error), /comparison/dem/realisations, and
 // /comparison/dem/{heldout_noise_floor_rms,skill_ceiling}. Stamped with the resolved case, seed and
 // provenance; `sources` (when not empty) goes to /comparison/sources as JSON text. The caller
 // makes it atomic (a temporary path).

@@ -57,6 +57,10 @@ struct BedData {
   // The seeds of the realisations averaged, in order, when the data is an ensemble mean of two or
   // more DEM files (bed_ensemble.hpp); empty for one file (its stored case holds its seed).
   std::vector<std::uint64_t> seeds;
+  // Each realisation's own C_L [times][z] on this z grid, in the order of `seeds` (empty for one
+  // file): the comparison's scores get their scatter over realisations from them (jackknife,
+  // calibration/realisation_spread.hpp).
+  std::vector<std::vector<double>> member_c;
   std::size_t records() const { return times.size(); }
   std::size_t bins() const { return z.size(); }
 };

@@ -149,6 +149,7 @@ TEST_F(BedEnsemble, OnePathIsExactlyTheSingleFile) {
   EXPECT_EQ(one.data_hash, single.data_hash);
   EXPECT_EQ(one.z, single.z);
   EXPECT_EQ(one.c, single.c);
+  EXPECT_TRUE(one.member_c.empty());
   EXPECT_EQ(one.diffusion.D, single.diffusion.D);
   EXPECT_TRUE(one.seeds.empty());
 }
@@ -232,6 +233,10 @@ TEST_F(BedEnsemble, AMemberWithAShiftedBedIsInterpolatedOntoTheFirstGrid) {
       const double zb = std::clamp(mean.z[j], other.z.front(), other.z.back());
       const std::size_t i = k * nb + j;
       ASSERT_NEAR(mean.c[i], 0.5 * (c_of(Member{}, mean.z[j], k) + c_of(shifted, zb, k)), 1e-12) << k << " " << j;
+      // Each member's own C_L on the first grid, for the realisation spread of the comparison.
+      ASSERT_EQ(mean.member_c.size(), 2u);
+      ASSERT_NEAR(mean.member_c[0][i], c_of(Member{}, mean.z[j], k), 1e-12) << k << " " << j;
+      ASSERT_NEAR(mean.member_c[1][i], c_of(shifted, zb, k), 1e-12) << k << " " << j;
       ASSERT_NEAR(mean.vx[i], 0.5 * (vx_of(mean.z[j]) + vx_of(zb)), 1e-12) << k << " " << j;
     }
 }
@@ -273,6 +278,8 @@ TEST_F(BedEnsemble, TimesThatDisagreeAreRefusedAndAShorterRunCutsTheEnsemble) {
   EXPECT_EQ(cut.times.back(), 7.0);
   const std::size_t nb = cut.bins();
   EXPECT_EQ(cut.c.size(), 8 * nb);
+  ASSERT_EQ(cut.member_c.size(), 2u);
+  for (const auto& own : cut.member_c) EXPECT_EQ(own.size(), 8 * nb);  // cut to the common records too
   for (std::size_t k = 0; k < 8; ++k)
     EXPECT_NEAR(cut.c[k * nb + 3], 0.5 * (c_of(Member{}, cut.z[3], k) + c_of(shorter, cut.z[3], k)), 1e-12) << k;
   const std::string note = log.str();
@@ -394,6 +401,20 @@ TEST_F(BedEnsemble, CommandsOnTheTinyRunPairedWithItself) {
   EXPECT_EQ(sources["dem_realisations"], 2);
   EXPECT_TRUE(sources["same_data"].get<bool>());
   EXPECT_EQ(Json::parse(on_one.read_string("/comparison/sources"))["dem"], "a.h5");
+  // Two realisations give no standard errors; three copies give errors of zero (no scatter).
+  EXPECT_EQ(on_pair.read_ints("/comparison/dem/realisations"), std::vector<std::int64_t>{2});
+  EXPECT_FALSE(on_pair.exists("/comparison/candidates/shear_rate/scores/skill_standard_error"));
+  EXPECT_EQ(r.out.find("standard errors over"), std::string::npos) << r.out;
+  fs::copy_file(tiny.report / "dem.h5", dir / "c.h5");
+  r = run_granseg(dir, "compare " + case_path + " pair.json a.h5 b.h5 c.h5 -o three.h5");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("standard errors over the 3 realisations"), std::string::npos) << r.out;
+  const H5File on_three = H5File::open_read((dir / "three.h5").string());
+  EXPECT_EQ(on_three.read_ints("/comparison/dem/realisations"), std::vector<std::int64_t>{3});
+  for (const char* score : {"skill_standard_error", "dSI_dem_standard_error", "dSI_relative_error_standard_error"})
+    EXPECT_EQ(on_three.read_doubles(std::string("/comparison/candidates/shear_rate/scores/") + score),
+              std::vector<double>{0.0})
+        << score;
 }
 
 // ---- granseg run with report/realisations ----
