@@ -9,7 +9,8 @@ inverse fit, to the DEM's C_L(z, t) over the fit window in a free run from the D
 the forecast then starts from the DEM profile at the fit-window end and is scored against
 persistence on the held-out records, exactly as `granseg compare` scores a law. A free profile
 that still scores low says the limit is not the law's shape but the local advection-diffusion
-form (or the data's noise).
+form (or the data's noise). The same profiles fitted on the held-out records themselves (an
+oracle, not a forecast) bound what any local closure with these kinematics could score there.
 
 The transport equation is the continuum's own finite-volume scheme (continuum/flux.hpp: the
 exponentially fitted face flux, dbar = c d_L + (1 - c) d_S at the face), integrated by SciPy's
@@ -79,7 +80,8 @@ class Bed:
             dbar = 1.0 + (R - 1.0) * 0.5 * (ci + cj)
             g = K * dbar * dbar / h
             P = q / g
-            b = bernoulli(P)
+            with np.errstate(over="ignore"):  # B(P) -> 0 for large P, where e^P overflows
+                b = bernoulli(P)
             flux = g * (b + P) * ci * (1.0 - cj) - g * b * cj * (1.0 - ci)
             out = np.empty_like(c)
             out[0] = -flux[0]
@@ -107,7 +109,11 @@ class Bed:
         p2 = ((self.dem[k][None, :] - self.dem[k + 1:]) ** 2).mean()
         return 1.0 - np.sqrt(e2 / p2), self.dsi(c, self.t[k:]), self.dsi(self.dem[k:], self.t[k:])
 
-    def fit_free(self, with_diffusion):
+    def fit_free(self, with_diffusion, oracle=False):
+        """Free profiles fitted over the fit window from the first record, or (oracle) over the
+        held-out records from the fit-window end: the best any local closure could score there."""
+        first, last = (self.fit - 1, len(self.t)) if oracle else (0, self.fit)
+        data, times = self.dem[first:last], self.t[first:last]
         qk = np.array(Q_KNOTS + [self.H])
         dk = np.array(D_KNOTS + [self.H])
         kinematic_q = self.S * (self.gdot + self.kappa * self.head * self.dgdot)
@@ -118,8 +124,8 @@ class Bed:
             return q, self.A * self.gdot * np.exp(s)
 
         def residual(x):
-            c = self.run(*closures(x), self.dem[0], self.t[:self.fit])
-            return np.full(self.dem[:self.fit].size, 1.0) if c is None else (c - self.dem[:self.fit]).ravel()
+            c = self.run(*closures(x), data[0], times)
+            return np.full(data.size, 1.0) if c is None else (c - data).ravel()
 
         start = np.interp(qk, self.zf, kinematic_q)
         scale = np.full(len(qk), 0.01)
@@ -140,15 +146,18 @@ def main(argv):
     print(f"DEM held-out dSI {dsi_dem:.5f}")
     print(f"check: kinematic law (closure values) skill {skill:.3f} dSI {dsi_model:.5f}; "
           f"granseg compare wrote {bed.granseg_skill:.3f} and {bed.granseg_dSI:.5f}")
-    for with_diffusion, label in ((False, f"free q(z), {len(Q_KNOTS) + 1} knots"),
-                                  (True, f"free q(z) and D(z) factor, {len(Q_KNOTS) + len(D_KNOTS) + 2} knots")):
-        fit, closures = bed.fit_free(with_diffusion)
-        skill, dsi_model, _ = bed.score(*closures)
-        print(f"{label}: fit-window cost {fit.cost:.5f}, held-out skill {skill:.3f}, dSI {dsi_model:.5f}")
-        print("  q knots " + " ".join(f"{v:.4f}" for v in fit.x[:len(Q_KNOTS) + 1]))
-        if with_diffusion:
-            print("  ln D factor at z = " + ", ".join(f"{z}: {v:.2f}" for z, v in
-                                                     zip(D_KNOTS + ["H"], fit.x[len(Q_KNOTS) + 1:])))
+    for oracle in (False, True):
+        window = "held-out window (oracle)" if oracle else "fit window"
+        for with_diffusion, label in ((False, f"free q(z), {len(Q_KNOTS) + 1} knots"),
+                                      (True, f"free q(z) and D(z) factor, {len(Q_KNOTS) + len(D_KNOTS) + 2} knots")):
+            fit, closures = bed.fit_free(with_diffusion, oracle)
+            skill, dsi_model, _ = bed.score(*closures)
+            print(f"{label}, fitted on the {window}: cost {fit.cost:.5f}, held-out skill {skill:.3f}, "
+                  f"dSI {dsi_model:.5f}")
+            print("  q knots " + " ".join(f"{v:.4f}" for v in fit.x[:len(Q_KNOTS) + 1]))
+            if with_diffusion:
+                print("  ln D factor at z = " + ", ".join(f"{z}: {v:.2f}" for z, v in
+                                                         zip(D_KNOTS + ["H"], fit.x[len(Q_KNOTS) + 1:])))
     return 0
 
 
