@@ -100,6 +100,12 @@ void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredict
             << format_number(cmp.noise_floor_rms, 4) << ", skill ceiling " << format_number(cmp.skill_ceiling, 3)
             << "; dSI from least-squares lines through SI(t) (DEM endpoints: "
             << format_number(cmp.laws.front().dSI_dem_endpoints, 4) << ")\n";
+  std::string drift;
+  for (const auto& [name, value] : drift_entries(cmp.drift))
+    if (std::isfinite(value)) drift += std::string(drift.empty() ? "" : ", ") + name + " " + format_number(value, 3);
+  if (!drift.empty())
+    std::cout << "kinematic drift (held-out against fit-window mean profiles, relative RMS; the closures use the "
+                 "fit window's): " << drift << "\n";
   std::size_t w = 6;
   for (const auto& law : cmp.laws) w = std::max(w, law.name.size() + 3);
   std::cout << padded("law", w) << "  RMS last   RMS all    SI RMS    SI max  held-out     skill skill-free"

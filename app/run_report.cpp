@@ -14,6 +14,8 @@ namespace granseg::app::pipeline {
 using calibration::BedData;
 using calibration::Calibration;
 using calibration::Comparison;
+using calibration::drift_entries;
+using calibration::KinematicDrift;
 using calibration::LawComparison;
 
 namespace {
@@ -37,6 +39,12 @@ Json law_scores_json(const LawComparison& law) {
   Json scores = {{"rms", law.rms}, {"bottom_peak", law.bottom_peak}};
   for (const auto& [name, value] : scalar_scores(law)) scores[name] = std::isfinite(value) ? Json(value) : Json();
   return scores;
+}
+
+Json drift_json(const KinematicDrift& drift) {
+  Json out = Json::object();
+  for (const auto& [name, value] : drift_entries(drift)) out[name] = std::isfinite(value) ? Json(value) : Json();
+  return out;
 }
 
 // The seeds of an ensemble's realisations, "1, 2, 3".
@@ -139,6 +147,12 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
   md << "Noise floor: fitting every cell's DEM C_L with its own straight line in time over the held-out records "
         "leaves an RMS of " << num(cmp.noise_floor_rms) << ", so no smooth forecast scores a skill above about "
      << num(cmp.skill_ceiling, 3) << " against this persistence (a diagnostic; it uses the held-out data).\n\n";
+  std::string drift;
+  for (const auto& [name, value] : drift_entries(cmp.drift))
+    if (std::isfinite(value)) drift += std::string(drift.empty() ? "" : ", ") + name + " " + num(value, 3);
+  if (!drift.empty())
+    md << "Kinematic drift: the DEM's mean profiles over the held-out records differ from the fit window's, "
+          "on which every closure's kinematics rest, by (relative RMS over the bed) " << drift << ".\n\n";
   md << "| law | AIC (fit) | RMS last | SI RMS | SI max err | held-out RMS | persistence RMS | skill | skill (free run) | "
         "dSI DEM | dSI model | dSI rel. err | bottom peak |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& law : cmp.laws)
@@ -195,6 +209,7 @@ Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& 
           {"dem_bottom_peak", cmp.dem_bottom_peak},
           {"heldout_noise_floor_rms", cmp.noise_floor_rms},
           {"skill_ceiling", cmp.skill_ceiling},
+          {"kinematic_drift", drift_json(cmp.drift)},
           {"diffusion", {{"law", cal.diffusion_law}, {"coefficient", cal.diffusion_coefficient},
                          {"from_default", cal.diffusion_from_default}}},
           {"kinematics", {{"velocity", cal.kinematics.velocity.to_json()},

@@ -152,6 +152,38 @@ HeldOutScores held_out_scores(const continuum::Grid& grid, const std::vector<dou
   return s;
 }
 
+std::vector<std::pair<const char*, double>> drift_entries(const KinematicDrift& drift) {
+  return {{"shear_rate", drift.shear_rate},
+          {"velocity", drift.velocity},
+          {"temperature", drift.temperature},
+          {"solid_fraction", drift.solid_fraction}};
+}
+
+KinematicDrift kinematic_drift(const BedData& bed, std::size_t fit_records) {
+  const std::size_t records = bed.records(), nb = bed.bins();
+  const auto drift = [&](const std::vector<double>& field) {
+    if (fit_records < 2 || fit_records >= records || nb == 0 || field.size() != records * nb)
+      return std::numeric_limits<double>::quiet_NaN();
+    double change = 0.0, level = 0.0;
+    for (std::size_t j = 0; j < nb; ++j) {
+      double early = 0.0, late = 0.0;
+      for (std::size_t k = 1; k < fit_records; ++k) early += field[k * nb + j];
+      for (std::size_t k = fit_records; k < records; ++k) late += field[k * nb + j];
+      early /= static_cast<double>(fit_records - 1);
+      late /= static_cast<double>(records - fit_records);
+      change += (late - early) * (late - early);
+      level += early * early;
+    }
+    return level > 0.0 ? std::sqrt(change / level) : std::numeric_limits<double>::quiet_NaN();
+  };
+  KinematicDrift d;
+  d.shear_rate = drift(bed.shear_rate);
+  d.velocity = drift(bed.vx);
+  d.temperature = drift(bed.T);
+  d.solid_fraction = drift(bed.phi);
+  return d;
+}
+
 Comparison compare_predictions(const BedData& bed, const std::vector<PredictionLaw>& laws, std::size_t fit_records) {
   Comparison cmp;
   const std::size_t records = bed.records();
@@ -161,6 +193,7 @@ Comparison compare_predictions(const BedData& bed, const std::vector<PredictionL
                      std::to_string(records) + " records; the comparison needs at least 2 in it and 1 after it");
   cmp.fit_records = fit_records;
   cmp.fit_end_time = bed.times[fit_records - 1];
+  cmp.drift = kinematic_drift(bed, fit_records);
   const std::size_t from = fit_records - 1;
   const continuum::Grid grid = continuum::make_grid(laws.front().spec.grid, laws.front().spec.H);
   const std::size_t n = grid.size();
@@ -244,6 +277,8 @@ void write_comparison_h5(const std::string& path, const BedData& bed, const Comp
   f.write_scalar("/comparison/dem/heldout_noise_floor_rms", cmp.noise_floor_rms);
   f.write_scalar("/comparison/dem/skill_ceiling", cmp.skill_ceiling);
   f.write_scalar("/comparison/dem/realisations", static_cast<std::int64_t>(cmp.realisations));
+  for (const auto& [name, value] : drift_entries(cmp.drift))
+    if (std::isfinite(value)) f.write_scalar(std::string("/comparison/dem/kinematic_drift/") + name, value);
   f.set_attribute("/comparison", "preferred", preferred);
   f.set_attribute("/comparison", "z_offset_in_dem", bed.z_offset);
   if (!sources.empty()) f.write_string("/comparison/sources", sources.dump(2));

@@ -86,6 +86,22 @@ struct LawComparison {
 // write null.
 std::vector<std::pair<const char*, double>> scalar_scores(const LawComparison& law);
 
+// How far the DEM's kinematics move between the fit window and the held-out records: per field,
+// the RMS over the bed bins of (held-out mean - fit-window mean), over the RMS of the fit-window
+// mean (records 1 .. fit_records - 1 against fit_records .. end; record 0 is the start of
+// shearing). The closures' kinematic inputs are fit-window means, so no forecast follows such a
+// drift: in the confined cell the bed compacts and its creep slows while it is sheared. NaN for a
+// field the data do not hold.
+struct KinematicDrift {
+  double shear_rate = std::numeric_limits<double>::quiet_NaN();
+  double velocity = std::numeric_limits<double>::quiet_NaN();
+  double temperature = std::numeric_limits<double>::quiet_NaN();
+  double solid_fraction = std::numeric_limits<double>::quiet_NaN();
+};
+KinematicDrift kinematic_drift(const BedData& bed, std::size_t fit_records);
+// The drifts by the names they carry in comparison.h5 and summary.json.
+std::vector<std::pair<const char*, double>> drift_entries(const KinematicDrift& drift);
+
 struct Comparison {
   std::size_t fit_records = 0;         // DEM records [0, fit_records) form the fit window
   double fit_end_time = 0.0;
@@ -96,6 +112,7 @@ struct Comparison {
   double noise_floor_rms = 0.0;        // held-out RMS of the per-cell straight lines (see above)
   double skill_ceiling = 0.0;          // 1 - noise_floor_rms / persistence RMS
   std::size_t realisations = 1;        // DEM realisations averaged (bed.member_c; 1 for one file)
+  KinematicDrift drift;
   std::vector<LawComparison> laws;
 };
 
@@ -124,7 +141,8 @@ bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c,
 // heldout_rms_free_run, persistence_rms, skill, skill_free_run, dSI_dem, dSI_model,
 // dSI_relative_error, dSI_dem_endpoints, dSI_model_endpoints, bottom_peak, aic when known, and
 // for an ensemble skill_standard_error, dSI_dem_standard_error, dSI_model_standard_error,
-// dSI_relative_error_standard_error), /comparison/dem/realisations, and
+// dSI_relative_error_standard_error), /comparison/dem/realisations,
+// /comparison/dem/kinematic_drift/{shear_rate,velocity,temperature,solid_fraction} (those known), and
 // /comparison/dem/{heldout_noise_floor_rms,skill_ceiling}. Stamped with the resolved case, seed and
 // provenance; `sources` (when not empty) goes to /comparison/sources as JSON text. The caller
 // makes it atomic (a temporary path).

@@ -5,7 +5,8 @@
 //  - straight_line_residual_rms is the RMS of exactly that orthogonal scatter, cell by cell;
 //  - load_bed_data uses only displacement sums written by the end of the fit window: a record
 //    written later (with a very different D) changes nothing, and without an early record there
-//    is no diffusion profile at all.
+//    is no diffusion profile at all;
+//  - kinematic_drift is the relative RMS change of the held-out against the fit-window mean profiles.
 #include "calibration/comparison.hpp"
 #include "calibration/dem_profiles.hpp"
 #include "common/errors.hpp"
@@ -61,6 +62,28 @@ TEST(TrendChange, IsSlopeTimesSpanAndIgnoresOrthogonalScatter) {
   EXPECT_THROW(trend_change({1.0}, {2.0}), InputError);
   EXPECT_THROW(trend_change({1.0, 1.0}, {2.0, 3.0}), InputError);
   EXPECT_THROW(trend_change({1.0, 2.0}, {2.0}), InputError);
+}
+
+// The drift compares held-out with fit-window means: a shear rate 10 % faster everywhere after the
+// fit window drifts by exactly 0.1, whatever the profile; record 0 (shearing starts) is left out;
+// a field the data do not hold is NaN.
+TEST(KinematicDrift, IsTheRelativeRmsChangeOfTheMeanProfiles) {
+  BedData bed;
+  const std::size_t records = 9, fit_records = 4, bins = 5;
+  for (std::size_t j = 0; j < bins; ++j) bed.z.push_back(0.5 + static_cast<double>(j));
+  for (std::size_t k = 0; k < records; ++k) bed.times.push_back(static_cast<double>(k));
+  for (std::size_t k = 0; k < records; ++k)
+    for (std::size_t j = 0; j < bins; ++j) {
+      const double g = std::exp(-bed.z[j] / 2.0) * (k == 0 ? 7.0 : k < fit_records ? 1.0 : 1.1);
+      bed.shear_rate.push_back(g);
+      bed.phi.push_back(0.6);  // no drift
+    }
+  const KinematicDrift d = kinematic_drift(bed, fit_records);
+  EXPECT_NEAR(d.shear_rate, 0.1, 1e-12);
+  EXPECT_NEAR(d.solid_fraction, 0.0, 1e-15);
+  EXPECT_TRUE(std::isnan(d.temperature));
+  EXPECT_TRUE(std::isnan(d.velocity));
+  EXPECT_TRUE(std::isnan(kinematic_drift(bed, records).shear_rate));  // nothing held out
 }
 
 TEST(StraightLineResidual, IsTheRmsOfThePerCellScatter) {
