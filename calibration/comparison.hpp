@@ -73,7 +73,7 @@ struct LawComparison {
   double dSI_dem_endpoints = 0.0, dSI_model_endpoints = 0.0;  // last minus first record
   bool bottom_peak = false;            // the predicted final profile has a large peak near the bottom
   double aic = 0.0;
-  // Jackknife standard errors over the realisations of an ensemble (realisation_spread.hpp); NaN,
+  // Jackknife standard errors over the realisations of an ensemble (add_realisation_spread below); NaN,
   // and so not written, for one DEM file or fewer than 3 realisations.
   double skill_se = std::numeric_limits<double>::quiet_NaN();
   double dSI_dem_se = std::numeric_limits<double>::quiet_NaN();
@@ -135,6 +135,33 @@ double straight_line_residual_rms(const std::vector<double>& times, const std::v
 // quarter standing 0.05 above the minimum between it and mid-height, with c rising again by 0.05
 // somewhere above that minimum (so a monotone, inversely segregated profile is not a peak).
 bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c, double H);
+
+// How far an ensemble comparison's held-out scores can be trusted: their scatter over the DEM
+// realisations behind the ensemble mean.
+//
+// In the confined cell one realisation's held-out change of SI scatters by about its own size
+// from seed to seed (the default case's twelve seeds range from -0.004 to +0.009 around a mean of
+// +0.0036), so a score such as "the predicted dSI is within 25 % of the DEM's" means little
+// without the standard error of the DEM's dSI itself. The scores are not linear in the data (the
+// skill is a ratio of RMS values, and every forecast starts from the ensemble's own profile at
+// the end of the fit window), so the errors come from the delete-one jackknife over realisations:
+// for every member j the whole held-out comparison is redone on the mean of the other N-1
+// members (its start profile, its persistence and its dSI trend, with the law's closure
+// unchanged), and
+//   SE(theta) = sqrt((N - 1) / N * sum_j (theta_(j) - mean_j theta_(j))^2).
+// For a statistic linear in the members (the DEM's dSI when every member holds the same mass of
+// large grains) this is exactly the classical standard error of a mean, sd / sqrt(N).
+// The closure is held fixed: the errors describe the target's and the start's sampling noise,
+// not the fitted parameters' (those are in the closure file's covariance).
+//
+// Fills cmp.realisations and, with 3 or more members in bed.member_c, every law's skill_se,
+// dSI_dem_se, dSI_model_se and dSI_error_se. `laws` are the laws of cmp.laws, in that order.
+// Fewer members leave the errors NaN (unknown). RunError when a law's leave-one-out forecast
+// stops before the last DEM time.
+void add_realisation_spread(const BedData& bed, const std::vector<PredictionLaw>& laws, Comparison& cmp);
+
+// The delete-one jackknife standard error of a statistic from its N leave-one-out values.
+double jackknife_standard_error(const std::vector<double>& leave_one_out);
 
 // comparison.h5: /comparison/{z,time,dx,fit_end_time,dem/{c,SI}} and, per law,
 // /comparison/candidates/<law>/{c,SI,rms} and its scores (rms_last, si_rms, si_max, heldout_rms,

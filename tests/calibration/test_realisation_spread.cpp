@@ -1,4 +1,4 @@
-#include "calibration/realisation_spread.hpp"
+#include "calibration/comparison.hpp"
 
 #include "continuum/model.hpp"
 
