@@ -140,7 +140,14 @@ def main(argv):
     if len(argv) != 3:
         print(__doc__, file=sys.stderr)
         return 2
-    bed = Bed(argv[1], argv[2])
+    try:
+        bed = Bed(argv[1], argv[2])
+    except (OSError, KeyError, ValueError, json.JSONDecodeError) as e:
+        # One line naming what is missing, e.g. a comparison written without the kinematic law
+        # or a closure file without fits/continuum (one from an older granseg).
+        print(f"local_bound.py: {argv[1]} / {argv[2]}: cannot read them as a granseg comparison "
+              f"and its closure file ({type(e).__name__}: {e})", file=sys.stderr)
+        return 2
     q = bed.S * (bed.gdot + bed.kappa * bed.head * bed.dgdot)
     skill, dsi_model, dsi_dem = bed.score(q, bed.A * bed.gdot)
     print(f"DEM held-out dSI {dsi_dem:.5f}")
