@@ -29,8 +29,9 @@ std::string num(double v, int digits = 4) {
 
 void parameter_rows(std::ostringstream& md, const std::string& what, const calibration::FitResult& fit) {
   for (const auto& p : fit.parameters)
-    md << "| " << what << " | " << p.name << " | " << num(p.value) << " | " << num(p.standard_error) << " | "
-       << (p.unit.empty() ? "-" : p.unit) << " | " << (fit.identifiable ? "yes" : "no: " + fit.reason) << " |\n";
+    md << "| " << what << " | " << p.name << " | " << num(p.value) << " | " << num(p.standard_error)
+       << (std::isfinite(p.realisation_error) ? " (over realisations: " + num(p.realisation_error) + ")" : std::string())
+       << " | " << (p.unit.empty() ? "-" : p.unit) << " | " << (fit.identifiable ? "yes" : "no: " + fit.reason) << " |\n";
   if (fit.parameters.empty())
     md << "| " << what << " | - | - | - | - | " << (fit.reason.empty() ? "not fitted" : fit.reason) << " |\n";
 }
@@ -121,7 +122,9 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
      << " later records. Data hash " << bed.data_hash << ".\n\n";
 
   md << "## Fitted parameters\n\nStandard errors from the Jacobian (J^T J)^-1 s^2; the residuals of "
-        "profiles are correlated, so they are lower bounds.\n\n";
+        "profiles are correlated, so they are lower bounds. With 3 or more realisations the inverse fits' "
+        "parameters also carry the delete-one jackknife error over the realisations (each refitted on the "
+        "mean of the others), an honest measure of how far another ensemble's fit would land.\n\n";
   md << "| fit | parameter | value | std. error | unit | identifiable |\n|---|---|---|---|---|---|\n";
   parameter_rows(md, "v_x exponential", cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor
                                                                        : cal.kinematics.velocity);

@@ -281,6 +281,7 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
     cand.spec.time.t_end = cand.spec.time.outputs.back();
     cal.candidates.push_back(std::move(cand));
   }
+  add_realisation_errors(base, bed, settings, cal);
   // Preferred: the smallest AIC among the identifiable fits; among all finite fits when none is.
   for (bool need_identifiable : {true, false}) {
     for (const auto& cand : cal.candidates)
@@ -292,6 +293,36 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
   }
   if (cal.preferred.empty()) cal.preferred = cal.candidates.front().name;
   return cal;
+}
+
+void add_realisation_errors(const continuum::ContinuumCase& base, const BedData& bed,
+                            const BedCalibrationSettings& settings, Calibration& cal) {
+  const std::size_t members = bed.member_c.size();
+  if (members < 3) return;
+  std::vector<std::vector<double>> others;
+  for (std::size_t j = 0; j < members; ++j) others.push_back(leave_one_out_c(bed, j));
+  for (auto& cand : cal.candidates) {
+    if (!cand.fit.identifiable) continue;
+    const SegregationLaw& law = find_segregation_law(cand.name, "/report/candidates");
+    InverseFitSettings fit_settings;
+    fit_settings.fit_records = cal.fit_records;
+    fit_settings.gradients = settings.gradients;
+    fit_settings.solver.max_iterations = 100;
+    fit_settings.start = cand.values;
+    std::vector<std::vector<double>> refits(cand.values.size());
+    bool complete = true;
+    for (std::size_t j = 0; j < members && complete; ++j) {
+      const InverseFit refit = fit_inverse(base, ObservedProfiles{bed.times, bed.z, others[j]}, law, fit_settings);
+      complete = refit.values.size() == cand.values.size();
+      for (std::size_t k = 0; complete && k < refit.values.size(); ++k) {
+        complete = std::isfinite(refit.values[k]);
+        refits[k].push_back(refit.values[k]);
+      }
+    }
+    if (!complete) continue;
+    for (std::size_t k = 0; k < cand.fit.parameters.size(); ++k)
+      cand.fit.parameters[k].realisation_error = jackknife_standard_error(refits[k]);
+  }
 }
 
 Json continuum_block(const continuum::ContinuumCase& spec) {

@@ -72,6 +72,17 @@ std::size_t fit_window_records(const std::vector<double>& times, double fit_frac
 
 Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings);
 
+// The inverse fits' reported errors come from the residuals of one data set, taken as
+// independent; single realisations of one case differ by many of them (the default case's S
+// from 0.054 to 0.085, each +- 0.0006). With 3 or more realisations in bed.member_c, every
+// identifiable candidate is refitted on the mean of the other N-1 (kinematics and diffusion held
+// at the ensemble's: `base` is the candidates' case without their terms; each refit starts from
+// the ensemble's values), and each parameter gets the delete-one jackknife error of those refits
+// (FittedParameter::realisation_error, "realisation_standard_error" in the closure file). A
+// refit that fails leaves its candidate without it. calibrate() calls it.
+void add_realisation_errors(const continuum::ContinuumCase& base, const BedData& bed,
+                            const BedCalibrationSettings& settings, Calibration& cal);
+
 // The candidates as the comparison runs them.
 std::vector<PredictionLaw> prediction_laws(const Calibration& cal);
 

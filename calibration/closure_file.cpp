@@ -52,6 +52,7 @@ void validate_fit_block(const JsonReader& r, const std::vector<std::string>& nam
     if (!(p.has("standard_error") && p.raw("standard_error").is_null() && optional_values))
       p.number("standard_error", Range::non_negative());
     p.string("unit");
+    if (p.has("realisation_standard_error")) p.number("realisation_standard_error", Range::non_negative());
     p.finish();
   }
   params.finish();

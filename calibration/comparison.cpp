@@ -264,6 +264,19 @@ double jackknife_standard_error(const std::vector<double>& leave_one_out) {
   return std::sqrt((N - 1.0) / N * ss);
 }
 
+std::vector<double> leave_one_out_c(const BedData& bed, std::size_t j) {
+  const std::size_t members = bed.member_c.size();
+  if (members < 2 || j >= members) throw RunError("leave_one_out_c: no realisation " + std::to_string(j) + " to leave out");
+  std::vector<double> c(bed.member_c.front().size(), 0.0);
+  for (std::size_t v = 0; v < c.size(); ++v) {
+    double sum = 0.0;
+    for (std::size_t m = 0; m < members; ++m)
+      if (m != j) sum += bed.member_c[m][v];
+    c[v] = sum / static_cast<double>(members - 1);
+  }
+  return c;
+}
+
 void add_realisation_spread(const BedData& bed, const std::vector<PredictionLaw>& laws, Comparison& cmp) {
   const std::size_t members = bed.member_c.size();
   cmp.realisations = std::max<std::size_t>(members, 1);
@@ -279,14 +292,8 @@ void add_realisation_spread(const BedData& bed, const std::vector<PredictionLaw>
   std::vector<std::vector<double>> skill(L), dSI_dem(L), dSI_model(L), dSI_error(L);
   BedData others = bed;
   others.member_c.clear();
-  const double rest = static_cast<double>(members - 1);
   for (std::size_t j = 0; j < members; ++j) {
-    for (std::size_t v = 0; v < records * nb; ++v) {
-      double sum = 0.0;
-      for (std::size_t m = 0; m < members; ++m)
-        if (m != j) sum += bed.member_c[m][v];
-      others.c[v] = sum / rest;
-    }
+    others.c = leave_one_out_c(bed, j);
     std::vector<double> dem_c;
     dem_c.reserve(records * n);
     for (std::size_t k = 0; k < records; ++k) {

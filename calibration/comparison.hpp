@@ -163,6 +163,9 @@ void add_realisation_spread(const BedData& bed, const std::vector<PredictionLaw>
 // The delete-one jackknife standard error of a statistic from its N leave-one-out values.
 double jackknife_standard_error(const std::vector<double>& leave_one_out);
 
+// The mean C_L [times][z] of all of bed.member_c but member j.
+std::vector<double> leave_one_out_c(const BedData& bed, std::size_t j);
+
 // comparison.h5: /comparison/{z,time,dx,fit_end_time,dem/{c,SI}} and, per law,
 // /comparison/candidates/<law>/{c,SI,rms} and its scores (rms_last, si_rms, si_max, heldout_rms,
 // heldout_rms_free_run, persistence_rms, skill, skill_free_run, dSI_dem, dSI_model,

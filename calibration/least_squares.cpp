@@ -118,8 +118,10 @@ const FittedParameter& FitResult::operator[](const std::string& name) const {
 
 nlohmann::json FitResult::to_json() const {
   nlohmann::json params = nlohmann::json::object();
-  for (const auto& p : parameters)
+  for (const auto& p : parameters) {
     params[p.name] = {{"value", p.value}, {"standard_error", p.standard_error}, {"unit", p.unit}};
+    if (std::isfinite(p.realisation_error)) params[p.name]["realisation_standard_error"] = p.realisation_error;
+  }
   nlohmann::json names = nlohmann::json::array();
   for (const auto& p : parameters) names.push_back(p.name);
   const auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };

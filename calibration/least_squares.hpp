@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,9 @@ struct FittedParameter {
   std::string unit;
   double value = 0.0;
   double standard_error = 0.0;
+  // Delete-one jackknife error over the realisations of an ensemble (bed_calibration.hpp); NaN,
+  // and not written, when unknown.
+  double realisation_error = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct FitResult {

@@ -139,6 +139,20 @@ TEST_F(ClosureFile, BadDocumentsNameThePointerAndValue) {
   expect_invalid([](Json& c) { c["mixture"]["R"] = 0.5; }, "/mixture/R");
   expect_invalid([](Json& c) { c["segregation"]["covariance"] = Json::array({1}); }, "/segregation/covariance");
   expect_invalid([](Json& c) { c["extra"] = 1; }, "/extra");
+  expect_invalid([](Json& c) { c["segregation"]["parameters"]["S"]["realisation_standard_error"] = -0.1; },
+                 "/segregation/parameters/S/realisation_standard_error");
+  expect_invalid([](Json& c) { c["segregation"]["parameters"]["S"]["realisation_standard_error"] = "0.1"; },
+                 "/segregation/parameters/S/realisation_standard_error");
+}
+
+// An ensemble's jackknife error over realisations is an optional, non-negative entry.
+TEST_F(ClosureFile, ARealisationErrorIsKeptWhenGiven) {
+  Json c = make_closure_json(content());
+  c["segregation"]["parameters"]["S"]["realisation_standard_error"] = 0.02;
+  const auto path = (dir / "closure.json").string();
+  write_closure_file(path, c);
+  EXPECT_DOUBLE_EQ(read_closure_file(path)["segregation"]["parameters"]["S"]["realisation_standard_error"].get<double>(),
+                   0.02);
 }
 
 TEST_F(ClosureFile, ABrokenFileNamesItsPath) {

@@ -1,11 +1,15 @@
 #include "calibration/comparison.hpp"
 
+#include "calibration/bed_calibration.hpp"
+#include "calibration/inverse_fit.hpp"
+#include "calibration/segregation_laws.hpp"
 #include "continuum/model.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 namespace granseg::calibration {
 namespace {
@@ -120,6 +124,58 @@ TEST(RealisationSpread, IdenticalRealisationsHaveNoSpreadAndTwoGiveNone) {
   BedData one = ensemble(1, 1.0);
   one.member_c.clear();
   EXPECT_EQ(compare_predictions(one, {shear_law()}, fit_records).realisations, 1u);
+}
+
+// Realisations that differ only by white noise: the inverse fit's residual-based error on the
+// ensemble mean is then a fair error, and the jackknife over the realisations must agree with it
+// (within its own sampling scatter, about 27 % for 8 realisations). A jackknife that kept the
+// left-out member would give zero; one without the (N-1)/N factor, sqrt(N-1) = 2.6 times too much.
+TEST(RealisationErrors, AgreeWithTheFitsErrorWhenRealisationsDifferByWhiteNoise) {
+  const SegregationLaw& law = find_segregation_law("shear_rate", "/");
+  continuum::ContinuumCase base = shear_law().spec;
+  base.segregation.clear();
+  ObservedProfiles start;
+  for (std::size_t i = 0; i < bins; ++i) start.z.push_back(0.5 + static_cast<double>(i));
+  for (std::size_t k = 0; k < records; ++k) start.times.push_back(40.0 * static_cast<double>(k));
+  start.c.assign(records * bins, 0.0);
+  for (std::size_t i = 0; i < bins; ++i) start.c[i] = 0.5 + 0.05 * std::sin(start.z[i]);
+  const std::vector<double> clean = predict_observed(apply_law(base, law, {0.1}), start, records - 1);
+
+  const std::size_t members = 8;
+  BedData bed;
+  bed.source = "synthetic ensemble";
+  bed.H = H;
+  bed.z = start.z;
+  bed.times = start.times;
+  bed.c.assign(clean.size(), 0.0);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (std::size_t m = 0; m < members; ++m) {
+    std::vector<double> c = clean;
+    for (std::size_t v = bins; v < c.size(); ++v) c[v] += noise(rng);  // one shared start profile
+    for (std::size_t v = 0; v < c.size(); ++v) bed.c[v] += c[v] / static_cast<double>(members);
+    bed.member_c.push_back(std::move(c));
+  }
+
+  BedCalibrationSettings settings;
+  Calibration cal;
+  cal.fit_records = records;
+  InverseFitSettings fit_settings;
+  fit_settings.fit_records = records;
+  fit_settings.start = std::vector<double>{0.05};
+  const InverseFit mean_fit = fit_inverse(base, ObservedProfiles{bed.times, bed.z, bed.c}, law, fit_settings);
+  ASSERT_TRUE(mean_fit.fit.identifiable) << mean_fit.fit.reason;
+  cal.candidates.push_back({"shear_rate", mean_fit.fit, apply_law(base, law, mean_fit.values), mean_fit.values, ""});
+  add_realisation_errors(base, bed, settings, cal);
+
+  const FittedParameter& S = cal.candidates.front().fit.parameters.front();
+  ASSERT_TRUE(std::isfinite(S.realisation_error));
+  EXPECT_GT(S.realisation_error / S.standard_error, 0.5) << S.realisation_error << " vs " << S.standard_error;
+  EXPECT_LT(S.realisation_error / S.standard_error, 2.0) << S.realisation_error << " vs " << S.standard_error;
+  EXPECT_NEAR(S.value, 0.1, 3 * S.standard_error);
+  // Written to the closure's parameter entry when known, and only then.
+  EXPECT_EQ(cal.candidates.front().fit.to_json()["parameters"]["S"]["realisation_standard_error"], S.realisation_error);
+  EXPECT_FALSE(mean_fit.fit.to_json()["parameters"]["S"].contains("realisation_standard_error"));
 }
 
 }  // namespace
