@@ -100,9 +100,7 @@ void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredict
             << format_number(cmp.noise_floor_rms, 4) << ", skill ceiling " << format_number(cmp.skill_ceiling, 3)
             << "; dSI from least-squares lines through SI(t) (DEM endpoints: "
             << format_number(cmp.laws.front().dSI_dem_endpoints, 4) << ")\n";
-  std::string drift;
-  for (const auto& [name, value] : drift_entries(cmp.drift))
-    if (std::isfinite(value)) drift += std::string(drift.empty() ? "" : ", ") + name + " " + format_number(value, 3);
+  const std::string drift = describe_drift(cmp.drift);
   if (!drift.empty())
     std::cout << "kinematic drift (held-out against fit-window mean profiles, relative RMS; the closures use the "
                  "fit window's): " << drift << "\n";

@@ -150,9 +150,7 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
   md << "Noise floor: fitting every cell's DEM C_L with its own straight line in time over the held-out records "
         "leaves an RMS of " << num(cmp.noise_floor_rms) << ", so no smooth forecast scores a skill above about "
      << num(cmp.skill_ceiling, 3) << " against this persistence (a diagnostic; it uses the held-out data).\n\n";
-  std::string drift;
-  for (const auto& [name, value] : drift_entries(cmp.drift))
-    if (std::isfinite(value)) drift += std::string(drift.empty() ? "" : ", ") + name + " " + num(value, 3);
+  const std::string drift = calibration::describe_drift(cmp.drift);
   if (!drift.empty())
     md << "Kinematic drift: the DEM's mean profiles over the held-out records differ from the fit window's, "
           "on which every closure's kinematics rest, by (relative RMS over the bed) " << drift << ".\n\n";

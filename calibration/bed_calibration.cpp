@@ -45,6 +45,18 @@ LawFit proportional_law(const std::string& name, const std::string& title, const
   return law;
 }
 
+// The inverse fit of a candidate on the fit window, from `start`: the same for the ensemble's fit
+// and for its leave-one-out refits.
+InverseFitSettings candidate_fit_settings(const Calibration& cal, const BedCalibrationSettings& settings,
+                                          const std::vector<double>& start) {
+  InverseFitSettings fit_settings;
+  fit_settings.fit_records = cal.fit_records;
+  fit_settings.gradients = settings.gradients;
+  fit_settings.solver.max_iterations = 100;
+  fit_settings.start = start;
+  return fit_settings;
+}
+
 }  // namespace
 
 BedCalibrationSettings parse_bed_calibration_settings(const JsonReader& report) {
@@ -256,12 +268,7 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
       if (p == "S" && S0 > 0) start[k] = S0;
       if (p == "S_T" && ST0 != 0.0) start[k] = ST0;
     }
-    InverseFitSettings fit_settings;
-    fit_settings.fit_records = cal.fit_records;
-    fit_settings.gradients = settings.gradients;
-    fit_settings.solver.max_iterations = 100;
-    fit_settings.start = start;
-    const InverseFit inverse = fit_inverse(base, observed, law, fit_settings);
+    const InverseFit inverse = fit_inverse(base, observed, law, candidate_fit_settings(cal, settings, start));
     const bool usable = inverse.values.size() == start.size() &&
                         std::all_of(inverse.values.begin(), inverse.values.end(), [](double v) { return std::isfinite(v); });
     const std::vector<double> values = usable ? inverse.values : start;
@@ -304,11 +311,7 @@ void add_realisation_errors(const continuum::ContinuumCase& base, const BedData&
   for (auto& cand : cal.candidates) {
     if (!cand.fit.identifiable) continue;
     const SegregationLaw& law = find_segregation_law(cand.name, "/report/candidates");
-    InverseFitSettings fit_settings;
-    fit_settings.fit_records = cal.fit_records;
-    fit_settings.gradients = settings.gradients;
-    fit_settings.solver.max_iterations = 100;
-    fit_settings.start = cand.values;
+    const InverseFitSettings fit_settings = candidate_fit_settings(cal, settings, cand.values);
     std::vector<std::vector<double>> refits(cand.values.size());
     bool complete = true;
     for (std::size_t j = 0; j < members && complete; ++j) {

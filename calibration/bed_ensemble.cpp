@@ -203,26 +203,21 @@ BedData load_bed_ensemble(const std::vector<std::string>& paths, const BedScene&
   out.times.assign(first.times.begin(), first.times.begin() + static_cast<std::ptrdiff_t>(records));
   const std::size_t nb = out.bins();
   const double N = static_cast<double>(members.size());
+  out.member_c.resize(members.size());
   for (auto field : {&BedData::c, &BedData::phi, &BedData::vx, &BedData::shear_rate, &BedData::T, &BedData::p,
                      &BedData::I, &BedData::omega_L, &BedData::omega_S}) {
     std::vector<double>& mean = out.*field;
     mean.assign((first.*field).begin(), (first.*field).begin() + static_cast<std::ptrdiff_t>(records * nb));
+    // C_L is also kept member by member (for the comparison's realisation spread), from the same rows.
+    const bool keep_members = field == &BedData::c;
+    if (keep_members) out.member_c.front() = mean;
     for (std::size_t m = 1; m < members.size(); ++m)
       for (std::size_t k = 0; k < records; ++k) {
         const std::vector<double> row = row_on(members[m], members[m].*field, k, out.z);
         for (std::size_t j = 0; j < nb; ++j) mean[k * nb + j] += row[j];
+        if (keep_members) out.member_c[m].insert(out.member_c[m].end(), row.begin(), row.end());
       }
     for (double& v : mean) v /= N;
-  }
-  for (std::size_t m = 0; m < members.size(); ++m) {
-    std::vector<double>& own = out.member_c.emplace_back();
-    own.reserve(records * nb);
-    for (std::size_t k = 0; k < records; ++k) {
-      const std::vector<double> row = m == 0 ? std::vector<double>(first.c.begin() + static_cast<std::ptrdiff_t>(k * nb),
-                                                                    first.c.begin() + static_cast<std::ptrdiff_t>((k + 1) * nb))
-                                             : row_on(members[m], members[m].c, k, out.z);
-      own.insert(own.end(), row.begin(), row.end());
-    }
   }
 
   const double fit_end = out.times.front() + fit_fraction * (out.times.back() - out.times.front());

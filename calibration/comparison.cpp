@@ -123,29 +123,40 @@ bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c,
   return false;
 }
 
-HeldOutScores held_out_scores(const continuum::Grid& grid, const std::vector<double>& times,
-                              const std::vector<double>& dem_c, std::size_t from,
-                              const continuum::ContinuumResult& forecast) {
-  const std::size_t n = grid.size(), records = times.size();
-  const auto dem_row = [&](std::size_t k) { return dem_c.data() + k * n; };
-  HeldOutScores s;
-  double persistence = 0.0, forecast_sq = 0.0;
-  std::vector<double> dem_SI;
-  for (std::size_t k = from; k < records; ++k) {
-    dem_SI.push_back(continuum::segregation_index(grid, dem_row(k)).SI);
-    if (k == from) continue;
-    const double p = rms_between(dem_row(from), dem_row(k), n);
-    const double e = rms_between(forecast.profile(k - from), dem_row(k), n);
+HeldOutTarget held_out_target(const continuum::Grid& grid, const std::vector<double>& times,
+                              const std::vector<double>& dem_c, std::size_t from) {
+  const std::size_t n = grid.size();
+  HeldOutTarget t;
+  t.cells = n;
+  t.times.assign(times.begin() + static_cast<std::ptrdiff_t>(from), times.end());
+  t.dem_c.assign(dem_c.begin() + static_cast<std::ptrdiff_t>(from * n), dem_c.end());
+  const auto row = [&](std::size_t k) { return t.dem_c.data() + k * n; };
+  double persistence = 0.0;
+  std::vector<double> SI;
+  for (std::size_t k = 0; k < t.times.size(); ++k) {
+    SI.push_back(continuum::segregation_index(grid, row(k)).SI);
+    if (k == 0) continue;
+    const double p = rms_between(row(0), row(k), n);
     persistence += p * p;
+  }
+  t.persistence_rms = std::sqrt(persistence / static_cast<double>(t.times.size() - 1));
+  t.dSI_dem = trend_change(t.times, SI);
+  return t;
+}
+
+HeldOutScores held_out_scores(const HeldOutTarget& target, const continuum::ContinuumResult& forecast) {
+  const std::size_t n = target.cells;
+  double forecast_sq = 0.0;
+  for (std::size_t k = 1; k < target.times.size(); ++k) {
+    const double e = rms_between(forecast.profile(k), target.dem_c.data() + k * n, n);
     forecast_sq += e * e;
   }
-  const double held = static_cast<double>(records - 1 - from);
-  s.persistence_rms = std::sqrt(persistence / held);
-  s.forecast_rms = std::sqrt(forecast_sq / held);
+  HeldOutScores s;
+  s.persistence_rms = target.persistence_rms;
+  s.forecast_rms = std::sqrt(forecast_sq / static_cast<double>(target.times.size() - 1));
   s.skill = s.persistence_rms > 0 ? 1 - s.forecast_rms / s.persistence_rms : 0.0;
-  const std::vector<double> held_times(times.begin() + static_cast<std::ptrdiff_t>(from), times.end());
-  s.dSI_dem = trend_change(held_times, dem_SI);
-  s.dSI_model = trend_change(held_times, forecast.SI);
+  s.dSI_dem = target.dSI_dem;
+  s.dSI_model = trend_change(target.times, forecast.SI);
   s.dSI_error = s.dSI_dem != 0 ? std::abs(s.dSI_model - s.dSI_dem) / std::abs(s.dSI_dem) : 0.0;
   return s;
 }
@@ -155,6 +166,13 @@ std::vector<std::pair<const char*, double>> drift_entries(const KinematicDrift& 
           {"velocity", drift.velocity},
           {"temperature", drift.temperature},
           {"solid_fraction", drift.solid_fraction}};
+}
+
+std::string describe_drift(const KinematicDrift& drift) {
+  std::string text;
+  for (const auto& [name, value] : drift_entries(drift))
+    if (std::isfinite(value)) text += std::string(text.empty() ? "" : ", ") + name + " " + format_number(value, 3);
+  return text;
 }
 
 KinematicDrift kinematic_drift(const BedData& bed, std::size_t fit_records) {
@@ -208,6 +226,7 @@ Comparison compare_predictions(const BedData& bed, const std::vector<PredictionL
   // The floor over the held-out records only (the fit-end record is where every forecast starts).
   cmp.noise_floor_rms = records - from >= 3 ? straight_line_residual_rms(bed.times, cmp.dem_c, n, from + 1, records - 1) : 0.0;
   const double held = static_cast<double>(records - 1 - from);
+  const HeldOutTarget target = held_out_target(grid, bed.times, cmp.dem_c, from);
 
   for (const auto& candidate : laws) {
     if (candidate.spec.grid.cells != laws.front().spec.grid.cells || candidate.spec.H != laws.front().spec.H)
@@ -231,7 +250,7 @@ Comparison compare_predictions(const BedData& bed, const std::vector<PredictionL
       law.si_max = std::max(law.si_max, std::abs(dsi));
       if (k > from) held_free_sq += law.rms.back() * law.rms.back();
     }
-    const HeldOutScores scores = held_out_scores(grid, bed.times, cmp.dem_c, from, forecast);
+    const HeldOutScores scores = held_out_scores(target, forecast);
     law.rms_last = law.rms.back();
     law.si_rms = std::sqrt(si2 / static_cast<double>(records));
     law.heldout_rms = scores.forecast_rms;
@@ -287,9 +306,10 @@ void add_realisation_spread(const BedData& bed, const std::vector<PredictionLaw>
   const continuum::Grid grid = continuum::make_grid(laws.front().spec.grid, laws.front().spec.H);
   const std::size_t n = grid.size();
 
-  // Leave-one-out values [law][member] of each score.
+  // Leave-one-out values [law][member] of each law's scores, [member] of the DEM's dSI.
   const std::size_t L = laws.size();
-  std::vector<std::vector<double>> skill(L), dSI_dem(L), dSI_model(L), dSI_error(L);
+  std::vector<std::vector<double>> skill(L), dSI_model(L), dSI_error(L);
+  std::vector<double> dSI_dem;
   BedData others = bed;
   others.member_c.clear();
   for (std::size_t j = 0; j < members; ++j) {
@@ -300,23 +320,25 @@ void add_realisation_spread(const BedData& bed, const std::vector<PredictionLaw>
       const std::vector<double> row = bed_profile_on_cells(others, k, grid.centres);
       dem_c.insert(dem_c.end(), row.begin(), row.end());
     }
+    const HeldOutTarget target = held_out_target(grid, bed.times, dem_c, from);
+    dSI_dem.push_back(target.dSI_dem);
     for (std::size_t l = 0; l < L; ++l) {
       const continuum::ContinuumResult forecast = predict(laws[l].spec, others, from, records - 1);
       if (forecast.records() != records - from)
         throw RunError("continuum run of '" + laws[l].name + "' without realisation " + std::to_string(j + 1) +
                        " stopped before the last DEM time");
       continuum::check_finite(forecast);
-      const HeldOutScores s = held_out_scores(grid, bed.times, dem_c, from, forecast);
+      const HeldOutScores s = held_out_scores(target, forecast);
       skill[l].push_back(s.skill);
-      dSI_dem[l].push_back(s.dSI_dem);
       dSI_model[l].push_back(s.dSI_model);
       dSI_error[l].push_back(s.dSI_error);
     }
   }
+  const double dSI_dem_se = jackknife_standard_error(dSI_dem);
   for (std::size_t l = 0; l < L; ++l) {
     LawComparison& law = cmp.laws[l];
     law.skill_se = jackknife_standard_error(skill[l]);
-    law.dSI_dem_se = jackknife_standard_error(dSI_dem[l]);
+    law.dSI_dem_se = dSI_dem_se;
     law.dSI_model_se = jackknife_standard_error(dSI_model[l]);
     law.dSI_error_se = jackknife_standard_error(dSI_error[l]);
   }

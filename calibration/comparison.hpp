@@ -47,16 +47,25 @@ struct PredictionLaw {
 continuum::ContinuumResult predict(const continuum::ContinuumCase& spec, const BedData& bed, std::size_t from,
                                    std::size_t to);
 
-// The held-out scores of one forecast, started at DEM record `from`, against one DEM history on
-// the cells (dem_c is [records][cells], forecast records are DEM records from..end): the forecast's
-// and persistence's RMS, the skill, both dSI trends and the dSI error, as defined above.
+// The DEM side of the held-out scores, the same for every law: the records from the fit-window
+// end on (times, and C_L on the cells as [times][cells]), persistence's RMS over the held-out
+// records and the DEM's dSI trend. dem_c holds every record; `from` is the fit-window end.
+struct HeldOutTarget {
+  std::vector<double> times, dem_c;
+  std::size_t cells = 0;
+  double persistence_rms = 0.0, dSI_dem = 0.0;
+};
+HeldOutTarget held_out_target(const continuum::Grid& grid, const std::vector<double>& times,
+                              const std::vector<double>& dem_c, std::size_t from);
+
+// The held-out scores of one forecast (its records: the target's times) against that target:
+// the forecast's and persistence's RMS, the skill, both dSI trends and the dSI error, as defined
+// above.
 struct HeldOutScores {
   double forecast_rms = 0.0, persistence_rms = 0.0, skill = 0.0;
   double dSI_dem = 0.0, dSI_model = 0.0, dSI_error = 0.0;
 };
-HeldOutScores held_out_scores(const continuum::Grid& grid, const std::vector<double>& times,
-                              const std::vector<double>& dem_c, std::size_t from,
-                              const continuum::ContinuumResult& forecast);
+HeldOutScores held_out_scores(const HeldOutTarget& target, const continuum::ContinuumResult& forecast);
 
 struct LawComparison {
   std::string name;
@@ -101,6 +110,9 @@ struct KinematicDrift {
 KinematicDrift kinematic_drift(const BedData& bed, std::size_t fit_records);
 // The drifts by the names they carry in comparison.h5 and summary.json.
 std::vector<std::pair<const char*, double>> drift_entries(const KinematicDrift& drift);
+// The known drifts as one line for people, "shear_rate 0.122, velocity 0.0628, ..." (3 digits);
+// empty when none is known.
+std::string describe_drift(const KinematicDrift& drift);
 
 struct Comparison {
   std::size_t fit_records = 0;         // DEM records [0, fit_records) form the fit window
