@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -75,39 +76,21 @@ TEST_F(RunSmoke, TinySceneGivesACompleteReport) {
 }
 
 TEST_F(RunSmoke, BadInputLeavesNoReportFolder) {
-  Json bad = tiny_case();
-  bad["report"]["fit_fraction"] = 1.5;
-  write_case(bad);
-  CliResult run = run_granseg(dir_, "run case.json -o report");
-  EXPECT_EQ(run.status, 2) << run.err;
-  EXPECT_NE(run.err.find("/report/fit_fraction"), std::string::npos) << run.err;
-  EXPECT_FALSE(fs::exists(dir_ / "report"));
-
-  bad = tiny_case();
-  bad["report"]["candidates"] = Json::array({"shear_rate", "temprature"});
-  write_case(bad);
-  run = run_granseg(dir_, "run case.json -o report");
-  EXPECT_EQ(run.status, 2) << run.err;
-  EXPECT_NE(run.err.find("/report/candidates/1"), std::string::npos) << run.err;
-  EXPECT_NE(run.err.find("did you mean"), std::string::npos) << run.err;
-  EXPECT_FALSE(fs::exists(dir_ / "report"));
-
-  bad = tiny_case();
-  bad["report"]["gradients"] = "adjoint";
-  write_case(bad);
-  run = run_granseg(dir_, "run case.json -o report");
-  EXPECT_EQ(run.status, 2) << run.err;
-  EXPECT_NE(run.err.find("/report/gradients"), std::string::npos) << run.err;
-  EXPECT_NE(run.err.find("finite_differences"), std::string::npos) << run.err;
-  EXPECT_FALSE(fs::exists(dir_ / "report"));
-
-  bad = tiny_case();
-  bad["dem"]["mixture"]["size_ratio"] = 0.5;
-  write_case(bad);
-  run = run_granseg(dir_, "run case.json -o report");
-  EXPECT_EQ(run.status, 2) << run.err;
-  EXPECT_NE(run.err.find("/dem/mixture/size_ratio"), std::string::npos) << run.err;
-  EXPECT_FALSE(fs::exists(dir_ / "report"));
+  // Each bad case: exit 2, every expected piece of the message, and no report folder.
+  const auto expect_refused = [&](const std::function<void(Json&)>& spoil, std::initializer_list<const char*> message) {
+    Json bad = tiny_case();
+    spoil(bad);
+    write_case(bad);
+    const CliResult run = run_granseg(dir_, "run case.json -o report");
+    EXPECT_EQ(run.status, 2) << run.err;
+    for (const char* piece : message) EXPECT_NE(run.err.find(piece), std::string::npos) << piece << "\n" << run.err;
+    EXPECT_FALSE(fs::exists(dir_ / "report"));
+  };
+  expect_refused([](Json& c) { c["report"]["fit_fraction"] = 1.5; }, {"/report/fit_fraction"});
+  expect_refused([](Json& c) { c["report"]["candidates"] = Json::array({"shear_rate", "temprature"}); },
+                 {"/report/candidates/1", "did you mean"});
+  expect_refused([](Json& c) { c["report"]["gradients"] = "adjoint"; }, {"/report/gradients", "finite_differences"});
+  expect_refused([](Json& c) { c["dem"]["mixture"]["size_ratio"] = 0.5; }, {"/dem/mixture/size_ratio"});
   for (const auto& entry : fs::directory_iterator(dir_))
     EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();
 }
