@@ -61,6 +61,14 @@ struct ClosurePerturbation {
   double span = 1.0;
 };
 
+// The steady profile and its derivatives dc/dx_k by each perturbation's parameter, with the
+// mass held (result.sensitivities, [k][1][cells], sensitivity_count = K): forward-mode
+// differentiation of the steady solve's own arithmetic (quadrature or RK4 shooting, then the
+// mass shift), so they are the exact derivatives of what solve_steady returns wherever the
+// closures are linear in the parameter. At most 11 parameters; InputError when a perturbed case
+// differs from `spec` in more than closure parameters.
+ContinuumResult solve_steady(const ContinuumCase& spec, const std::vector<ClosurePerturbation>& perturbations);
+
 // Reusable CVODE memory for many runs of the same size (sweeps, inverse fits): the second and
 // later runs of the same cell count re-initialise instead of re-allocating.
 class TransientSolver {

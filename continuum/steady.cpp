@@ -9,6 +9,7 @@
 #include "continuum/solver.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -24,6 +25,65 @@ inline double logistic(double u) {
   if (u >= 0.0) return 1.0 / (1.0 + std::exp(-u));
   const double e = std::exp(u);
   return e / (1.0 + e);
+}
+
+double ratio(double q, double D) {
+  if (D > 0.0) return q / D;
+  if (q == 0.0) return 0.0;
+  return q > 0.0 ? HUGE_VAL : -HUGE_VAL;
+}
+
+// A value with its first derivatives by up to SteadyDual::capacity variables (forward mode):
+// the steady profile's derivatives come from differentiating the very arithmetic of the solve.
+struct SteadyDual {
+  static constexpr std::size_t capacity = 12;
+  double v = 0.0;
+  std::array<double, capacity> d{};
+  SteadyDual() = default;
+  SteadyDual(double value) : v(value) {}  // NOLINT: constants mix with duals as in plain arithmetic
+};
+inline SteadyDual operator+(SteadyDual a, const SteadyDual& b) {
+  a.v += b.v;
+  for (std::size_t k = 0; k < SteadyDual::capacity; ++k) a.d[k] += b.d[k];
+  return a;
+}
+inline SteadyDual operator-(SteadyDual a, const SteadyDual& b) {
+  a.v -= b.v;
+  for (std::size_t k = 0; k < SteadyDual::capacity; ++k) a.d[k] -= b.d[k];
+  return a;
+}
+inline SteadyDual operator*(const SteadyDual& a, const SteadyDual& b) {
+  SteadyDual r(a.v * b.v);
+  for (std::size_t k = 0; k < SteadyDual::capacity; ++k) r.d[k] = a.d[k] * b.v + a.v * b.d[k];
+  return r;
+}
+inline SteadyDual operator/(const SteadyDual& a, const SteadyDual& b) {
+  SteadyDual r(a.v / b.v);
+  for (std::size_t k = 0; k < SteadyDual::capacity; ++k) r.d[k] = (a.d[k] - r.v * b.d[k]) / b.v;
+  return r;
+}
+inline SteadyDual operator*(double a, const SteadyDual& b) { return SteadyDual(a) * b; }
+inline SteadyDual operator+(double a, const SteadyDual& b) { return SteadyDual(a) + b; }
+inline SteadyDual operator-(double a, const SteadyDual& b) { return SteadyDual(a) - b; }
+
+inline double value_of(double x) { return x; }
+inline double value_of(const SteadyDual& x) { return x.v; }
+inline double logistic_of(double u) { return logistic(u); }
+inline SteadyDual logistic_of(const SteadyDual& u) {
+  SteadyDual c(logistic(u.v));
+  const double slope = c.v * (1.0 - c.v);
+  for (std::size_t k = 0; k < SteadyDual::capacity; ++k) c.d[k] = slope * u.d[k];
+  return c;
+}
+// Clamped to [-limit, limit]; a clamped value does not move with the variables.
+inline double clamp_value(double x, double limit) { return std::clamp(x, -limit, limit); }
+inline SteadyDual clamp_value(const SteadyDual& x, double limit) {
+  return x.v > limit || x.v < -limit ? SteadyDual(std::clamp(x.v, -limit, limit)) : x;
+}
+// q / D as ratio() takes it: 0 for q = 0, +-inf (then clamped) for D = 0.
+inline double ratio_of(double q, double D) { return ratio(q, D); }
+inline SteadyDual ratio_of(const SteadyDual& q, const SteadyDual& D) {
+  return D.v > 0.0 ? q / D : SteadyDual(ratio(q.v, D.v));
 }
 
 struct MassMismatch {
@@ -55,12 +115,6 @@ double dbar_min(const ContinuumCase& spec) { return spec.d_mean ? *spec.d_mean :
 
 double dbar_of(const ContinuumCase& spec, double c) {
   return spec.d_mean ? *spec.d_mean : mixture_diameter(spec.d_S, spec.d_L(), c);
-}
-
-double ratio(double q, double D) {
-  if (D > 0.0) return q / D;
-  if (q == 0.0) return 0.0;
-  return q > 0.0 ? HUGE_VAL : -HUGE_VAL;
 }
 
 // U_i = u_i - u_0 for q/D independent of c: the logit increments between neighbouring centres
@@ -114,7 +168,14 @@ void fill_result(ContinuumResult& result, Grid&& grid, std::vector<double>&& c) 
   result.steady = true;
 }
 
-std::vector<double> steady_independent_of_c(const ContinuumCase& spec, const Grid& grid) {
+// The mass constraint's shift s of the logit (at the lowest centre when shot upwards, of the
+// relative logits U otherwise), and the profile it gives.
+struct ShotProfile {
+  double s = 0.0;
+  std::vector<double> c;
+};
+
+ShotProfile steady_independent_of_c(const ContinuumCase& spec, const Grid& grid) {
   const std::size_t n = grid.size();
   std::vector<double> U = relative_logits(spec, grid);
   const double target = spec.c_mean * spec.H;
@@ -134,62 +195,81 @@ std::vector<double> steady_independent_of_c(const ContinuumCase& spec, const Gri
       },
       -*max_it - saturated_logit, -*min_it + saturated_logit, start);
   for (double& u : U) u = logistic(s + u);  // U becomes the profile
-  return U;
+  return {s, std::move(U)};
 }
 
 // q/D depends on c (asymmetry or concentration-weighted dbar): RK4 in u with steps small enough
-// that |du| <= 0.02 per step, on closure scales tabulated at the half steps.
-std::vector<double> steady_dependent_on_c(const ContinuumCase& spec, const Grid& grid) {
+// that |du| <= 0.02 per step, on closure scales tabulated at the half steps. The plan (sub-steps
+// and tabulated scales) is shared by the solve and its parameter derivatives.
+struct ShootingPlan {
+  std::vector<std::size_t> substeps;
+  std::vector<double> z;  // the tabulation heights: 2 per sub-step, then the top centre
+};
+
+ShootingPlan shooting_plan(const ContinuumCase& spec, const Grid& grid) {
   const std::size_t n = grid.size();
-  const double alpha = spec.factors.asymmetry_alpha;
   const double d_low = dbar_min(spec);
-  std::vector<std::size_t> substeps(n - 1, 1);
-  {
-    const ClosureScales ends = closure_scales(spec, grid.centres);
-    const double dm = ends.dbar_exponent == 2 ? d_low * d_low : d_low;
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      const double K = std::min(ends.K[i], ends.K[i + 1]) * dm;
-      const double q = std::max(std::fabs(ends.q0[i]), std::fabs(ends.q0[i + 1]));
-      const double bound = K > 0.0 ? q / K * (grid.centres[i + 1] - grid.centres[i]) : 0.0;
-      substeps[i] = static_cast<std::size_t>(std::clamp(std::ceil(bound / 0.02), 1.0, 20000.0));
-    }
-  }
-  std::vector<double> z;
+  ShootingPlan plan;
+  plan.substeps.assign(n - 1, 1);
+  const ClosureScales ends = closure_scales(spec, grid.centres);
+  const double dm = ends.dbar_exponent == 2 ? d_low * d_low : d_low;
   for (std::size_t i = 0; i + 1 < n; ++i) {
-    const double dz = (grid.centres[i + 1] - grid.centres[i]) / static_cast<double>(2 * substeps[i]);
-    for (std::size_t k = 0; k < 2 * substeps[i]; ++k) z.push_back(grid.centres[i] + dz * static_cast<double>(k));
+    const double K = std::min(ends.K[i], ends.K[i + 1]) * dm;
+    const double q = std::max(std::fabs(ends.q0[i]), std::fabs(ends.q0[i + 1]));
+    const double bound = K > 0.0 ? q / K * (grid.centres[i + 1] - grid.centres[i]) : 0.0;
+    plan.substeps[i] = static_cast<std::size_t>(std::clamp(std::ceil(bound / 0.02), 1.0, 20000.0));
   }
-  z.push_back(grid.centres[n - 1]);
-  const ClosureScales scales = closure_scales(spec, z);
-  const int m = scales.dbar_exponent;
-  const auto rate = [&](std::size_t node, double u) {
-    const double c = logistic(u);
-    const double d = dbar_of(spec, c);
-    const double r = ratio(scales.q0[node] * asymmetry_factor(alpha, c), scales.K[node] * (m == 2 ? d * d : d));
-    return std::clamp(r, -1e300, 1e300);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double dz = (grid.centres[i + 1] - grid.centres[i]) / static_cast<double>(2 * plan.substeps[i]);
+    for (std::size_t k = 0; k < 2 * plan.substeps[i]; ++k)
+      plan.z.push_back(grid.centres[i] + dz * static_cast<double>(k));
+  }
+  plan.z.push_back(grid.centres[n - 1]);
+  return plan;
+}
+
+// The logit profile u shot upwards from u[0] = s. T is double for the solve and SteadyDual for
+// its derivatives; q0(node), K(node) and alpha give the closure scales in that type.
+template <class T, class Q0, class KScale>
+void shoot_logits(const ContinuumCase& spec, const Grid& grid, const ShootingPlan& plan, int m, const Q0& q0,
+                  const KScale& K, const T& alpha, const T& s, std::vector<T>& u) {
+  const std::size_t n = grid.size();
+  const auto rate = [&](std::size_t node, const T& v) {
+    const T c = logistic_of(v);
+    const T d = spec.d_mean ? T(*spec.d_mean) : c * spec.d_L() + (1.0 - c) * spec.d_S;
+    const T r = ratio_of(q0(node) * (1.0 - alpha * c), K(node) * (m == 2 ? d * d : d));
+    return clamp_value(r, 1e300);
   };
+  u.resize(n);
+  u[0] = s;
+  std::size_t node = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double h = (grid.centres[i + 1] - grid.centres[i]) / static_cast<double>(plan.substeps[i]);
+    T v = u[i];
+    for (std::size_t k = 0; k < plan.substeps[i]; ++k, node += 2) {
+      if (value_of(K(node)) == 0.0 || value_of(K(node + 2)) == 0.0) {
+        const double q = value_of(q0(node + 1));
+        v = q == 0.0 ? v : clamp_value(v + (q > 0.0 ? saturated_logit : -saturated_logit), 4 * saturated_logit);
+        continue;
+      }
+      const T k1 = rate(node, v);
+      const T k2 = rate(node + 1, v + 0.5 * h * k1);
+      const T k3 = rate(node + 1, v + 0.5 * h * k2);
+      const T k4 = rate(node + 2, v + h * k3);
+      v = clamp_value(v + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0, 4 * saturated_logit);
+    }
+    u[i + 1] = v;
+  }
+}
+
+ShotProfile steady_dependent_on_c(const ContinuumCase& spec, const Grid& grid, const ShootingPlan& plan) {
+  const std::size_t n = grid.size();
+  const ClosureScales scales = closure_scales(spec, plan.z);
+  const auto q0 = [&](std::size_t node) { return scales.q0[node]; };
+  const auto K = [&](std::size_t node) { return scales.K[node]; };
   std::vector<double> u(n);
   const auto shoot = [&](double s) {
-    u[0] = s;
-    std::size_t node = 0;
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      const double h = (grid.centres[i + 1] - grid.centres[i]) / static_cast<double>(substeps[i]);
-      double v = u[i];
-      for (std::size_t k = 0; k < substeps[i]; ++k, node += 2) {
-        if (scales.K[node] == 0.0 || scales.K[node + 2] == 0.0) {
-          const double q = scales.q0[node + 1];
-          v = q == 0.0 ? v : std::clamp(v + (q > 0.0 ? saturated_logit : -saturated_logit), -4 * saturated_logit, 4 * saturated_logit);
-          continue;
-        }
-        const double k1 = rate(node, v);
-        const double k2 = rate(node + 1, v + 0.5 * h * k1);
-        const double k3 = rate(node + 1, v + 0.5 * h * k2);
-        const double k4 = rate(node + 2, v + h * k3);
-        v += h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0;
-        v = std::clamp(v, -4 * saturated_logit, 4 * saturated_logit);
-      }
-      u[i + 1] = v;
-    }
+    shoot_logits(spec, grid, plan, scales.dbar_exponent, q0, K, spec.factors.asymmetry_alpha, s, u);
     double mass = 0.0;
     for (std::size_t i = 0; i < n; ++i) mass += grid.widths[i] * logistic(u[i]);
     return mass - spec.c_mean * spec.H;
@@ -221,10 +301,16 @@ std::vector<double> steady_dependent_on_c(const ContinuumCase& spec, const Grid&
       side = 1;
     }
   }
-  shoot(0.5 * (lo + hi));
-  std::vector<double> c(n);
-  for (std::size_t i = 0; i < n; ++i) c[i] = logistic(u[i]);
-  return c;
+  ShotProfile shot;
+  shot.s = 0.5 * (lo + hi);
+  shoot(shot.s);
+  shot.c.resize(n);
+  for (std::size_t i = 0; i < n; ++i) shot.c[i] = logistic(u[i]);
+  return shot;
+}
+
+bool independent_of_c(const ContinuumCase& spec) {
+  return spec.factors.asymmetry_alpha == 0.0 && (spec.d_mean || spec.R == 1.0);
 }
 
 }  // namespace
@@ -235,13 +321,141 @@ ContinuumResult solve_steady(const ContinuumCase& spec) {
   as_steady.mode = ContinuumCase::Mode::steady;
   check_continuum_case(as_steady);
   Grid grid = make_grid(spec.grid, spec.H);
-  const bool independent = spec.factors.asymmetry_alpha == 0.0 && (spec.d_mean || spec.R == 1.0);
-  std::vector<double> c = independent ? steady_independent_of_c(spec, grid) : steady_dependent_on_c(spec, grid);
+  std::vector<double> c = independent_of_c(spec) ? steady_independent_of_c(spec, grid).c
+                                                  : steady_dependent_on_c(spec, grid, shooting_plan(spec, grid)).c;
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!std::isfinite(c[i])) throw RunError("steady solver: non-finite concentration in cell " + std::to_string(i));
   }
   ContinuumResult result;
   fill_result(result, std::move(grid), std::move(c));
+  result.stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return result;
+}
+
+
+namespace {
+
+// The closure scales at heights z as duals: value from the case, derivative k + 1 (0 is the
+// shift s) from the perturbation pair's central difference, exact to round-off where q0 and K
+// are linear in the parameter, as every segregation and diffusion term is.
+struct DualScales {
+  std::vector<SteadyDual> q0, K;
+  SteadyDual alpha;
+  int dbar_exponent = 2;
+};
+
+DualScales dual_scales(const ContinuumCase& spec, const std::vector<ClosurePerturbation>& perturbations,
+                       const std::vector<double>& z) {
+  const ClosureScales base = closure_scales(spec, z);
+  DualScales out;
+  out.dbar_exponent = base.dbar_exponent;
+  out.q0.assign(base.q0.begin(), base.q0.end());
+  out.K.assign(base.K.begin(), base.K.end());
+  out.alpha = SteadyDual(spec.factors.asymmetry_alpha);
+  for (std::size_t k = 0; k < perturbations.size(); ++k) {
+    const ClosurePerturbation& p = perturbations[k];
+    const ClosureScales up = closure_scales(p.plus, z), down = closure_scales(p.minus, z);
+    for (std::size_t j = 0; j < z.size(); ++j) {
+      out.q0[j].d[k + 1] = (up.q0[j] - down.q0[j]) / p.span;
+      out.K[j].d[k + 1] = (up.K[j] - down.K[j]) / p.span;
+    }
+    out.alpha.d[k + 1] = (p.plus.factors.asymmetry_alpha - p.minus.factors.asymmetry_alpha) / p.span;
+  }
+  return out;
+}
+
+// The logits u_i as duals in (s, x_1..x_K) for q/D independent of c: u_i = s + U_i, with U the
+// same quadrature as relative_logits().
+std::vector<SteadyDual> dual_relative_logits(const ContinuumCase& spec, const Grid& grid,
+                                             const std::vector<ClosurePerturbation>& perturbations, double s) {
+  const std::size_t n = grid.size();
+  static const double node = std::sqrt(0.6);
+  std::vector<double> z;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double mid = 0.5 * (grid.centres[i] + grid.centres[i + 1]);
+    const double half = 0.5 * (grid.centres[i + 1] - grid.centres[i]);
+    z.push_back(mid - node * half);
+    z.push_back(mid);
+    z.push_back(mid + node * half);
+  }
+  const DualScales scales = dual_scales(spec, perturbations, z);
+  const double d = dbar_of(spec, 0.0);
+  const double dm = scales.dbar_exponent == 2 ? d * d : d;
+  std::vector<SteadyDual> u(n);
+  u[0] = SteadyDual(s);
+  u[0].d[0] = 1.0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double half = 0.5 * (grid.centres[i + 1] - grid.centres[i]);
+    const std::size_t k = 3 * i;
+    const SteadyDual r0 = ratio_of(scales.q0[k], scales.K[k] * SteadyDual(dm));
+    const SteadyDual r1 = ratio_of(scales.q0[k + 1], scales.K[k + 1] * SteadyDual(dm));
+    const SteadyDual r2 = ratio_of(scales.q0[k + 2], scales.K[k + 2] * SteadyDual(dm));
+    SteadyDual step = half * (5.0 * r0 + 8.0 * r1 + 5.0 * r2) / SteadyDual(9.0);
+    if (std::isnan(step.v)) step = SteadyDual(0.0);
+    u[i + 1] = u[i] + clamp_value(step, saturated_logit);
+  }
+  return u;
+}
+
+}  // namespace
+
+ContinuumResult solve_steady(const ContinuumCase& spec, const std::vector<ClosurePerturbation>& perturbations) {
+  if (perturbations.empty()) return solve_steady(spec);
+  if (perturbations.size() + 1 > SteadyDual::capacity)
+    throw InputError("steady sensitivities: at most " + std::to_string(SteadyDual::capacity - 1) +
+                     " parameters at once, got " + std::to_string(perturbations.size()));
+  for (const ClosurePerturbation& p : perturbations) {
+    for (const ContinuumCase* side : {&p.plus, &p.minus})
+      if (side->grid.cells != spec.grid.cells || side->grid.kind != spec.grid.kind ||
+          side->grid.ratio != spec.grid.ratio || side->H != spec.H || side->c_mean != spec.c_mean ||
+          side->diffusion.name != spec.diffusion.name || side->d_mean != spec.d_mean || side->R != spec.R)
+        throw InputError("steady sensitivities: the perturbed cases must share the case's grid, H, c_mean, R, "
+                         "diffusion term and d_mean");
+    if (!(p.span != 0.0) || !std::isfinite(p.span))
+      throw InputError("steady sensitivities: the span must be finite and non-zero");
+  }
+  const auto started = std::chrono::steady_clock::now();
+  ContinuumResult result = solve_steady(spec);
+  const Grid grid = make_grid(spec.grid, spec.H);
+  const std::size_t n = grid.size(), count = perturbations.size();
+  std::vector<SteadyDual> u;
+  // The quadrature path has no asymmetry factor to differentiate: a derivative in alpha at
+  // alpha = 0 goes through the shooting path (the same profile to its discretisation error).
+  bool moves_alpha = false;
+  for (const ClosurePerturbation& p : perturbations)
+    moves_alpha = moves_alpha || p.plus.factors.asymmetry_alpha != p.minus.factors.asymmetry_alpha;
+  if (independent_of_c(spec) && !moves_alpha) {
+    u = dual_relative_logits(spec, grid, perturbations, steady_independent_of_c(spec, grid).s);
+  } else {
+    const ShootingPlan plan = shooting_plan(spec, grid);
+    const double s = steady_dependent_on_c(spec, grid, plan).s;
+    const DualScales scales = dual_scales(spec, perturbations, plan.z);
+    SteadyDual start(s);
+    start.d[0] = 1.0;
+    shoot_logits(
+        spec, grid, plan, scales.dbar_exponent, [&](std::size_t j) { return scales.q0[j]; },
+        [&](std::size_t j) { return scales.K[j]; }, scales.alpha, start, u);
+  }
+  // The mass sum h_i c_i is held: ds/dx_k = -sum h c' du/dx_k / sum h c' du/ds.
+  double mass_by_s = 0.0;
+  std::vector<double> mass_by_x(count, 0.0), slope(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double c = logistic(u[i].v);
+    slope[i] = c * (1.0 - c);
+    mass_by_s += grid.widths[i] * slope[i] * u[i].d[0];
+    for (std::size_t k = 0; k < count; ++k) mass_by_x[k] += grid.widths[i] * slope[i] * u[i].d[k + 1];
+  }
+  result.sensitivity_count = count;
+  result.sensitivities.assign(count * n, 0.0);
+  for (std::size_t k = 0; k < count; ++k) {
+    const double ds = mass_by_s > 0.0 ? -mass_by_x[k] / mass_by_s : 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dc = slope[i] * (u[i].d[k + 1] + u[i].d[0] * ds);
+      if (!std::isfinite(dc))
+        throw RunError("steady sensitivities: non-finite derivative in cell " + std::to_string(i));
+      result.sensitivities[k * n + i] = dc;
+    }
+  }
   result.stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
 }
