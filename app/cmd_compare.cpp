@@ -23,7 +23,10 @@
 #include "calibration/closure_predictions.hpp"
 #include "calibration/comparison.hpp"
 #include "calibration/dem_profiles.hpp"
+#include "calibration/dem_steady_state.hpp"
+#include "calibration/steady_comparison.hpp"
 #include "common/atomic_output.hpp"
+#include "common/h5file.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 
@@ -32,6 +35,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +52,7 @@ struct CompareOptions {
   std::vector<std::string> dem_paths;
   std::string output = "comparison.h5";
   bool per_time = false;
+  bool steady = false;
 };
 
 std::string cell(double v, int width, int digits = 4) {
@@ -143,6 +148,26 @@ void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredict
   }
 }
 
+void print_steady_table(const SteadyComparison& s, const std::string& preferred) {
+  const SteadyAssessment& a = s.dem.assessment;
+  std::cout << "\nsteady state: DEM steady over dx = " << format_number(a.window_start, 5) << " .. "
+            << format_number(a.window_end, 5) << " d (" << s.dem.realisations << " realisation"
+            << (s.dem.realisations == 1 ? "" : "s") << ", errors from " << s.dem.errors << "); SI "
+            << format_number(s.dem_SI, 4) << " +- " << format_number(s.dem_SI_error, 2) << "; dx_95 "
+            << (a.dx95_found ? format_number(a.dx95, 4) + " +- " + format_number(a.dx95_error, 2) : "n/a")
+            << " d; bottom min " << format_number(s.dem_features.bottom_min, 3) << ", peak "
+            << format_number(s.dem_features.peak, 3) << " at z = " << format_number(s.dem_features.peak_z, 3) << "\n";
+  std::size_t w = 6;
+  for (const auto& law : s.laws) w = std::max(w, law.name.size() + 3);
+  std::cout << padded("law", w) << "       RMS        SI   SI band  SI error  coverage  band +-  bottom min      peak"
+            << "    peak z     dx_95\n";
+  for (const auto& law : s.laws)
+    std::cout << padded(law.name + (law.name == preferred ? " *" : ""), w) << cell(law.rms, 10) << cell(law.SI, 10)
+              << cell(law.SI_band, 10) << cell(law.SI_error, 10, 3) << cell(law.coverage, 10, 3)
+              << cell(law.band_mean_half_width, 9, 3) << cell(law.features.bottom_min, 12, 3)
+              << cell(law.features.peak, 10, 3) << cell(law.features.peak_z, 10, 3) << cell(law.dx95, 10) << "\n";
+}
+
 void run_compare(const CompareOptions& o) {
   CaseDocument doc = CaseDocument::load(o.case_path);
   Json resolved_report;
@@ -174,6 +199,13 @@ void run_compare(const CompareOptions& o) {
               << ", past this comparison's fit window (t <= " << format_number(bed.times[fit_records - 1], 6)
               << "): the held-out records include fitted data\n";
   const Comparison cmp = compare_predictions(bed, preds.laws, fit_records);
+  std::optional<SteadyComparison> steady;
+  if (o.steady) {
+    std::vector<DemSteadyState> members;
+    for (const auto& path : o.dem_paths)
+      members.push_back(dem_file_steady_state(path, bed_scene(stored.front().scene), cs.bed_threshold));
+    steady = compare_steady(combine_steady_states(members), bed, closure, preds);
+  }
 
   // One file: its path, case hash and seed as before; an ensemble: the lists, in the files' order.
   Json dem_paths = Json::array(), case_hashes = Json::array(), seeds = Json::array();
@@ -195,8 +227,13 @@ void run_compare(const CompareOptions& o) {
                   {"skipped", preds.skipped}};
   AtomicOutput output(target);
   write_comparison_h5(output.temporary().string(), bed, cmp, preds.preferred, resolved, doc.seed(), sources);
+  if (steady) {
+    H5File file = H5File::open_write(output.temporary().string());
+    write_steady_comparison(file, *steady);
+  }
   output.commit();
   print_table(bed, cmp, preds, o.closure_path, o.per_time);
+  if (steady) print_steady_table(*steady, preds.preferred);
   std::cout << "wrote " << target.string() << "\n";
 }
 
@@ -215,6 +252,8 @@ void add_compare_command(CLI::App& parent) {
       ->required();
   cmd->add_option("-o,--output", options->output, "comparison file to write (HDF5; default comparison.h5)");
   cmd->add_flag("--per-time", options->per_time, "also print the RMS of every law at every DEM output time");
+  cmd->add_flag("--steady", options->steady,
+                "also hold every law's steady profile (with its 2-sigma band) against the DEM's steady profile");
   cmd->callback([options] { run_compare(*options); });
 }
 
