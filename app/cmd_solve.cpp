@@ -1,6 +1,7 @@
 // `granseg solve CASE.json`: one continuum run (transient or steady, as the case says) written
 // to one HDF5 file, optionally plotted. A thin layer over continuum/: read, solve, write, report.
 #include "app/commands.hpp"
+#include "calibration/closure_case.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 #include "continuum/case.hpp"
@@ -28,6 +29,7 @@ namespace {
 struct SolveOptions {
   std::string case_path;
   std::string output;
+  std::string closure;
   bool list_terms = false;
   bool plot = false;
 };
@@ -123,11 +125,14 @@ void run_solve(const SolveOptions& options) {
   }
   if (options.case_path.empty()) throw InputError("solve: give a case file (granseg solve CASE.json)");
   const auto start = std::chrono::steady_clock::now();
-  CaseDocument doc = CaseDocument::load(options.case_path);
+  Json closure;
+  CaseDocument doc = calibration::load_case_with_closure(options.case_path, options.closure, closure);
   const continuum::ContinuumCase spec = continuum::parse_continuum_case(doc.block("continuum"));
   const fs::path output = checked_output_path(options.output, doc.name());
   const continuum::ContinuumResult result = continuum::solve(spec);
-  continuum::write_continuum_output(output.string(), result, doc.resolved(), doc.seed());
+  Json resolved = doc.resolved();
+  if (!options.closure.empty()) resolved["closure"] = calibration::closure_provenance(closure, options.closure);
+  continuum::write_continuum_output(output.string(), result, resolved, doc.seed());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   print_summary(doc.name(), spec, result, wall, output);
   if (options.plot) run_plot_script(output);
@@ -144,6 +149,9 @@ void add_solve_command(CLI::App& parent) {
   cmd->add_option("case", options->case_path, "case file (JSON, schema 1)");
   cmd->add_option("-o,--output", options->output,
                   "output HDF5 file (default: <case name>.h5 in the current folder); written atomically");
+  cmd->add_option("--closure", options->closure,
+                  "closure file (JSON) from granseg calibrate or run: its law, diffusion, kinematics and mixture; the "
+                  "case's continuum block may override only H, c_mean, grid, initial, mode, time and solver");
   cmd->add_flag("--list-terms", options->list_terms,
                 "print the segregation and diffusion terms, their parameters and defaults");
   cmd->add_flag("--plot", options->plot,

@@ -3,6 +3,7 @@
 // written to one HDF5 table. This file turns the --set texts into (pointer, values) pairs and
 // checks them against the base case, so a typo is reported before any run starts.
 #include "app/commands.hpp"
+#include "calibration/closure_case.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 #include "continuum/case.hpp"
@@ -39,6 +40,7 @@ struct SweepOptions {
   bool list = false;
   bool profiles = false;
   std::string output;
+  std::string closure;
   int threads = 0;
 };
 
@@ -193,7 +195,8 @@ void print_summary(const continuum::SweepResult& result, int threads, double wal
 
 void run_sweep_command(const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  CaseDocument doc = CaseDocument::load(options.case_path);
+  Json closure;
+  CaseDocument doc = calibration::load_case_with_closure(options.case_path, options.closure, closure);
   // The base case itself must be valid: its errors are clearer than those of a varied point.
   continuum::parse_continuum_case(doc.block("continuum"));
   continuum::SweepSpec spec;
@@ -204,7 +207,9 @@ void run_sweep_command(const SweepOptions& options) {
   spec.keep_profiles = options.profiles;
   spec.threads = options.threads;
   const fs::path output = checked_output_path(options.output, doc.name());
-  const continuum::SweepResult result = continuum::run_sweep(spec);
+  continuum::SweepResult result = continuum::run_sweep(spec);
+  if (!options.closure.empty())
+    result.resolved_base["closure"] = calibration::closure_provenance(closure, options.closure);
   continuum::write_sweep_output(output.string(), result, doc.seed());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   print_summary(result, options.threads, wall, output);
@@ -233,6 +238,8 @@ void add_sweep_command(CLI::App& parent) {
   cmd->add_option("--set", options->sets, "POINTER=VALUES (repeatable; syntax below)")
       ->required()
       ->allow_extra_args(false);
+  cmd->add_option("--closure", options->closure,
+                  "closure file (JSON): sweep the case with its fitted law, diffusion, kinematics and mixture (as solve)");
   cmd->add_flag("--list", options->list, "zip the --set values into points instead of taking the grid");
   cmd->add_flag("--profiles", options->profiles, "also store every point's final profile c(z)");
   cmd->add_option("-o,--output", options->output,
