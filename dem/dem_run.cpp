@@ -8,6 +8,7 @@
 #include "dem/lammps_dump.hpp"
 #include "dem/observables.hpp"
 #include "dem/progress.hpp"
+#include "dem/steady_monitor.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -84,6 +85,16 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
                                                                   : default_lammps_dump_path(request.target);
   report.checkpoint = checkpoint;
 
+  // The run's own steady judgement needs the SI scalars and C_L profiles; a resumed run judges
+  // the records of this file only (the window must then lie after the resume point).
+  const bool monitored = out.scalar_interval > 0.0 && out.profiles.enabled() &&
+                         out.profiles.fields.test(static_cast<std::size_t>(CgField::c));
+  if (request.scene.run.until_steady && !monitored)
+    throw InputError("/dem/run/until_steady: needs scalar output (/dem/output/scalars/interval > 0) and C_L profiles "
+                     "(/dem/output/profiles with field c)");
+  std::optional<SteadyMonitor> monitor;
+  if (monitored) monitor.emplace(request.scene.walls.velocity);
+
   std::unique_ptr<Simulation> sim;
   report.resumed = !request.resume.empty();
   if (!report.resumed) {
@@ -156,10 +167,14 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
   Schedule sums{tracker ? out.displacements.interval : 0.0, dt};
   Schedule checkpoints{out.checkpoint_interval, dt};
   Schedule dumps{out.lammps_dump_interval, dt};
+  Schedule steady_checks{request.scene.run.until_steady ? request.scene.run.steady_check / std::abs(request.scene.walls.velocity)
+                                                        : 0.0,
+                         dt};
   const std::vector<Schedule*> frame_outputs{&scalars, &profiles, &width, &map, &snapshots, &samples, &sums, &dumps};
   report.first_step = sim->step_count();
   for (Schedule* s : frame_outputs) s->start_at(report.first_step);
   checkpoints.start_at(report.first_step);
+  steady_checks.start_at(report.first_step + 1);
   const std::int64_t end_step = static_cast<std::int64_t>(std::ceil(sim->run_end_time() / dt - 1e-9));
   report.end_time = sim->run_end_time();
 
@@ -198,13 +213,16 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
         if (scalars.due(step)) {
           const CellScalars cs = compute_cell_scalars(frame);
           si = cs.si;
+          if (monitor) monitor->add_si(t, si);
           auto named = named_scalars(cs);
           for (auto& force : wall_force_scalars(*sim)) named.push_back(force);
           writer.write_scalars(step, t, named);
         }
-        if (profiles.due(step))
-          writer.write_profile("profiles", coarse_grain_profile(frame, CgAxis::z, z_grid, out.cg, out.profiles.fields),
-                               step, t);
+        if (profiles.due(step)) {
+          const CgProfile profile = coarse_grain_profile(frame, CgAxis::z, z_grid, out.cg, out.profiles.fields);
+          if (monitor) monitor->add_profile(t, profile);
+          writer.write_profile("profiles", profile, step, t);
+        }
         if (width.due(step)) {
           const auto [lo, hi] = out.width_profiles.z_range;
           const auto range = hi > lo ? std::make_pair(frame.cell.z_bottom + lo, frame.cell.z_bottom + hi)
@@ -223,6 +241,13 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
       for (Schedule* s : frame_outputs) s->passed(step);
       checkpoints.passed(step);
       if (step >= end_step) break;
+      if (steady_checks.due(step)) {
+        steady_checks.passed(step);
+        if (monitor->assess().steady) {
+          report.stopped_steady = true;
+          break;
+        }
+      }
       if (request.stop && request.stop->load()) {
         report.interrupted = true;
         break;
@@ -231,6 +256,7 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
       for (Schedule* s : frame_outputs)
         if (s->enabled()) next = std::min(next, s->next_step());
       if (checkpoints.enabled()) next = std::min(next, checkpoints.next_step());
+      if (steady_checks.enabled()) next = std::min(next, steady_checks.next_step());
       sim->step(next - step);
       if (progress) progress->update(progress_sample());
     }
@@ -257,6 +283,8 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
   file.write_scalar("/run/end_step", report.end_step);
   file.write_scalar("/run/particle_steps", report.particle_steps);
   file.write_scalar("/run/interrupted", static_cast<std::int64_t>(report.interrupted));
+  file.write_scalar("/run/stopped_steady", static_cast<std::int64_t>(report.stopped_steady));
+  if (monitor) monitor->write(file);
   writer.commit();
   if (dump) dump->commit();
   if (log) *log << "granseg dem: wrote " << request.target.string() << " (checkpoint " << checkpoint << ")\n";

@@ -45,6 +45,7 @@ struct DemRunReport {
   SettleReport settle;  // empty when resumed
   bool resumed = false;
   bool interrupted = false;  // stopped through `stop`; output and checkpoint are complete up to here
+  bool stopped_steady = false;  // run/until_steady: stopped once the run's own series was steady
   int threads = 1;
   std::size_t flowing = 0;
   std::int64_t first_step = 0;

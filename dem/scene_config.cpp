@@ -116,6 +116,11 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
         throw InputError(r.pointer_of("shear_displacement") +
                          ": a run length in shear displacement needs a moving bottom, but /dem/walls/velocity is 0");
     }
+    config.run.until_steady = r.boolean("until_steady", false);
+    config.run.steady_check = r.number("steady_check", 50.0, Range::positive());
+    if (config.run.until_steady && config.walls.velocity == 0.0)
+      throw InputError(r.pointer_of("until_steady") + ": a steady state of shearing needs a moving bottom, but "
+                                                     "/dem/walls/velocity is 0");
     r.finish();
   }
   config.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));

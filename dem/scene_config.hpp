@@ -16,7 +16,8 @@
 //                "stiffness_ratio": 2/7 (k_t/k_n), "tangential_damping_ratio": 0.5 (gamma_t/gamma_n),
 //                "friction": 0.5, "dt_fraction": 0.01 (dt / t_c), "skin": 0.1}
 //   "settle":   {"damping": 0.5, "speed_tolerance": 0.02, "min_time": 2, "max_time": 100}
-//   "run":      {"shear_displacement": 400} or {"time": 200}
+//   "run":      {"shear_displacement": 400} or {"time": 200}; "until_steady": true stops the run once
+//               it is steady (then the length is the maximum), judged every "steady_check": 50 d_S
 //   "threads":  0 (0 = OpenMP default)
 #include "common/json_input.hpp"
 
@@ -80,7 +81,11 @@ struct SettleConfig {
 
 struct RunLength {
   bool as_shear_displacement = true;
-  double value = 400.0;  // dx = U t in d_S, or t in sqrt(d_S/g)
+  double value = 400.0;  // dx = U t in d_S, or t in sqrt(d_S/g); with until_steady the maximum
+  // Stop once the run is steady by its own series (dem/steady_monitor.hpp), judged every
+  // steady_check of shear displacement (d_S); needs scalars and C_L profiles in the output.
+  bool until_steady = false;
+  double steady_check = 50.0;
 };
 
 struct SceneConfig {

@@ -1,0 +1,51 @@
+#pragma once
+// The run's own judgement of its steady state, kept while it shears: every scalar SI sample and
+// every profile record, so that `run/until_steady` can stop the run once it is steady and the
+// output carries the steady window and the steady-averaged profiles (/steady, below).
+//
+// The judgement is common/steady_state.hpp's: MSER-5 window on SI(dx) (the particle SI of the
+// scalars, sampled more often than the profiles), the trend of the window's batch means, and the
+// agreement of the window's halves' C_L profiles. The steady profiles are the window's records'
+// means per bin with batch-mean standard errors, for every profile field the run writes.
+//
+//   /steady/{steady, window_start, window_end, SI, SI_error, trend, trend_error, profile_chi2,
+//            dx95, dx95_error (when found), checked_at}                      (x in shear displacement)
+//   /steady/profiles/z, /steady/profiles/<field>/{mean, standard_error}    (when the window holds enough records)
+// calibrate and compare start their own window where /steady/window_start says (dem_profiles).
+#include "common/steady_state.hpp"
+#include "dem/coarse_grain.hpp"
+
+#include <string>
+#include <vector>
+
+namespace granseg {
+class H5File;
+}
+
+namespace granseg::dem {
+
+class SteadyMonitor {
+ public:
+  explicit SteadyMonitor(double wall_velocity, SteadySettings settings = {});
+
+  void add_si(double time, double si);
+  void add_profile(double time, const CgProfile& profile);
+  // Records restored from an earlier part of the run (a resumed run), in time order.
+  std::size_t si_samples() const { return si_.size(); }
+  std::size_t profile_records() const { return profile_x_.size(); }
+
+  SteadyAssessment assess() const;
+  // The assessment and the steady profiles into `file` under /steady.
+  void write(H5File& file) const;
+
+ private:
+  double U_;
+  SteadySettings settings_;
+  std::vector<double> si_x_, si_;
+  std::vector<double> profile_x_;
+  std::vector<double> z_;
+  CgFieldSet fields_;
+  std::vector<std::vector<double>> values_;  // per field [records][bins]; c first
+};
+
+}  // namespace granseg::dem

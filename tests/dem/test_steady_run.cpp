@@ -1,0 +1,162 @@
+// The run's own steady judgement: the monitor on synthetic series, and `run/until_steady` on a
+// tiny cell, whose output must hold every /steady dataset and stop no later than its maximum.
+#include "common/case_document.hpp"
+#include "common/errors.hpp"
+#include "common/h5file.hpp"
+#include "dem/dem_run.hpp"
+#include "dem/steady_monitor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+using namespace granseg::dem;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch_dir() {
+  const fs::path dir = fs::temp_directory_path() / ("granseg_test_steady_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+CgProfile profile_of(const std::vector<double>& c, const std::vector<double>& vx) {
+  CgProfile p;
+  p.grid = CgGrid{0.0, static_cast<double>(c.size()), c.size()};
+  p.fields.set(static_cast<std::size_t>(CgField::c));
+  p.fields.set(static_cast<std::size_t>(CgField::vx));
+  p.values[static_cast<std::size_t>(CgField::c)] = c;
+  p.values[static_cast<std::size_t>(CgField::vx)] = vx;
+  return p;
+}
+
+TEST(SteadyMonitor, WritesTheWindowAndTheSteadyProfiles) {
+  // SI relaxing to 0.5 with tau = 20 time units (40 d at U = 2) plus small noise, 600 samples;
+  // the profiles relax the same way with their own noise, one record per two samples.
+  SteadyMonitor monitor(2.0);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (int k = 0; k < 600; ++k) {
+    const double t = 0.5 * k, relax = 1.0 - std::exp(-t / 20.0);
+    monitor.add_si(t, 0.5 * relax + noise(rng));
+    if (k % 2 == 0) {
+      std::vector<double> c(8), vx(8);
+      for (std::size_t j = 0; j < 8; ++j) {
+        c[j] = 0.5 + (static_cast<double>(j) / 7.0 - 0.5) * 0.8 * relax + noise(rng);
+        vx[j] = 2.0 * std::exp(-static_cast<double>(j)) + noise(rng);
+      }
+      monitor.add_profile(t, profile_of(c, vx));
+    }
+  }
+  const granseg::SteadyAssessment a = monitor.assess();
+  EXPECT_TRUE(a.steady) << a.trend << " +- " << a.trend_error << ", chi2 " << a.profile_chi2;
+  EXPECT_NEAR(a.value, 0.5, 4.0 * a.value_error + 1e-4);
+  EXPECT_GE(a.window_start, 2.0 * 2.0 * 20.0);  // after two relaxation times (in dx = U t)
+
+  const fs::path path = scratch_dir() / "monitor.h5";
+  {
+    granseg::H5File file = granseg::H5File::create(path.string());
+    monitor.write(file);
+  }
+  const granseg::H5File file = granseg::H5File::open_read(path.string());
+  EXPECT_EQ(file.read_ints("/steady/steady").at(0), 1);
+  EXPECT_DOUBLE_EQ(file.read_doubles("/steady/window_start").at(0), a.window_start);
+  EXPECT_DOUBLE_EQ(file.read_doubles("/steady/SI").at(0), a.value);
+  const std::vector<double> c = file.read_doubles("/steady/profiles/c/mean");
+  const std::vector<double> se = file.read_doubles("/steady/profiles/c/standard_error");
+  const std::vector<double> vx = file.read_doubles("/steady/profiles/vx/mean");
+  ASSERT_EQ(c.size(), 8u);
+  ASSERT_EQ(vx.size(), 8u);
+  for (std::size_t j = 0; j < 8; ++j) {
+    // The steady profile is the relaxed one within a few of its own standard errors (the window
+    // still holds exp(-window_start / 40) of the relaxation, under 1e-3 here).
+    EXPECT_NEAR(c[j], 0.5 + (static_cast<double>(j) / 7.0 - 0.5) * 0.8, 4.0 * se[j] + 2e-3) << j;
+    EXPECT_GT(se[j], 0.0);
+    EXPECT_NEAR(vx[j], 2.0 * std::exp(-static_cast<double>(j)), 5e-3);
+  }
+  fs::remove_all(path.parent_path());
+}
+
+TEST(SteadyMonitor, ARisingSeriesIsNotSteady) {
+  SteadyMonitor monitor(2.0);
+  for (int k = 0; k < 400; ++k) monitor.add_si(0.5 * k, 1e-3 * k + 0.01 * std::sin(0.7 * k));
+  EXPECT_FALSE(monitor.assess().steady);
+}
+
+granseg::Json tiny_steady_case(bool until_steady) {
+  return granseg::Json::parse(R"({"schema": 1, "name": "tiny_steady", "seed": 3,
+    "dem": {"box": {"length_x": 6, "width": 5},
+            "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 150, "start": "mixed"},
+            "contact": {"stiffness": 10000, "dt_fraction": 0.02},
+            "settle": {"min_time": 1, "max_time": 2},
+            "run": {"shear_displacement": 120, "until_steady": )" + std::string(until_steady ? "true" : "false") +
+                              R"(, "steady_check": 10}, "threads": 1,
+            "output": {"profiles": {"interval": 0.25, "fields": "c,vx,phi"}, "scalars": {"interval": 0.125},
+                       "width_profiles": {"interval": 0}, "snapshots": {"interval": 0},
+                       "displacements": {"sample_interval": 0}, "checkpoint": {"interval": 0}}}})");
+}
+
+DemRunReport run_case(const granseg::Json& source, const fs::path& target) {
+  auto doc = granseg::CaseDocument::from_json(source, "tiny_steady");
+  const granseg::JsonReader dem = doc.block("dem");
+  DemRunRequest request;
+  request.scene = parse_scene_config(dem);
+  request.output = parse_dem_output_config(dem);
+  dem.finish();
+  request.resolved_case = doc.resolved();
+  request.seed = doc.seed();
+  request.target = target;
+  return run_dem_case(request);
+}
+
+TEST(UntilSteady, TheOutputHoldsTheVerdictAndStopsNoLaterThanTheMaximum) {
+  const fs::path dir = scratch_dir();
+  const fs::path target = dir / "steady.h5";
+  const DemRunReport report = run_case(tiny_steady_case(true), target);
+  const granseg::H5File file = granseg::H5File::open_read(target.string());
+  for (const char* name : {"/steady/steady", "/steady/window_start", "/steady/window_end", "/steady/SI",
+                           "/steady/SI_error", "/steady/trend", "/steady/trend_error", "/steady/profile_chi2",
+                           "/run/stopped_steady"})
+    EXPECT_TRUE(file.exists(name)) << name;
+  const bool steady = file.read_ints("/steady/steady").at(0) == 1;
+  EXPECT_EQ(file.read_ints("/run/stopped_steady").at(0), report.stopped_steady ? 1 : 0);
+  // The tiny mixed bed has little to sort: it is judged steady at one of the first checks (at
+  // about a quarter of the 60 time units allowed, measured), so the run stops early, on a check
+  // (every 10 d = 5 time units), and its file says steady.
+  ASSERT_TRUE(report.stopped_steady);
+  EXPECT_TRUE(steady);
+  const double dt = file.read_doubles("/run/dt").at(0);
+  EXPECT_LT(static_cast<double>(report.end_step) * dt, 60.0);
+  const double t_end = static_cast<double>(report.end_step) * dt;
+  EXPECT_NEAR(std::remainder(t_end, 5.0), 0.0, 2.0 * dt) << t_end;
+  EXPECT_TRUE(file.exists("/steady/profiles/c/mean"));
+  EXPECT_TRUE(file.exists("/steady/profiles/vx/standard_error"));
+  // The same case without until_steady runs to the end, and its file is judged the same way.
+  const fs::path full = dir / "full.h5";
+  const DemRunReport whole = run_case(tiny_steady_case(false), full);
+  EXPECT_FALSE(whole.stopped_steady);
+  EXPECT_GE(whole.end_step, report.end_step);
+  EXPECT_TRUE(granseg::H5File::open_read(full.string()).exists("/steady/window_start"));
+  fs::remove_all(dir);
+}
+
+TEST(UntilSteady, NeedsScalarsAndConcentrationProfiles) {
+  granseg::Json source = tiny_steady_case(true);
+  source["dem"]["output"]["profiles"]["fields"] = "vx,phi";
+  const fs::path dir = scratch_dir();
+  try {
+    run_case(source, dir / "never.h5");
+    ADD_FAILURE() << "no InputError";
+  } catch (const granseg::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dem/run/until_steady"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "never.h5"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
