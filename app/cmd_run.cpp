@@ -12,6 +12,9 @@
 #include "app/run_pipeline.hpp"
 #include "calibration/bed_ensemble.hpp"
 #include "calibration/closure_file.hpp"
+#include "calibration/closure_predictions.hpp"
+#include "calibration/dem_steady_state.hpp"
+#include "calibration/steady_comparison.hpp"
 #include "common/atomic_output.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
@@ -151,7 +154,8 @@ void run_pipeline(const RunOptions& options) {
   clock.start("calibrate");
   const BedData bed = bed_of_own_run(dem_paths, scene, settings.calibration);
   const Calibration cal = calibrate(bed, settings.calibration);
-  write_closure_file((dir / "closure.json").string(), closure_json(bed, cal, resolved["report"]));
+  const Json closure = closure_json(bed, cal, resolved["report"]);
+  write_closure_file((dir / "closure.json").string(), closure);
   clock.stop();
 
   throw_if_interrupted("after the calibration; no report folder was written");
@@ -174,9 +178,29 @@ void run_pipeline(const RunOptions& options) {
                            ? Json{{"dem", dem_names}, {"dem_seed", dem_seeds}, {"dem_realisations", settings.realisations}}
                            : Json::object();
   write_comparison_h5(comparison_path, bed, cmp, cal.preferred, resolved, doc.seed(), sources);
+  // The headline: the steady profile, when the DEM reached it.
+  SteadyReport steady;
+  {
+    std::vector<DemSteadyState> members;
+    for (const auto& path : dem_paths) {
+      try {
+        members.push_back(dem_file_steady_state(path, bed_scene(scene), settings.calibration.bed_threshold));
+      } catch (const InputError& e) {
+        throw RunError(e.what());
+      }
+    }
+    steady.dem = combine_steady_states(members);
+    if (steady.dem.assessment.steady)
+      steady.comparison = compare_steady(steady.dem, bed, closure,
+                                         predictions_from_closure(closure, "closure.json", bed, settings.calibration));
+    else
+      steady.not_compared = "the DEM run has not reached steady state (run it longer, or with dem/run/until_steady; "
+                            "docs/steady_state.md).";
+  }
   {
     H5File file = H5File::open_write(comparison_path);
     write_law_fits(file, cal.laws);
+    if (steady.comparison) write_steady_comparison(file, *steady.comparison);
   }
   clock.stop();
 
@@ -195,10 +219,11 @@ void run_pipeline(const RunOptions& options) {
     fs::remove(dir / "plots.log");
     throw_if_interrupted("while plotting; no report folder was written");
     plots = {"cl_maps.png", "si.png", "final_profiles.png", "kinematics.png", "fits.png"};
+    if (steady.comparison) plots.insert(plots.begin(), "steady.png");
     clock.stop();
   }
-  write_text(dir / "report.md", report_markdown(doc.name(), dem, bed, cal, cmp, clock.times(), plots));
-  write_text(dir / "summary.json", summary_json(bed, cal, cmp, clock.times()).dump(2) + "\n");
+  write_text(dir / "report.md", report_markdown(doc.name(), dem, bed, cal, cmp, steady, clock.times(), plots));
+  write_text(dir / "summary.json", summary_json(bed, cal, cmp, steady, clock.times()).dump(2) + "\n");
   folder.commit();
   std::cout << target.string() << "/report.md\n";
 }

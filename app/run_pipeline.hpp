@@ -7,6 +7,7 @@
 #include "calibration/bed_calibration.hpp"
 #include "calibration/comparison.hpp"
 #include "calibration/dem_profiles.hpp"
+#include "calibration/steady_comparison.hpp"
 #include "common/json_input.hpp"
 #include "dem/output_config.hpp"
 #include "dem/scene_config.hpp"
@@ -15,6 +16,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,10 +59,18 @@ struct StageTime {
   std::string stage;
   double seconds = 0.0;
 };
+// The steady-state part of a run: the DEM's own verdict, and the comparison when it is steady.
+struct SteadyReport {
+  calibration::DemSteadyState dem;
+  std::optional<calibration::SteadyComparison> comparison;
+  std::string not_compared;  // why there is no comparison (the DEM's verdict), when there is none
+};
+
 std::string report_markdown(const std::string& case_name, const DemStageReport& dem, const calibration::BedData& bed,
                             const calibration::Calibration& cal, const calibration::Comparison& cmp,
-                            const std::vector<StageTime>& times, const std::vector<std::string>& plots);
+                            const SteadyReport& steady, const std::vector<StageTime>& times,
+                            const std::vector<std::string>& plots);
 Json summary_json(const calibration::BedData& bed, const calibration::Calibration& cal,
-                  const calibration::Comparison& cmp, const std::vector<StageTime>& times);
+                  const calibration::Comparison& cmp, const SteadyReport& steady, const std::vector<StageTime>& times);
 
 }  // namespace granseg::app::pipeline

@@ -79,15 +79,64 @@ RunSettings read_report_block(const Json& report_block, const std::string& point
   return parse_run_settings(JsonReader(report_block, pointer, resolved));
 }
 
+namespace {
+
+// The headline: the DEM's steady state and every law's steady prediction against it.
+void steady_section(std::ostringstream& md, const SteadyReport& steady, const std::string& preferred) {
+  const SteadyAssessment& a = steady.dem.assessment;
+  md << "## Steady state\n\n";
+  md << "The DEM's steady state, judged from its own SI(dx) series (docs/steady_state.md): **"
+     << describe_steady(a) << "**";
+  if (a.dx95_found) md << "; dx_95 = " << num(a.dx95) << " +- " << num(a.dx95_error, 2) << " d_S";
+  md << ".\n\n";
+  if (!steady.comparison) {
+    md << "No steady comparison: " << steady.not_compared << "\n\n";
+    return;
+  }
+  const calibration::SteadyComparison& s = *steady.comparison;
+  md << "Every law's steady profile (continuum steady mode, the DEM's steady mass of large grains), with a "
+        "2-sigma band from the closure's parameter covariance pushed through the steady profile's parameter "
+        "derivatives, against the DEM's steady profile (mean over the window, batch-mean errors"
+     << (s.dem.realisations > 1 ? ", " + std::to_string(s.dem.realisations) + " realisations" : std::string()) << "). "
+     << "DEM: SI = " << num(s.dem_SI) << " +- " << num(s.dem_SI_error, 2) << ", bottom minimum "
+     << num(s.dem_features.bottom_min, 3) << ", peak " << num(s.dem_features.peak, 3) << " at z = "
+     << num(s.dem_features.peak_z, 3) << " d_S.\n\n";
+  md << "| law | steady RMS | SI | SI band | SI error | band coverage | band half-width | bottom min | peak | "
+        "peak z | dx_95 (DEM " << (a.dx95_found ? num(a.dx95) : std::string("n/a")) << ") |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& law : s.laws)
+    md << "| " << law.name << (law.name == preferred ? " (preferred)" : "") << " | " << num(law.rms, 3) << " | "
+       << num(law.SI, 3) << " | +-" << num(law.SI_band, 2) << " | " << num(100.0 * law.SI_error, 3) << " % | "
+       << num(100.0 * law.coverage, 3) << " % | " << num(law.band_mean_half_width, 2) << " | "
+       << num(law.features.bottom_min, 3) << " | " << num(law.features.peak, 3) << " | "
+       << num(law.features.peak_z, 3) << " | " << num(law.dx95) << " |\n";
+  md << "\n";
+}
+
+Json steady_json(const SteadyReport& steady) {
+  const SteadyAssessment& a = steady.dem.assessment;
+  Json out = {{"dem_steady", a.steady},
+              {"window", {a.window_start, a.window_end}},
+              {"trend", a.trend},
+              {"trend_error", a.trend_error},
+              {"profile_chi2", a.profile_chi2}};
+  if (steady.comparison) out["comparison"] = calibration::steady_comparison_json(*steady.comparison);
+  else out["not_compared"] = steady.not_compared;
+  return out;
+}
+
+}  // namespace
+
 std::string report_markdown(const std::string& case_name, const DemStageReport& dem, const BedData& bed,
-                            const Calibration& cal, const Comparison& cmp, const std::vector<StageTime>& times,
-                            const std::vector<std::string>& plots) {
+                            const Calibration& cal, const Comparison& cmp, const SteadyReport& steady,
+                            const std::vector<StageTime>& times, const std::vector<std::string>& plots) {
   std::ostringstream md;
   md << "# granseg run: " << case_name << "\n\n";
   md << "DEM -> calibrate -> continuum -> compare, all from one case file. Files in this folder: `dem.h5` "
         "(DEM output), `closure.json` (fitted closures), `continuum.h5` (prediction of the preferred law), "
         "`comparison.h5` (every candidate on the continuum cells at the DEM output times), `summary.json`, "
         "and the plots below.\n\n";
+  steady_section(md, steady, cal.preferred);
 
   md << "## Stages and wall time\n\n| stage | wall time [s] | what |\n|---|---|---|\n";
   for (const auto& t : times) {
@@ -141,11 +190,11 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
                                    : " (the MSD fits were not identifiable: published A = 0.042 used)")
      << ". Preferred segregation law (smallest AIC on the fit window among the identifiable inverse fits): **" << cal.preferred << "**.\n\n";
 
-  md << "## Comparison per candidate law\n\nRMS of C_L(z) on the continuum cells. Free run: from the DEM's first "
+  md << "## Transient comparison per candidate law (secondary: held-out window)\n\nRMS of C_L(z) on the continuum cells. Free run: from the DEM's first "
         "profile over the whole run. Held-out forecast: from the DEM's profile at the end of the fit window. "
         "Persistence: the DEM's profile at the end of the fit window, kept. Skill = 1 - RMS_model / "
-        "RMS_persistence (goal >= 0.7). dSI: change of SI over the held-out window from the least-squares line "
-        "through SI(t) from the fit-window end on, for DEM and forecast alike (goal: within 25 % of the DEM's); "
+        "RMS_persistence. dSI: change of SI over the held-out window from the least-squares line "
+        "through SI(t) from the fit-window end on, for DEM and forecast alike; "
         "the last-minus-first differences of single snapshots are in summary.json (dSI_*_endpoints).\n\n";
   md << "Noise floor: fitting every cell's DEM C_L with its own straight line in time over the held-out records "
         "leaves an RMS of " << num(cmp.noise_floor_rms) << ", so no smooth forecast scores a skill above about "
@@ -192,7 +241,7 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
   return md.str();
 }
 
-Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& cmp,
+Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& cmp, const SteadyReport& steady,
                   const std::vector<StageTime>& times) {
   Json stages = Json::object();
   for (const auto& t : times) stages[t.stage] = t.seconds;
@@ -216,7 +265,8 @@ Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& 
           {"kinematics", {{"velocity", cal.kinematics.velocity.to_json()},
                           {"temperature_law", cal.kinematics.temperature_law.to_json()}}},
           {"laws", laws},
-          {"realisations", std::max<std::size_t>(1, bed.seeds.size())}};
+          {"realisations", std::max<std::size_t>(1, bed.seeds.size())},
+          {"steady", steady_json(steady)}};
   if (bed.seeds.size() > 1) out["dem_seeds"] = bed.seeds;
   return out;
 }

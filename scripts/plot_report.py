@@ -17,6 +17,9 @@ Writes into REPORT_DIR (or DIR):
   final_profiles.png  C_L(z) at the start, the end of the fit window and the last DEM time
   kinematics.png      time-averaged v_x/U, phi, T and I against z from the DEM
   fits.png            each fitted law against the data it was fitted to
+  steady.png          (when comparison.h5 holds /comparison/steady) the DEM's steady C_L(z) with error
+                      bars against each law's steady profile with its 2-sigma band, and SI(dx) of the
+                      DEM against each law's transient over the whole run
 A missing or malformed file ends the script with one message on stderr and exit status 2; no
 PNG is written then (everything is read and checked before the first plot).
 """
@@ -133,6 +136,23 @@ def load_comparison(path):
                 if c.shape != (t.size, z.size) or si.size != t.size:
                     raise BadReport(f"{path}: {base} does not match /comparison/time x /comparison/z")
                 out["candidates"][law] = {"c": c, "SI": si}
+        if "/comparison/steady" in h5:
+            g = "/comparison/steady"
+            steady = {"z": dataset(h5, g + "/z", ndim=1),
+                      "dem_c": dataset(h5, g + "/dem/c", ndim=1),
+                      "dem_c_error": dataset(h5, g + "/dem/c_error", ndim=1),
+                      "dem_dx": dataset(h5, g + "/dem/dx", ndim=1),
+                      "dem_SI": dataset(h5, g + "/dem/SI_series", ndim=1),
+                      "window": (float(dataset(h5, g + "/dem/window_start").reshape(-1)[0]),
+                                 float(dataset(h5, g + "/dem/window_end").reshape(-1)[0])),
+                      "laws": {}}
+            for law in sorted(h5[g + "/laws"].keys()):
+                base = f"{g}/laws/{law}"
+                entry = {key: dataset(h5, f"{base}/{key}", ndim=1) for key in ("c", "band", "dx", "SI_series")}
+                if entry["c"].size != steady["z"].size or entry["band"].size != steady["z"].size:
+                    raise BadReport(f"{path}: {base}/c or band does not match {g}/z")
+                steady["laws"][law] = entry
+            out["steady"] = steady
         if "/fits" in h5:
             for name in sorted(h5["/fits"].keys()):
                 base = f"/fits/{name}"
@@ -261,6 +281,29 @@ def plot_fits(plt, fits, path):
     plt.close(fig)
 
 
+def plot_steady(plt, cmp, path):
+    s = cmp["steady"]
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.5))
+    ax.errorbar(s["dem_c"], s["z"], xerr=2 * s["dem_c_error"], fmt="k.", ms=3, elinewidth=0.6,
+                label="DEM steady (2 SE)")
+    for law, e in s["laws"].items():
+        style = "-" if law == cmp["preferred"] else "--"
+        line, = ax.plot(e["c"], s["z"], style, lw=1.2, label=law + (" (preferred)" if law == cmp["preferred"] else ""))
+        ax.fill_betweenx(s["z"], np.clip(e["c"] - e["band"], 0, 1), np.clip(e["c"] + e["band"], 0, 1),
+                         color=line.get_color(), alpha=0.15)
+    ax.set_xlabel("C_L"); ax.set_ylabel("z / d_S"); ax.set_xlim(0, 1); ax.set_title("steady profiles (2-sigma bands)")
+    ax.legend(fontsize=7)
+    bx.plot(s["dem_dx"], s["dem_SI"], "k-", lw=0.8, label="DEM")
+    bx.axvspan(s["window"][0], s["window"][1], color="0.9", label="DEM steady window")
+    for law, e in s["laws"].items():
+        bx.plot(e["dx"], e["SI_series"], "-" if law == cmp["preferred"] else "--", lw=1.0, label=law)
+    bx.set_xlabel("shear displacement dx / d_S"); bx.set_ylabel("SI"); bx.set_title("SI(dx), DEM and predicted")
+    bx.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("report", help="report folder written by granseg run")
@@ -292,7 +335,10 @@ def main(argv):
                        ("si.png", lambda p: plot_si(plt, cmp, dem["U"], p)),
                        ("final_profiles.png", lambda p: plot_final_profiles(plt, cmp, p)),
                        ("kinematics.png", lambda p: plot_kinematics(plt, dem, cmp["z_offset"], cmp["z"][-1] * 1.05, p)),
-                       ("fits.png", lambda p: plot_fits(plt, cmp["fits"], p))):
+                       ("fits.png", lambda p: plot_fits(plt, cmp["fits"], p)),
+                       ("steady.png", lambda p: plot_steady(plt, cmp, p))):
+        if name == "steady.png" and "steady" not in cmp:
+            continue
         path = os.path.join(out, name)
         make(path)
         written.append(path)
