@@ -1,6 +1,7 @@
 // The stress matrix: extreme cell Peclet numbers, cell counts, creep floor 0, extreme mean
-// concentrations, discontinuous starts and very long runs. Every run must either finish with
-// mass and bounds held or stop with a clear RunError; never NaN, never hang (each run bounded).
+// concentrations, discontinuous starts and very long runs. Every point must reach its t_end within
+// the default step budget (SolverSpec::max_steps) with mass and bounds held and nothing non-finite;
+// a RunError is a failure. The wall-clock limit is only a guard against a hang.
 #include "case_helpers.hpp"
 #include "common/errors.hpp"
 #include "continuum/output.hpp"
@@ -34,12 +35,17 @@ ContinuumCase stress_case(const StressPoint& p) {
   spec.time.outputs = output_times(p.t_end, 8, true, p.t_end * 1e-9);
   spec.solver.rtol = 1e-6;
   spec.solver.atol = 1e-12;
-  spec.solver.max_steps = 20000;
-  spec.solver.max_wall_seconds = 3.0;
+  // The default step budget (max_steps is not set). The most expensive point (1000 cells at cell
+  // Peclet number 100 from a mixed start) takes about 24,000 steps, 1-2 s of CPU: at a high cell
+  // Peclet number each front advances cell by cell, and BDF resolves every cell's transition
+  // (max_order 2 or 3, setup_frequency 1 or a looser atol were tried: order 5 with the defaults
+  // takes the fewest steps). The wall clock is a hang guard only, far above what any point needs
+  // on a machine shared by several builds.
+  spec.solver.max_wall_seconds = 120.0;
   return spec;
 }
 
-TEST(StressMatrix, EveryRunFinishesWithMassAndBoundsOrFailsClearly) {
+TEST(StressMatrix, EveryPointReachesTEndWithMassAndBounds) {
   const std::vector<StressPoint> points = {
       {10, 1e-3, 0.5, 1e-3, InitialSpec::Kind::inverse, 1e8},
       {10, 1e4, 0.5, 1e-3, InitialSpec::Kind::inverse, 1e9},
@@ -56,16 +62,19 @@ TEST(StressMatrix, EveryRunFinishesWithMassAndBoundsOrFailsClearly) {
     const ContinuumCase spec = stress_case(p);
     const std::string label = "cells " + std::to_string(p.cells) + " Pe " + std::to_string(p.peclet) + " c_mean " +
                               std::to_string(p.c_mean) + " floor " + std::to_string(p.floor);
+    ContinuumResult r;
     try {
-      const ContinuumResult r = solve(spec);
-      EXPECT_NO_THROW(check_finite(r)) << label;
-      testing::expect_mass_and_bounds(r, 1e-12, 1e-14, label);
-      std::printf("%s: %ld steps, %.1f ms\n", label.c_str(), r.stats.steps, 1e3 * r.stats.wall_seconds);
+      r = solve(spec);
     } catch (const RunError& e) {
-      const std::string message = e.what();
-      std::printf("%s: RunError: %s\n", label.c_str(), message.c_str());
-      EXPECT_FALSE(message.empty());
+      ADD_FAILURE() << label << ": " << e.what();
+      continue;
     }
+    EXPECT_NO_THROW(check_finite(r)) << label;
+    ASSERT_EQ(r.records(), spec.time.outputs.size() + 1) << label;
+    EXPECT_EQ(r.times.back(), p.t_end) << label;
+    EXPECT_EQ(r.stop_time, p.t_end) << label;  // the integrator itself got there, not only the record
+    testing::expect_mass_and_bounds(r, 1e-12, 1e-14, label);
+    std::printf("%s: %ld steps, %.1f ms\n", label.c_str(), r.stats.steps, 1e3 * r.stats.wall_seconds);
   }
 }
 
