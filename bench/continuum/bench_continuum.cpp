@@ -4,7 +4,7 @@
 // Python side computes the error against the exact solution (one error formula for granseg and
 // SciPy alike). Timing covers continuum::solve() only: parsing and output are one-off costs.
 //
-//   bench_continuum CASE.json [--set POINTER=VALUE ...] [--repeats N]
+//   bench_continuum CASE.json [--set POINTER=VALUE ...] [--repeats N] [--records]
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 #include "continuum/case.hpp"
@@ -57,7 +57,9 @@ int run(int argc, char** argv) {
   std::string case_path;
   std::vector<std::string> sets;
   int repeats = 5;
+  bool records = false;
   app.add_option("case", case_path, "case file")->required();
+  app.add_flag("--records", records, "print every output record's profile (times, profiles) as well");
   app.add_option("--set", sets, "POINTER=VALUE override (JSON literal)")->allow_extra_args(false);
   app.add_option("--repeats", repeats, "timed repeats")->check(CLI::Range(1, 1000));
   CLI11_PARSE(app, argc, argv);
@@ -102,6 +104,14 @@ int run(int argc, char** argv) {
               {"final_SI", result.SI.back()},
               {"z", result.z},
               {"c", c}};
+  if (records) {
+    json profiles = json::array();
+    for (std::size_t k = 0; k < result.records(); ++k)
+      profiles.push_back(std::vector<double>(result.profile(k), result.profile(k) + result.cells()));
+    out["times"] = result.times;
+    out["profiles"] = profiles;
+    out["widths"] = result.widths;
+  }
   std::cout << out.dump() << "\n";
   return 0;
 }

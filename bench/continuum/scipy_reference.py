@@ -91,6 +91,7 @@ class AnchorMOL:
         self.b_fitted = (self.d_face / self.h) * b              # (D/h) B(P)
         self.g_face = self.d_face / self.h
         self.nfev = 0
+        self.njev_analytic = 0
 
     def face_flux(self, c):
         ci, cj = c[:-1], c[1:]
@@ -107,6 +108,43 @@ class AnchorMOL:
         dcdt[1:-1] = flux[:-1] - flux[1:]
         dcdt[-1] = flux[-1]
         return dcdt / self.h
+
+    def face_derivatives(self, c):
+        """dJ_f/dc_i and dJ_f/dc_j at every interior face (the flux is a polynomial in c_i, c_j)."""
+        ci, cj = c[:-1], c[1:]
+        if self.scheme == "same_flux":
+            return (self.a_fitted * (1.0 - cj) + self.b_fitted * cj,
+                    -self.a_fitted * ci - self.b_fitted * (1.0 - ci))
+        advective = 0.5 * self.q_face * (1.0 - (ci + cj))
+        return advective + self.g_face, advective - self.g_face
+
+    def jacobian_bands(self, c):
+        """The analytic tridiagonal Jacobian as (lower, diag, upper) of d(dc_i/dt)/dc_j."""
+        d_i, d_j = self.face_derivatives(c)
+        diag = np.zeros(self.n)
+        diag[:-1] -= d_i
+        diag[1:] += d_j
+        return d_i / self.h, diag / self.h, -d_j / self.h  # lower[i-1] = d(dc_i)/dc_{i-1}, upper[i] = d(dc_i)/dc_{i+1}
+
+    def jacobian_sparse(self, _t, c):
+        self.njev_analytic += 1
+        lower, diag, upper = self.jacobian_bands(c)
+        return diags([lower, diag, upper], [-1, 0, 1], format="csc")
+
+    def jacobian_packed(self, _t, c):
+        """LSODA's banded layout (lband = uband = 1): row 0 upper, row 1 diagonal, row 2 lower.
+
+        SciPy 1.10's LSODA wrapper passes the array straight to the Fortran routine, whose band
+        storage has lband + 2 uband + 1 rows (the extra rows are LU fill-in space): the documented
+        lband + uband + 1 rows are refused with a bare ValueError, so a fourth, zero row is added.
+        """
+        self.njev_analytic += 1
+        lower, diag, upper = self.jacobian_bands(c)
+        packed = np.zeros((4, self.n))
+        packed[0, 1:] = upper
+        packed[1] = diag
+        packed[2, :-1] = lower
+        return packed
 
     def sparsity(self):
         return diags([np.ones(self.n - 1), np.ones(self.n), np.ones(self.n - 1)], [-1, 0, 1], format="csc")
@@ -133,6 +171,35 @@ def solve(n, rtol, atol=None, scheme="textbook", p=ANCHOR):
     return dict(solver="scipy_bdf_" + scheme, scheme=scheme, cells=n, rtol=rtol, atol=atol, error=error, wall=wall,
                 nfev=int(sol.nfev), njev=int(sol.njev), nlu=int(sol.nlu), success=bool(sol.success),
                 message=None if sol.success else str(sol.message), mass_drift=mass_drift)
+
+
+def solve_transient(n, rtol, atol, times, scheme="textbook", method="BDF", jacobian="sparsity", p=ANCHOR):
+    """Integrates the anchor from the inverse start to max(times); the profiles at `times`.
+
+    method: BDF, Radau or LSODA; jacobian: "sparsity" (SciPy's grouped finite differences on the
+    tridiagonal pattern; LSODA: its own banded differences, lband = uband = 1) or "analytic" (the
+    exact tridiagonal Jacobian, sparse for BDF/Radau, packed banded for LSODA).
+    Returns dict(profiles [len(times)][n] or None, wall, cpu, nfev, njev, success, message).
+    """
+    mol = AnchorMOL(n, scheme, p)
+    c0 = mol.inverse_start()
+    options = dict(method=method, rtol=rtol, atol=atol, t_eval=list(times))
+    if method == "LSODA":
+        options.update(lband=1, uband=1)
+        if jacobian == "analytic":
+            options["jac"] = mol.jacobian_packed
+    elif jacobian == "analytic":
+        options["jac"] = mol.jacobian_sparse
+    else:
+        options["jac_sparsity"] = mol.sparsity()
+    cpu0, start = time.process_time(), time.perf_counter()
+    sol = solve_ivp(mol.rhs, (0.0, max(times)), c0, **options)
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu0
+    ok = bool(sol.success) and sol.y.shape[1] == len(times) and bool(np.all(np.isfinite(sol.y)))
+    return dict(solver=f"scipy_{method}_{scheme}_{jacobian}", scheme=scheme, method=method, jacobian=jacobian,
+                cells=n, rtol=rtol, atol=atol, profiles=sol.y.T.copy() if ok else None, z=mol.z, wall=wall, cpu=cpu,
+                nfev=int(sol.nfev), njev=int(sol.njev) + mol.njev_analytic, success=ok,
+                message=None if ok else str(sol.message))
 
 
 def textbook_steady_state(n, p=ANCHOR):

@@ -17,7 +17,10 @@ top-level CMakeLists builds through add_subdirectory(bench)). Runs, in this orde
                    compares the time integrators alone (reported beside it);
      plus the observed order of the textbook scheme on its exact discrete steady state;
   4. sweeps through `granseg sweep --threads 2`: 10,000 steady points and 1,000 transient points.
-Error = RMS over the cells of c(t_end) minus the exact logistic (ell = A dbar^2 / S). Prints a
+Error = RMS over the cells of c(t_end) minus the exact logistic (ell = A dbar^2 / S). That is the
+steady state, for which granseg's exponentially fitted flux is exact on any grid: it checks that
+the solver reaches the right state, not the scheme's accuracy (transient_precision.py measures the
+error along the transient, against SciPy's fastest configurations). Prints a
 table; writes results/work_precision.{csv,json} (every run) and results/summary.json.
 Speed-up at equal or better error: for each SciPy run, the fastest granseg run whose error is at
 most the SciPy run's; the headline ratio uses the fastest SciPy run with RMS <= 1e-6.
