@@ -57,11 +57,13 @@ FitOptions options_for_bins() {
 
 // The drift-free variance of the displacements of one bin and lag: each species about its own
 // mean, because the species drift apart when they segregate. Moments of all groups but `skip`.
+// Without drift removal: the raw mean square of the displacements.
 struct PooledWindow {
   double count = 0, variance = 0, tau = 0;
 };
 
-PooledWindow pool(const std::vector<Moments>& m, std::size_t cell, std::size_t cells, std::size_t skip) {
+PooledWindow pool(const std::vector<Moments>& m, std::size_t cell, std::size_t cells, std::size_t skip,
+                  bool remove_drift) {
   Moments s, L;
   for (std::size_t g = 0; g < jackknife_groups; ++g) {
     if (g == skip) continue;
@@ -73,9 +75,13 @@ PooledWindow pool(const std::vector<Moments>& m, std::size_t cell, std::size_t c
   PooledWindow w;
   w.count = s.count + L.count;
   if (w.count <= 0) return w;
+  w.tau = (s.tau + L.tau) / w.count;
+  if (!remove_drift) {
+    w.variance = (s.sum2 + L.sum2) / w.count;
+    return w;
+  }
   const double dof = std::max(1.0, w.count - (s.count > 1) - (L.count > 1));
   w.variance = ((s.count > 1 ? (s.count - 1) * s.variance() : 0.0) + (L.count > 1 ? (L.count - 1) * L.variance() : 0.0)) / dof;
-  w.tau = (s.tau + L.tau) / w.count;
   return w;
 }
 
@@ -152,7 +158,7 @@ DiffusionProfile measure_diffusion(const std::vector<dem::Frame>& frames, const 
     std::vector<PooledWindow> all(nl);
     bool enough = true;
     for (std::size_t l = 0; l < nl; ++l) {
-      all[l] = pool(m, bin * nl + l, cells, jackknife_groups);
+      all[l] = pool(m, bin * nl + l, cells, jackknife_groups, settings.remove_drift);
       out.samples[bin] += static_cast<std::size_t>(all[l].count);
       enough = enough && all[l].count >= static_cast<double>(settings.min_samples);
     }
@@ -167,7 +173,7 @@ DiffusionProfile measure_diffusion(const std::vector<dem::Frame>& frames, const 
       double mean = 0;
       for (std::size_t g = 0; g < jackknife_groups; ++g) {
         std::vector<PooledWindow> part(nl);
-        for (std::size_t l = 0; l < nl; ++l) part[l] = pool(m, bin * nl + l, cells, g);
+        for (std::size_t l = 0; l < nl; ++l) part[l] = pool(m, bin * nl + l, cells, g, settings.remove_drift);
         D_g[g] = fit_bin(part, settings).value("D");
         mean += D_g[g] / jackknife_groups;
       }

@@ -20,6 +20,9 @@ struct DiffusionSettings {
   bool intercept = true;
   std::size_t min_samples = 30;              // per bin and lag, else the bin is not identifiable
   std::size_t max_origins = 0;               // window starts used per lag (0 = all)
+  // true: each species' displacements about their own mean (the drift); false: the raw mean
+  // square, which exceeds 2 D tau by (v tau)^2 where the species drift (for tests and checks).
+  bool remove_drift = true;
 };
 
 struct DiffusionProfile {

@@ -59,27 +59,45 @@ TEST(Diffusion, RecoversKnownDOfZWithTheDriftRemovedWithinFivePercent) {
   const DiffusionProfile profile = measure_diffusion(frames, settings());
   for (std::size_t b = 0; b < profile.z.size(); ++b) {
     ASSERT_TRUE(profile.identifiable[b]) << profile.fits[b].reason;
-    EXPECT_NEAR(profile.D[b], known_D(profile.z[b]), 0.05 * known_D(profile.z[b])) << "bin at z = " << profile.z[b];
-    EXPECT_NEAR(profile.drift_L[b], 0.05, 0.01);
-    EXPECT_NEAR(profile.drift_S[b], -0.05, 0.01);
+    // Within three of the estimator's own (jackknife) errors, which are 1-1.6 % of D.
+    EXPECT_NEAR(profile.D[b], known_D(profile.z[b]), 3 * profile.D_error[b]) << "bin at z = " << profile.z[b];
+    EXPECT_LT(profile.D_error[b], 0.02 * known_D(profile.z[b])) << "bin at z = " << profile.z[b];
+    // The drift over the 76 windows of 4 frames (tau = 2): a walker's mean displacement scatters
+    // by sqrt(0.21 * 2 D * 0.5) = 0.065 (0.21: the sum of squared window counts per frame step
+    // over 76^2), 0.032 in velocity, and a bin holds about 290 walkers of a species: 0.0019.
+    EXPECT_NEAR(profile.drift_L[b], 0.05, 3 * 0.0019) << "bin at z = " << profile.z[b];
+    EXPECT_NEAR(profile.drift_S[b], -0.05, 3 * 0.0019) << "bin at z = " << profile.z[b];
   }
 }
 
 TEST(Diffusion, WithoutDriftRemovalTheDriftWouldShow) {
-  // The same walks, read with drift: the raw second moment exceeds 2 D tau by (v tau)^2. This is
-  // the failure the variance estimator guards against (it checks the test above can fail).
-  const auto frames = random_walk_frames(2000, 40, 0.05, 8);
-  const auto& a = frames[0];
-  const auto& b = frames[4];
-  double raw = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (a.z[i] > 8 && a.z[i] < 10) {
-      raw += (b.z[i] - a.z[i]) * (b.z[i] - a.z[i]);
-      ++n;
-    }
-  raw /= static_cast<double>(n);
-  EXPECT_GT(raw / (2.0 * known_D(9.0) * 2.0), 1.15);
+  // The walks of the test above, read by the same estimator with drift removal off: each lag's
+  // mean square is then 2 D tau + b + (v tau)^2, and the fit var = 2 D tau + b over the lags
+  // turns (v tau)^2 into an excess of D equal to half the weighted least-squares slope of
+  // v^2 tau^2 on tau (the bin fit's weights: (n - 1) / (2 tau^2), n = frames - lag per walker).
+  const auto frames = random_walk_frames(4000, 80, 0.05, 7);
+  DiffusionSettings s = settings();
+  const DiffusionProfile removed = measure_diffusion(frames, s);
+  s.remove_drift = false;
+  const DiffusionProfile raw = measure_diffusion(frames, s);
+  double sw = 0, st = 0, stt = 0, sy = 0, sty = 0;
+  for (const std::size_t lag : s.lags) {
+    const double tau = 0.5 * static_cast<double>(lag), w = static_cast<double>(frames.size() - lag) / (tau * tau);
+    const double y = 0.05 * 0.05 * tau * tau;
+    sw += w, st += w * tau, stt += w * tau * tau, sy += w * y, sty += w * tau * y;
+  }
+  const double excess = 0.5 * (sw * sty - st * sy) / (sw * stt - st * st);  // 0.0037 d^2 per unit time
+  ASSERT_EQ(raw.z.size(), removed.z.size());
+  for (std::size_t b = 0; b < raw.z.size(); ++b) {
+    ASSERT_TRUE(raw.identifiable[b]) << raw.fits[b].reason;
+    // 14-25 % of D (11-18 % measured): far outside the three errors (3-5 %) the test above
+    // allows, so that test fails on an estimator that leaves the drift in.
+    EXPECT_GT(raw.D[b] - known_D(raw.z[b]), 3 * removed.D_error[b]) << "bin at z = " << raw.z[b];
+    // Both read the same displacements, so their diffusive noise cancels in the difference;
+    // what is left is the measured drift's scatter about 0.05: 0.0019 per species (see the test
+    // above), 2 * 0.0019 / 0.05 / sqrt(2) = 5.4 % of v^2 for the pair (up to 6.1 % measured).
+    EXPECT_NEAR(raw.D[b] - removed.D[b], excess, 3 * 0.054 * excess) << "bin at z = " << raw.z[b];
+  }
 }
 
 TEST(Diffusion, FitsTheShearRateAndTemperatureLaws) {
@@ -95,7 +113,7 @@ TEST(Diffusion, FitsTheShearRateAndTemperatureLaws) {
   const DiffusionLawFits laws = fit_diffusion_laws(profile, gdot, T, dbar);
   ASSERT_TRUE(laws.shear_rate.identifiable) << laws.shear_rate.reason;
   EXPECT_NEAR(laws.shear_rate.value("A"), 0.042, 3 * laws.shear_rate.error("A"));
-  EXPECT_NEAR(laws.shear_rate.value("A"), 0.042, 0.05 * 0.042);
+  EXPECT_LT(laws.shear_rate.error("A"), 0.01 * 0.042);  // 0.4 % measured: the check above is tight
   EXPECT_EQ(laws.preferred, "shear_rate");
   EXPECT_GT(laws.shear_rate.r_squared, laws.temperature.r_squared);
 }
