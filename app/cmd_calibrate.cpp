@@ -21,6 +21,7 @@
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -100,6 +101,8 @@ void calibrate_dumps(const CalibrateOptions& o, const std::vector<std::string>& 
   if (!(o.R >= 1.0)) throw InputError("calibrate: --R must be >= 1, got " + std::to_string(o.R));
   if (!(o.timestep > 0.0)) throw InputError("calibrate: --timestep must be > 0, got " + std::to_string(o.timestep));
   if (!(o.bin_width > 0.0)) throw InputError("calibrate: --bin-width must be > 0, got " + std::to_string(o.bin_width));
+  if (!std::isfinite(o.wall_velocity))
+    throw InputError("calibrate: --wall-velocity must be a finite number, got " + std::to_string(o.wall_velocity));
   calibration::DumpReadOptions read;
   read.types = calibration::TypeMap::parse(o.types, "--types");
   read.timestep = o.timestep;
@@ -113,6 +116,7 @@ void calibrate_dumps(const CalibrateOptions& o, const std::vector<std::string>& 
   content.settings["data"] = o.data;
   content.settings["types"] = o.types;
   content.settings["timestep"] = o.timestep;
+  content.settings["wall_velocity"] = o.wall_velocity;
   const Json closure = calibration::make_closure_json(content);
   calibration::write_closure_file(o.output, closure);
   print_summary(frames.size(), "frames", o.output, closure);
