@@ -71,6 +71,33 @@ TEST(FrameCalibration, FitsKinematicsAndWritesAValidClosure) {
   EXPECT_DOUBLE_EQ(closure["mixture"]["H"].get<double>(), 12.0);
 }
 
+// The diffusion profile of the same walks: D = 0.01 and a drift of +-0.01 per frame. The bins
+// within 0.5 d of the clamps at z = 1 and 11 (a walker's spread over 4 frames is 0.28 d) see
+// their spread cut off and are left out. D must lie within three of its own (jackknife)
+// errors. The drift has no error of its own: over the 36 windows of 4 frames a walker's mean
+// displacement scatters by 0.093 d (2 D times the sum of squared window counts per step,
+// over 36^2), 0.023 per frame, and a bin holds about 90 walkers of a species: 0.0024 per bin;
+// the mean of L - S over the six bins is then 0.02 within 3 sqrt(2/6) 0.0024 = 0.0042.
+TEST(FrameCalibration, RecoversTheKnownDiffusionAndDrift) {
+  const FrameCalibration cal = calibrate_frames(sheared_frames(40, 1), {});
+  const DiffusionProfile& d = cal.diffusion;
+  ASSERT_EQ(d.z.size(), 8u);  // 1.5 d bins over the 12 d cell
+  double separation = 0.0;
+  std::size_t bins = 0;
+  for (std::size_t b = 0; b < d.z.size(); ++b) {
+    if (d.z[b] - 0.75 < 1.5 || d.z[b] + 0.75 > 10.5) continue;
+    ASSERT_TRUE(d.identifiable[b]) << "bin at z = " << d.z[b];
+    EXPECT_NEAR(d.D[b], 0.01, 3 * d.D_error[b]) << "bin at z = " << d.z[b];
+    EXPECT_LT(d.D_error[b], 0.05 * 0.01) << "bin at z = " << d.z[b];  // 2-5 % measured
+    EXPECT_NEAR(d.drift_L[b], 0.01, 3 * 0.0024) << "bin at z = " << d.z[b];
+    EXPECT_NEAR(d.drift_S[b], -0.01, 3 * 0.0024) << "bin at z = " << d.z[b];
+    separation += (d.drift_L[b] - d.drift_S[b]);
+    ++bins;
+  }
+  ASSERT_EQ(bins, 6u);
+  EXPECT_NEAR(separation / 6.0, 0.02, 0.0042);
+}
+
 TEST(FrameCalibration, TooFewFramesIsAnInputError) {
   EXPECT_THROW(calibrate_frames(sheared_frames(1, 2), {}), InputError);
 }
