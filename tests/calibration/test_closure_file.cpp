@@ -75,7 +75,22 @@ TEST_F(ClosureFile, RoundTripsWithValuesErrorsUnitsCovarianceHashAndProvenance) 
   EXPECT_EQ(c["segregation"]["parameters"]["S"]["unit"], "d_S");
   EXPECT_DOUBLE_EQ(c["segregation"]["covariance"][1][1].get<double>(), 0.03 * 0.03);
   EXPECT_EQ(c["data_hash"], hash_text("some data"));
-  EXPECT_TRUE(c["provenance"].contains("git_commit") || !c["provenance"].empty());
+  // The provenance of this build (common/provenance.hpp), not just any object.
+  const Json& p = c["provenance"];
+  const Json now = provenance_json();
+  EXPECT_EQ(p["program"], "granseg");
+  EXPECT_EQ(p["version"], program_version());
+  EXPECT_EQ(p["git_commit"], git_commit());
+  EXPECT_EQ(p["compiler"], now["compiler"]);
+  EXPECT_EQ(p["libraries"], now["libraries"]);
+  for (const char* library : {"sundials", "hdf5", "gsl"})
+    EXPECT_FALSE(p["libraries"][library].get<std::string>().empty()) << library;
+  EXPECT_EQ(p["omp_max_threads"], now["omp_max_threads"]);
+  const std::string date = p["date_utc"].get<std::string>();  // 2026-12-18T01:02:03Z
+  ASSERT_EQ(date.size(), 20u) << date;
+  EXPECT_EQ(date.substr(0, 2), "20") << date;
+  EXPECT_EQ(date[10], 'T') << date;
+  EXPECT_EQ(date.back(), 'Z') << date;
   EXPECT_EQ(c["settings"]["fit_fraction"], 0.5);
 }
 
@@ -157,8 +172,31 @@ TEST_F(ClosureFile, ARealisationErrorIsKeptWhenGiven) {
 
 TEST_F(ClosureFile, ABrokenFileNamesItsPath) {
   const auto path = (dir / "broken.json").string();
-  std::ofstream(path) << "{\"schema\": 1,";
-  EXPECT_THROW(read_closure_file(path), InputError);
+  std::ofstream(path) << "{\"schema\": 1,\n  \"kind\": }";
+  try {
+    read_closure_file(path);
+    FAIL() << "a broken closure file was read";
+  } catch (const InputError& e) {
+    // The path, then line:column of the parse error (line 2, at the '}').
+    EXPECT_EQ(std::string(e.what()).rfind(path + ":2:", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("invalid JSON"), std::string::npos) << e.what();
+  }
+  // A file that parses but is no closure names its path and the pointer.
+  const auto other = (dir / "case.json").string();
+  std::ofstream(other) << "{\"schema\": 1, \"name\": \"x\"}";
+  try {
+    read_closure_file(other);
+    FAIL() << "a case file was read as a closure";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(other + ": /", 0), 0u) << e.what();
+  }
+  try {
+    read_closure_file((dir / "missing.json").string());
+    FAIL() << "a missing file was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "missing.json").string() + ": cannot open file"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -120,7 +120,11 @@ TEST(LocalRegression, TemperatureLawsAreSkippedWithoutTemperature) {
   const auto& law = find_segregation_law("shear_rate", "/");
   auto samples = synthetic_samples(law, {0.1}, 1e-3, 200, 4);
   for (auto& s : samples) s.state.T = 0.0;
-  for (const auto& f : fit_local_laws(samples, 1.0, 1.5, {"temperature", "shear_rate"})) {
+  const auto fits = fit_local_laws(samples, 1.0, 1.5, {"temperature", "shear_rate"});
+  ASSERT_EQ(fits.size(), 2u);  // the two laws asked for, in the table's order
+  EXPECT_EQ(fits[0].law, "shear_rate");
+  EXPECT_EQ(fits[1].law, "temperature");
+  for (const auto& f : fits) {
     if (f.law == "temperature") {
       EXPECT_FALSE(f.fit.identifiable);
       EXPECT_EQ(f.fit.reason, "no temperature in the data");

@@ -23,13 +23,16 @@ TEST(Closures, JingFactorsMatchPublishedValues) {
 // pressure head l_p equals (f_g/f_k) lambda: large particles are pushed down below that depth.
 TEST(Closures, KinematicTermPushesLargeDownWhereTheHeadExceedsTheThreshold) {
   const double R = 1.5, lambda = 3.0, S = 0.1, kappa = jing_f_k(R) / jing_f_g(R);
-  const double threshold = lambda / kappa;
-  EXPECT_NEAR(threshold / lambda, jing_f_g(R) / jing_f_k(R), 1e-12);
+  const double threshold = lambda / kappa;  // (f_g / f_k) lambda = 4.6 lambda at R = 1.5
+  const double gdot = 0.7 * std::exp(-1.0 / lambda);
   for (const double head : {0.5 * threshold, 0.99 * threshold, 1.01 * threshold, 3.0 * threshold}) {
-    const double gdot = 0.7 * std::exp(-1.0 / lambda);
     const double q = kinematic_segregation(S, kappa, gdot, -gdot / lambda, head);
     EXPECT_EQ(q < 0.0, head > threshold) << "head " << head;
+    // q = S gdot (1 - head / threshold): a few round-offs of S gdot.
+    EXPECT_NEAR(q, S * gdot * (1.0 - head / threshold), 4e-16 * S * gdot) << "head " << head;
   }
+  EXPECT_EQ(kinematic_segregation(S, kappa, gdot, -gdot / lambda, 0.0), S * gdot);  // no head: the shear-rate law
+  EXPECT_NEAR(kinematic_segregation(S, kappa, gdot, -gdot / lambda, threshold), 0.0, 4e-16 * S * gdot);
 }
 
 TEST(Closures, BernoulliIsAccurateAndFiniteEverywhere) {
@@ -45,8 +48,10 @@ TEST(Closures, BernoulliIsAccurateAndFiniteEverywhere) {
     bernoulli_pair(x, Bp, Bm);
     EXPECT_NEAR(Bp, bernoulli(x), 1e-14 * std::max(1.0, std::fabs(x)));
     EXPECT_NEAR(Bm, bernoulli(-x), 1e-14 * std::max(1.0, std::fabs(x)));
+    // Central difference with h = 1e-5 max(1, |x|): truncation h^2 |B'''| / 6 < 1e-11, round-off
+    // eps |B| / h < 2e-11 (|B| <= 1 + |x|); 6e-12 measured.
     const double h = 1e-5 * std::max(1.0, std::fabs(x));
-    EXPECT_NEAR(bernoulli_derivative(x), (bernoulli(x + h) - bernoulli(x - h)) / (2 * h), 1e-7) << x;
+    EXPECT_NEAR(bernoulli_derivative(x), (bernoulli(x + h) - bernoulli(x - h)) / (2 * h), 3e-11) << x;
   }
 }
 
@@ -64,7 +69,8 @@ TEST(Flux, RespectsBoundsAndVanishesAtTheDiscreteLogistic) {
     EXPECT_LE(face_flux(k, 0.0, 0.3), 0.0);  // the empty cell below loses nothing
     if (std::fabs(P) < 30.0) {
       const double ci = 0.3, u = std::log(ci / (1 - ci)) + P, cj = 1.0 / (1.0 + std::exp(-u));
-      EXPECT_NEAR(face_flux(k, ci, cj), 0.0, 1e-15 * std::max(1.0, std::fabs(q)));
+      // Two terms of size up to (D/h)(1 + |P|)/4 = |q|/4 + 0.1 cancel: a few eps of that (4e-17 measured).
+      EXPECT_NEAR(face_flux(k, ci, cj), 0.0, 2e-16 * std::max(1.0, std::fabs(q)));
     }
   }
   const FaceCoefficients upwind = face_coefficients(0.4, 0.0, 0.0, 0.0, 0.5);
@@ -82,7 +88,8 @@ TEST(Flux, IsSecondOrderConsistent) {
     const FaceCoefficients k = face_coefficients(q, 0.0, D, 0.0, h);
     const double error = std::fabs(face_flux(k, c(1.0 - h / 2), c(1.0 + h / 2)) - exact(1.0));
     if (level > 0) {
-      EXPECT_NEAR(previous / error, 4.0, 0.3) << "h = " << h;
+      // The next term of the error is O(h^4): the ratio is 4 (1 + O(h^2)); 0.003-0.042 off measured.
+      EXPECT_NEAR(previous / error, 4.0, 0.1) << "h = " << h;
     }
     previous = error;
   }
