@@ -211,24 +211,28 @@ TEST_F(CompareCommand, FrozenPredictionsMatchTheClosedForm) {
     EXPECT_NEAR(dem_si[k], si_of(z, dem[k], synthetic_H), 1e-12) << k;
     for (std::size_t i = 0; i < n; ++i) ASSERT_NEAR(dem_c[k * n + i], dem[k][i], 1e-12) << k << " " << i;
   }
+  // The frozen closure is not quite frozen: gdot = 1e-9 moves the profile by S gdot t <= 5.5e-10
+  // over the run, and the continuum forecast drifts by that (up to 2e-10 in SI and RMS measured,
+  // 1.2e-9 in the skills, which divide by RMS differences of 0.01-0.1).
+  const double frozen = 1e-9, frozen_ratio = 5e-9;
   for (const std::string law : {"shear_rate", "temperature"}) {
     const std::string base = "/comparison/candidates/" + law;
     const auto rms = f.read_doubles(base + "/rms");
     const auto si = f.read_doubles(base + "/SI");
     ASSERT_EQ(rms.size(), records) << law;
     for (std::size_t k = 0; k < records; ++k) {
-      EXPECT_NEAR(rms[k], rms_of(dem[0], dem[k]), 1e-7) << law << " record " << k;
-      EXPECT_NEAR(si[k], si_of(z, dem[0], synthetic_H), 1e-7) << law << " record " << k;
+      EXPECT_NEAR(rms[k], rms_of(dem[0], dem[k]), frozen) << law << " record " << k;
+      EXPECT_NEAR(si[k], si_of(z, dem[0], synthetic_H), frozen) << law << " record " << k;
     }
     const auto score = [&](const char* name) { return f.read_doubles(base + "/scores/" + name).at(0); };
     EXPECT_NEAR(score("persistence_rms"), persistence, 1e-12) << law;
-    EXPECT_NEAR(score("heldout_rms"), persistence, 1e-7) << law;  // a frozen forecast is persistence
-    EXPECT_NEAR(score("skill"), 0.0, 1e-5) << law;
-    EXPECT_NEAR(score("skill_free_run"), 1 - free_held / persistence, 1e-5) << law;
+    EXPECT_NEAR(score("heldout_rms"), persistence, frozen) << law;  // a frozen forecast is persistence
+    EXPECT_NEAR(score("skill"), 0.0, frozen_ratio) << law;
+    EXPECT_NEAR(score("skill_free_run"), 1 - free_held / persistence, frozen_ratio) << law;
     EXPECT_NEAR(score("dSI_dem"), si_dem_change, 1e-12) << law;
-    EXPECT_NEAR(score("dSI_model"), 0.0, 1e-7) << law;
-    EXPECT_NEAR(score("dSI_relative_error"), 1.0, 1e-5) << law;
-    EXPECT_NEAR(score("rms_last"), rms_of(dem[0], dem[records - 1]), 1e-7) << law;
+    EXPECT_NEAR(score("dSI_model"), 0.0, frozen) << law;
+    EXPECT_NEAR(score("dSI_relative_error"), 1.0, frozen_ratio) << law;
+    EXPECT_NEAR(score("rms_last"), rms_of(dem[0], dem[records - 1]), frozen) << law;
   }
   EXPECT_EQ(f.read_doubles("/comparison/candidates/temperature/scores/aic_fit_window").at(0), -90.0);
 }

@@ -174,7 +174,8 @@ TEST_F(DiffusionWindow, SumsWrittenAfterTheFitWindowAreNotUsed) {
   ASSERT_EQ(both.diffusion.z.size(), disp_bins);
   for (std::size_t b = 0; b < disp_bins; ++b) {
     ASSERT_TRUE(both.diffusion.identifiable[b]) << b;
-    EXPECT_NEAR(both.diffusion.D[b], measured(0.01), 1e-10) << b;  // 0.1 mixed in would give ~0.055
+    // Round-off of the variance and the line fit (identical measured); 0.1 mixed in would give ~0.055.
+    EXPECT_NEAR(both.diffusion.D[b], measured(0.01), 1e-15) << b;
   }
   // Only a record at the end of the run (as the paper cases write them): no diffusion profile.
   write_dem(dir / "late.h5", {10.0}, {0.01});
@@ -183,7 +184,7 @@ TEST_F(DiffusionWindow, SumsWrittenAfterTheFitWindowAreNotUsed) {
   // The same record read with the whole run as the fit window is used.
   const BedData whole = load_bed_data((dir / "late.h5").string(), scene, 0.5, 1.0);
   ASSERT_EQ(whole.diffusion.z.size(), disp_bins);
-  EXPECT_NEAR(whole.diffusion.D[0], measured(0.01), 1e-10);
+  EXPECT_NEAR(whole.diffusion.D[0], measured(0.01), 1e-15);
 }
 
 }  // namespace

@@ -95,7 +95,7 @@ TEST(InverseFit, AicPrefersTheTrueLawAndHeldOutSkillBeatsPersistence) {
   const HeldOutScore score = score_held_out(data, predicted, 11, 25.0);
   EXPECT_GT(score.skill, 0.0);
   EXPECT_LT(score.rms_model, 0.0075);  // about the noise
-  EXPECT_LT(score.dSI_relative_error, 0.25);
+  EXPECT_LT(score.dSI_relative_error, 0.1);  // 0.03 measured
 }
 
 // The Jacobian from CVODES sensitivities (the default) and from central differences of whole runs
@@ -125,8 +125,10 @@ TEST(InverseFit, SensitivityAndDifferenceGradientsAgree) {
     ASSERT_TRUE(diff.fit.identifiable) << c.law << ": " << diff.fit.reason;
     for (std::size_t k = 0; k < law.parameters.size(); ++k) {
       const std::string name = law.parameters[k].name;
-      EXPECT_NEAR(sens.fit.value(name), diff.fit.value(name), 0.05 * diff.fit.error(name)) << c.law << " " << name;
-      EXPECT_NEAR(sens.fit.error(name), diff.fit.error(name), 0.01 * diff.fit.error(name)) << c.law << " " << name;
+      // The two gradients differ by the differences' O(step^2) and the fits' stopping test:
+      // values within 6e-5 and errors within 2.5e-5 of an error measured.
+      EXPECT_NEAR(sens.fit.value(name), diff.fit.value(name), 3e-4 * diff.fit.error(name)) << c.law << " " << name;
+      EXPECT_NEAR(sens.fit.error(name), diff.fit.error(name), 1e-4 * diff.fit.error(name)) << c.law << " " << name;
       EXPECT_NEAR(sens.fit.value(name), c.truth[k], 3 * sens.fit.error(name)) << c.law << " " << name;
     }
   }

@@ -33,7 +33,7 @@ TEST(KinematicsFit, RecoversSlipDecayLengthAndTemperatureLaw) {
   EXPECT_NEAR(fit.velocity.value("lambda"), 3.0, 3 * fit.velocity.error("lambda"));
   EXPECT_GT(fit.velocity.r_squared, 0.99);
   ASSERT_TRUE(fit.temperature_law.identifiable) << fit.temperature_law.reason;
-  EXPECT_NEAR(fit.temperature_law.value("n"), 1.6, 0.1);
+  EXPECT_NEAR(fit.temperature_law.value("n"), 1.6, 3 * fit.temperature_law.error("n"));  // 1.613 +- 0.018
   EXPECT_EQ(fit.shear_rate.z.size(), 50u);
   EXPECT_EQ(fit.pressure.value.size(), 50u);
   // The smoothed shear rate follows gdot = (v_slip/lambda) exp(-z/lambda) in the shear band.

@@ -67,7 +67,7 @@ TEST(CliSolve, WritesTheDocumentedLayoutUnderTheCaseName) {
       ASSERT_TRUE(value >= 0.0 && value <= 1.0) << "record " << k << " cell " << i << ": " << value;
       mass += value * h;
     }
-    EXPECT_NEAR(mass, 0.5 * H, 1e-9 * H) << "record " << k;
+    EXPECT_NEAR(mass, 0.5 * H, 1e-15 * H) << "record " << k;  // round-off of a 50-term sum (2e-16 H measured)
   }
 
   for (const char* name : {"SI", "COM_L", "COM_S"}) {
@@ -76,8 +76,12 @@ TEST(CliSolve, WritesTheDocumentedLayoutUnderTheCaseName) {
     EXPECT_EQ(file.read_doubles(base + "/value").size(), times.size()) << name;
   }
   const std::vector<double> SI = file.read_doubles("/observables/scalars/SI/value");
-  EXPECT_NEAR(SI.front(), -1.0, 1e-12) << "inverse start: all large below all small";
-  EXPECT_GT(SI.back(), 0.9) << "S > 0 drives the large particles up";
+  EXPECT_NEAR(SI.front(), -1.0, 1e-15) << "inverse start: all large below all small";
+  // S > 0 drives the large particles up, to a logistic of width ell = A dbar^2 / S between
+  // 0.42 (dbar = 1) and 0.945 (dbar = 1.5), whose SI = 1 - 4 pi^2 ell^2 / (3 H^2) lies in
+  // [0.981, 0.996] (0.9902 measured).
+  EXPECT_GT(SI.back(), 1.0 - 4.0 * M_PI * M_PI * 0.945 * 0.945 / (3.0 * H * H));
+  EXPECT_LT(SI.back(), 1.0 - 4.0 * M_PI * M_PI * 0.42 * 0.42 / (3.0 * H * H));
 
   const json stored = json::parse(file.read_string("/parameters/case"));
   EXPECT_EQ(stored["name"], "quick");
@@ -87,8 +91,9 @@ TEST(CliSolve, WritesTheDocumentedLayoutUnderTheCaseName) {
 }
 
 // With a fixed mixture diameter both the finite-volume steady state and the steady solver are
-// exact for the logistic, so they must agree to the transient's tolerance (with dbar(c) they are
-// two discretisations of one ODE and differ by O(h^2)).
+// exact for the logistic, and the transient at t = 1e9 sits on its steady state, so they agree
+// to round-off (1e-15 measured; with dbar(c) they are two discretisations of one ODE and differ
+// by O(h^2)).
 TEST(CliSolve, SteadyModeWritesOneRecordEqualToTheLongTransient) {
   ScratchDir dir("solve_steady");
   json doc = example_case("quick");
@@ -115,7 +120,7 @@ TEST(CliSolve, SteadyModeWritesOneRecordEqualToTheLongTransient) {
   for (std::size_t i = 0; i < cells; ++i) {
     worst = std::max(worst, std::fabs(c_steady[i] - c_transient[(dims[0] - 1) * cells + i]));
   }
-  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst, 1e-14);
 }
 
 TEST(CliSolve, ListTermsShowsEveryRegistryEntryAndParameter) {
@@ -150,7 +155,7 @@ TEST(CliSweep, GridIsTheCartesianProductFirstSetSlowest) {
   const std::vector<double> A = {0.03, 0.05};
   for (std::size_t i = 0; i < 4; ++i) {
     for (std::size_t j = 0; j < 2; ++j) {
-      EXPECT_NEAR(values[(i * 2 + j) * 2 + 0], S[i], 1e-15);
+      EXPECT_NEAR(values[(i * 2 + j) * 2 + 0], S[i], 1e-16);  // a few ulps of the linear steps
       EXPECT_EQ(values[(i * 2 + j) * 2 + 1], A[j]);
     }
   }
@@ -209,9 +214,9 @@ TEST(CliSweep, SameNumbersForOneAndTwoThreads) {
   }
   EXPECT_EQ(one.read_ints("/sweep/steps"), two.read_ints("/sweep/steps"));
   const std::vector<double> S = one.read_doubles("/sweep/parameters/values");
-  EXPECT_NEAR(S.front(), 0.02, 1e-15);
+  EXPECT_NEAR(S.front(), 0.02, 1e-17);
   EXPECT_EQ(S.back(), 0.2);
-  EXPECT_NEAR(S[3] / S[2], std::pow(10.0, 0.2), 1e-12) << "log spacing: equal ratios";
+  EXPECT_NEAR(S[3] / S[2], std::pow(10.0, 0.2), 2e-15) << "log spacing: equal ratios";  // a few ulps (4e-16 measured)
 }
 
 TEST(CliPlot, SolveWithPlotWritesThreePngs) {

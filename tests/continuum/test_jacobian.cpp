@@ -21,6 +21,11 @@ TermSpec default_term(const std::vector<ParameterInfo>& parameters, double d_S, 
 }
 
 // Max over entries of |analytic - finite difference| / max(|analytic| of the row, tiny).
+// With eps = 1e-6 the central difference is exact to O(eps^2) = 1e-12 and loses
+// eps_machine |rhs| / eps ~ 1e-10 of the row to round-off: 0.8-2.9e-10 measured, so
+// jacobian_tolerance is a few times that.
+constexpr double jacobian_tolerance = 1e-9;
+
 double jacobian_mismatch(const ContinuumCase& spec, std::uint32_t seed) {
   const DiscreteModel model(spec);
   const std::size_t n = model.size();
@@ -57,7 +62,7 @@ TEST(Jacobian, MatchesFiniteDifferencesForEverySegregationTerm) {
       if (variant & 1) spec.d_mean.reset();          // concentration-weighted dbar
       if (variant & 2) spec.factors.asymmetry_alpha = 0.6;
       if (variant == 3) spec.factors.pressure_reference = 4.0;
-      EXPECT_LT(jacobian_mismatch(spec, 7u + variant), 1e-6) << info.name << " variant " << variant;
+      EXPECT_LT(jacobian_mismatch(spec, 7u + variant), jacobian_tolerance) << info.name << " variant " << variant;
     }
   }
 }
@@ -73,7 +78,7 @@ TEST(Jacobian, MatchesFiniteDifferencesForEveryDiffusionTerm) {
         spec.d_mean.reset();
         spec.factors.asymmetry_alpha = 0.3;
       }
-      EXPECT_LT(jacobian_mismatch(spec, 11u + variant), 1e-6) << info.name << " variant " << variant;
+      EXPECT_LT(jacobian_mismatch(spec, 11u + variant), jacobian_tolerance) << info.name << " variant " << variant;
     }
   }
 }
@@ -86,13 +91,13 @@ TEST(Jacobian, MatchesAtHighPecletAndWithoutDiffusion) {
     spec.segregation[0].parameters = {S};
     spec.d_mean.reset();
     spec.factors.asymmetry_alpha = 0.5;
-    EXPECT_LT(jacobian_mismatch(spec, 3u), 1e-6) << "S = " << S;
+    EXPECT_LT(jacobian_mismatch(spec, 3u), jacobian_tolerance) << "S = " << S;
   }
   ContinuumCase spec = rich_case();
   spec.kinematics.temperature = TemperatureSpec{TemperatureSpec::Kind::table, 1, 1, {{0, 25}, {0, 0}}};
   spec.diffusion = {"temperature", {0.5}};
   spec.factors.asymmetry_alpha = 0.5;
-  EXPECT_LT(jacobian_mismatch(spec, 5u), 1e-6) << "D = 0";
+  EXPECT_LT(jacobian_mismatch(spec, 5u), jacobian_tolerance) << "D = 0";
 }
 
 }  // namespace

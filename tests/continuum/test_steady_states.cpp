@@ -35,7 +35,8 @@ TEST(SteadyState, SteadyModeIsTheExactLogisticAt200Cells) {
   spec.mode = ContinuumCase::Mode::steady;
   const ContinuumResult r = solve(spec);
   ASSERT_TRUE(r.steady);
-  EXPECT_LT(max_abs_error(r, r.final_profile(), anchor_ell, 25.0, 0.5), 1e-10);
+  // Exact up to round-off of the logit integration (1.6e-15 measured).
+  EXPECT_LT(max_abs_error(r, r.final_profile(), anchor_ell, 25.0, 0.5), 1e-14);
 }
 
 // On a stretched grid the midpoint mass sum h_i c_i differs from the integral at O(h^2), so the
@@ -58,15 +59,20 @@ TEST(SteadyState, SteadyModeLogisticOffCentreOnAStretchedGrid) {
     const double slope = (std::log(c[i] / (1 - c[i])) - std::log(c[i - 1] / (1 - c[i - 1]))) / (r.z[i] - r.z[i - 1]);
     worst_slope = std::max(worst_slope, std::fabs(slope * anchor_ell - 1.0));
   }
-  EXPECT_LT(worst_slope, 1e-9);
-  EXPECT_NEAR(mass, 0.3 * 25.0, 1e-12);
+  // Round-off of logits of c down to 1e-6 (eps / 1e-6 over dz = 0.1): 2e-11 measured.
+  EXPECT_LT(worst_slope, 1e-10);
+  // The mass root to round-off of a 200-term sum (N eps c_mean H = 2e-13; exact measured).
+  EXPECT_NEAR(mass, 0.3 * 25.0, 1e-13);
 }
 
-TEST(SteadyState, TransientReachesTheLogisticWithin1e6Rms) {
+// The fitted flux makes the logistic the exact discrete steady state, and at t = 1e8 (1e5 decay
+// times) the run sits on it: what is left is round-off (8e-17 RMS measured), not the 1e-6 of a
+// second-order scheme on this grid.
+TEST(SteadyState, TransientReachesTheExactLogistic) {
   const ContinuumCase spec = anchor_case(400);
   const ContinuumResult r = solve(spec);
   const double rms = rms_error(r, r.final_profile(), anchor_ell, 25.0, 0.5);
-  EXPECT_LT(rms, 1e-6);
+  EXPECT_LT(rms, 1e-15);
   std::printf("transient 400 cells: rms %.3g, steps %ld, %.3f ms\n", rms, r.stats.steps, 1e3 * r.stats.wall_seconds);
 }
 
@@ -110,7 +116,8 @@ TEST(SteadyState, ImplicitExactSolutionWithConcentrationWeightedDiameter) {
   for (std::size_t i = 0; i < r.cells(); ++i) {
     worst = std::max(worst, std::fabs(r.profile(0)[i] - implicit_profile(r.z[i], K, S_over_A, dS, dL)));
   }
-  EXPECT_LT(worst, 1e-8);
+  // Both sides are round-off exact (bisections to 200 halvings): 2.9e-13 measured.
+  EXPECT_LT(worst, 1e-12);
   std::printf("implicit dbar(c): max error %.3g, %.3f ms\n", worst, 1e3 * r.stats.wall_seconds);
 }
 

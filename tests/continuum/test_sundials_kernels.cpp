@@ -216,7 +216,8 @@ TEST(SundialsKernels, TridiagonalSolverMatchesSunLinSolBandBitForBit) {
         residual = std::max(residual, std::fabs(r));
         scale = std::max(scale, std::fabs(xo[i]));
       }
-      EXPECT_LT(residual, 1e-10 * std::max(1.0, scale)) << "n " << n << " dominance " << dominance;
+      // Partial pivoting is backward stable: a few eps of |A| |x| (2.8e-16 measured at most).
+      EXPECT_LT(residual, 2e-15 * std::max(1.0, scale)) << "n " << n << " dominance " << dominance;
       // In place (x = b), as CVODE may call it.
       N_VScale(1.0, b, x_own);
       ASSERT_EQ(SUNLinSolSolve(own, A_own, x_own, x_own, 0.0), SUNLS_SUCCESS);

@@ -49,8 +49,11 @@ TEST(Transport, FrontsFollowRankineHugoniotWithoutDiffusion) {
     const double t = r.times[k];
     // Pure small below a front rising at q (1 - c_mean) t, pure large above one falling at q c_mean t.
     const double bottom = q * (1.0 - c_mean) * t, top = H - q * c_mean * t;
-    EXPECT_NEAR(crossing(r, k, 0.5 * c_mean, true), bottom, 0.01 * bottom) << "t = " << t;
-    EXPECT_NEAR(crossing(r, k, 0.5 * (1.0 + c_mean), false), top, 0.01 * (H - top)) << "t = " << t;
+    // A captured shock travels at the right speed with a fixed profile a few cells wide, whose
+    // mid-level sits within a cell of the exact front: 0.12 h and 0.08 h measured at every time.
+    const double h = H / 500.0;
+    EXPECT_NEAR(crossing(r, k, 0.5 * c_mean, true), bottom, 0.5 * h) << "t = " << t;
+    EXPECT_NEAR(crossing(r, k, 0.5 * (1.0 + c_mean), false), top, 0.5 * h) << "t = " << t;
   }
 }
 
@@ -61,7 +64,9 @@ TEST(Transport, MassIsConservedAndBoundsHeld) {
     spec.d_mean.reset();
     spec.factors.asymmetry_alpha = 0.4;
     const ContinuumResult r = solve(spec);
-    testing::expect_mass_and_bounds(r, 1e-12, 1e-14);
+    // Mass to round-off of a 200-term sum (1e-15 measured); the projection keeps every value
+    // in [0, 1] exactly.
+    testing::expect_mass_and_bounds(r, 1e-14, 0.0);
   }
 }
 
@@ -94,9 +99,21 @@ TEST(Transport, SameCaseGivesIdenticalNumbersAndReusedMemoryChangesNothing) {
 
 TEST(Transport, SegregationIndexGoesFromInverseToNormal) {
   const ContinuumResult r = solve(testing::anchor_case(100));
-  EXPECT_NEAR(r.SI.front(), -1.0, 1e-12);  // large on the bottom half: COM_L = H/4, COM_S = 3H/4
-  EXPECT_GT(r.SI.back(), 0.3);
-  EXPECT_NEAR(r.COM_L.front(), 6.25, 1e-12);
+  EXPECT_NEAR(r.SI.front(), -1.0, 1e-15);  // large on the bottom half: COM_L = H/4, COM_S = 3H/4
+  EXPECT_NEAR(r.COM_L.front(), 6.25, 1e-14);
+  // The end state is the logistic of width ell = A dbar^2 / S: SI = 1 - 4 pi^2 ell^2 / (3 H^2)
+  // = 0.99093 in the continuum, less h^2 / (3 H^2) from the midpoint centres of mass on the
+  // grid. The run ends on it to round-off (see test_steady_states.cpp).
+  const double ell = 0.042 * 1.25 * 1.25 / 0.1, H = 25.0, h = H / 100.0;
+  double large = 0, small = 0, z_large = 0, z_small = 0;
+  for (std::size_t i = 0; i < r.cells(); ++i) {
+    const double c = testing::logistic_profile(r.z[i], H, 0.5, ell);
+    large += c, small += 1 - c;
+    z_large += c * r.z[i], z_small += (1 - c) * r.z[i];
+  }
+  const double SI = 2.0 * (z_large / large - z_small / small) / H;
+  EXPECT_NEAR(SI, 1.0 - 4.0 * M_PI * M_PI * ell * ell / (3.0 * H * H) - h * h / (3.0 * H * H), 1e-6);
+  EXPECT_NEAR(r.SI.back(), SI, 1e-13);
 }
 
 }  // namespace
