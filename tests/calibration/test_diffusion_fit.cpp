@@ -52,7 +52,7 @@ DiffusionSettings settings() {
   return s;
 }
 
-TEST(Diffusion, RecoversKnownDOfZWithTheDriftRemovedWithinFivePercent) {
+TEST(Diffusion, RecoversKnownDOfZWithTheDriftRemovedWithinThreeErrors) {
   // A drift of 0.05 d per unit time moves 0.1 d in the longest lag: (v tau)^2 = 0.01 d^2 would
   // be a 25-60 % error in the MSD if it were not removed.
   const auto frames = random_walk_frames(4000, 80, 0.05, 7);
