@@ -1,6 +1,6 @@
 // Physics invariants of the coarse-grained fields on synthetic Frames: mass and momentum
 // balance, the static stress balance d sigma_zz/dz = -rho g, solid fraction of a uniform
-// packing, temperature of known fluctuations, and the mass-weighted omega sum.
+// packing, temperature of known fluctuations, and the species drifts omega_L, omega_S.
 #include "common/errors.hpp"
 #include "dem/coarse_grain.hpp"
 #include "test_cg_frames.hpp"
@@ -210,23 +210,48 @@ TEST(CgFields, TemperatureOfKnownFluctuationsInAShearFlow) {
   }
 }
 
-TEST(CgFields, OmegaWeightedByMassSumsToZero) {
+// vz = +drift for large, -drift for small grains, plus noise. With the bulk velocity the
+// mass-weighted mean, vz_B = c vz_L + (1 - c) vz_S, the drifts are omega_L = (1 - c)(vz_L - vz_S)
+// > 0 and omega_S = -c (vz_L - vz_S) < 0: the imposed difference 2 drift comes back, split by the mass
+// fraction, with its sign; and c omega_L + (1 - c) omega_S = 0 to round-off.
+TEST(CgFields, OmegaRecoversTheImposedDriftAndItsMassWeightedSumIsZero) {
   Frame f = uniform_frame(3000, 0.0, 20.0, 9);
+  const double drift = 0.01, noise = 0.02;
   std::mt19937_64 rng(23);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (std::size_t i = 0; i < f.size(); ++i)
-    f.vz[i] = (f.species[i] == Species::large ? 0.01 : -0.01) + 0.1 * normal(rng);
+    f.vz[i] = (f.species[i] == Species::large ? drift : -drift) + noise * normal(rng);
   const CgGrid grid = CgGrid::with_spacing(0.0, 20.0, 0.25);
-  const auto profile = coarse_grain_profile(f, CgAxis::z, grid, CgSettings{},
+  const CgSettings settings;
+  ASSERT_EQ(std::string(settings.kernel->name), "lucy");
+  const auto profile = coarse_grain_profile(f, CgAxis::z, grid, settings,
                                             fields_of({CgField::c, CgField::omega_L, CgField::omega_S}));
-  double largest = 0.0;
+  int checked = 0;
   for (std::size_t k = 0; k < grid.bins; ++k) {
     const double c = profile[CgField::c][k];
-    const double sum = c * profile[CgField::omega_L][k] + (1 - c) * profile[CgField::omega_S][k];
-    EXPECT_NEAR(sum, 0.0, 1e-14);
-    largest = std::max(largest, std::abs(profile[CgField::omega_L][k]));
+    const double omega_l = profile[CgField::omega_L][k], omega_s = profile[CgField::omega_S][k];
+    EXPECT_NEAR(c * omega_l + (1 - c) * omega_s, 0.0, 1e-14);
+    const double z = grid.centre(k);
+    if (z < settings.width || z > 20.0 - settings.width) continue;  // the kernel is cut at the ends
+    // Standard error of each species' kernel-weighted mean of the noise (equal masses within a
+    // species): noise sqrt(sum phi^2) / sum phi over its particles.
+    double sum[2] = {0, 0}, sum_sq[2] = {0, 0};
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const double phi = lucy_density(z - f.z[i], settings.width);
+      const int s = f.species[i] == Species::large ? 1 : 0;
+      sum[s] += phi;
+      sum_sq[s] += phi * phi;
+    }
+    const double sd_difference =
+        noise * std::sqrt(sum_sq[0] / (sum[0] * sum[0]) + sum_sq[1] / (sum[1] * sum[1]));
+    EXPECT_NEAR(omega_l, (1 - c) * 2 * drift, 5 * (1 - c) * sd_difference) << "z=" << z;
+    EXPECT_NEAR(omega_s, -c * 2 * drift, 5 * c * sd_difference) << "z=" << z;
+    EXPECT_GT(omega_l, 0.0) << "z=" << z;
+    EXPECT_LT(omega_s, 0.0) << "z=" << z;
+    EXPECT_LT(5 * sd_difference, 2 * drift) << "z=" << z;  // the sign check is meaningful
+    ++checked;
   }
-  EXPECT_GT(largest, 1e-3);  // omega itself is not trivially zero
+  EXPECT_GT(checked, 50);
 }
 
 TEST(CgFields, EmptyBinsHoldZerosAndOnlyRequestedFieldsAreComputed) {
