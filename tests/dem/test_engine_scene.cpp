@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -43,6 +44,25 @@ void expect_no_overlap(const ParticleState& s, double width) {
   }
 }
 
+// The large grains' share of the mass in each quarter of the grains' mass, from the bottom up.
+std::vector<double> large_share_by_quarter(const ParticleState& s) {
+  std::vector<std::size_t> order(s.n_flowing);
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.position[a].z < s.position[b].z; });
+  double total = 0.0;
+  for (std::size_t i : order) total += s.mass[i];
+  std::vector<double> large(4, 0.0), all(4, 0.0);
+  double below = 0.0;
+  for (std::size_t i : order) {
+    const auto q = std::min<std::size_t>(3, static_cast<std::size_t>(4.0 * (below + 0.5 * s.mass[i]) / total));
+    all[q] += s.mass[i];
+    if (s.species[i] == Species::large) large[q] += s.mass[i];
+    below += s.mass[i];
+  }
+  for (std::size_t q = 0; q < 4; ++q) large[q] /= all[q];
+  return large;
+}
+
 TEST(EngineScene, FillHasNoOverlapAndFollowsTheStartPattern) {
   for (const char* start : {"inverse", "normal", "mixed"}) {
     const SceneConfig config = config_from(small_cell(start));
@@ -66,7 +86,12 @@ TEST(EngineScene, FillHasNoOverlapAndFollowsTheStartPattern) {
       EXPECT_LT(top_small, bottom_large);
     }
     if (std::strcmp(start, "mixed") == 0) {
-      EXPECT_LT(bottom_large, top_small);
+      // Every quarter of the bed (by mass, bottom to top) holds the mean large-grain share: the
+      // fill interleaves the species to within about one grain (a large grain is 0.017 of a
+      // quarter's share here), where a sorted fill puts 0 or 1 in each quarter.
+      const std::vector<double> shares = large_share_by_quarter(s);
+      for (std::size_t q = 0; q < shares.size(); ++q)
+        EXPECT_NEAR(shares[q], config.mixture.mass_ratio / (1.0 + config.mixture.mass_ratio), 0.1) << "quarter " << q;
     }
     EXPECT_GT(sim.lid().z, std::max(top_large, top_small));
   }
