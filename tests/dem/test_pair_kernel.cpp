@@ -1,6 +1,7 @@
 // The blocked pair kernel against the plain pair-by-pair loop it replaced: same forces, torques,
 // histories and overlap watch, to the bit, on a random packing with touching, parted, sliding
-// and tensile contacts; and the branch-free tangential law against its branching form.
+// and tensile contacts, through the periodic boundary too; and the branch-free tangential law
+// against its branching form.
 #include "dem/contact_laws.hpp"
 #include "dem/pair_kernel.hpp"
 
@@ -72,20 +73,34 @@ struct Packing {
   std::vector<std::int32_t> first, partner;
 };
 
-// Spheres jittered on a cubic lattice of spacing a bit below one diameter, every pair within
-// reach listed (half list), some with a stored spring, some of them already parted.
+constexpr int lattice_side = 9;
+constexpr double lattice_spacing = 0.95;
+constexpr double period_x = lattice_side * lattice_spacing;  // the packing is periodic in x
+
+// The periodic image of j nearest to i, as the neighbour list stores it: j is seen at
+// x_j + shift, so that x_i - (x_j + shift) is the minimum-image separation.
+double image_shift(double xi, double xj) {
+  const double d = xj - xi;
+  return d > 0.5 * period_x ? -period_x : (d < -0.5 * period_x ? period_x : 0.0);
+}
+
+// Spheres jittered on a cubic lattice of spacing a bit below one diameter, periodic in x (so
+// that the first and last planes touch through the boundary), every pair within reach listed
+// (half list) with its image shift, some with a stored spring, some of them already parted.
 Packing random_packing(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Packing p;
-  const int side = 9;
+  const int side = lattice_side;
   for (int x = 0; x < side; ++x)
     for (int y = 0; y < side; ++y)
       for (int z = 0; z < side; ++z) {
         const double r = 0.5 * (1.0 + 0.25 * u(rng));
         p.radius.push_back(r);
         p.inv_mass.push_back((z == 0) ? 0.0 : 1.0 / (r * r * r));  // a frozen bottom layer
-        p.position.push_back({0.95 * x + 0.05 * u(rng), 0.95 * y + 0.05 * u(rng), 0.95 * z + 0.05 * u(rng)});
+        const double px = lattice_spacing * x + 0.05 * u(rng);
+        p.position.push_back({px - period_x * std::floor(px / period_x), lattice_spacing * y + 0.05 * u(rng),
+                              lattice_spacing * z + 0.05 * u(rng)});
         p.velocity.push_back({u(rng), u(rng), u(rng)});
         p.omega.push_back({3.0 * u(rng), 3.0 * u(rng), 3.0 * u(rng)});
       }
@@ -93,11 +108,12 @@ Packing random_packing(std::uint64_t seed) {
   p.first.push_back(0);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
-      const Vec3 d = p.position[i] - p.position[j];
+      const double shift = image_shift(p.position[i].x, p.position[j].x);
+      const Vec3 d = p.position[i] - p.position[j] - Vec3{shift, 0.0, 0.0};
       const double reach = p.radius[i] + p.radius[j] + 0.1;
       if (norm2(d) >= reach * reach) continue;
       p.partner.push_back(static_cast<std::int32_t>(j));
-      p.shift.push_back(0.0);
+      p.shift.push_back(shift);
       p.shear.push_back(u(rng) > 0.0 ? Vec3{0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng)} : Vec3{});
     }
     p.first.push_back(static_cast<std::int32_t>(p.partner.size()));
@@ -183,13 +199,15 @@ void expect_kernel_matches_reference() {
   // The packing exercises what it should: several blocks of contacts, and parted pairs that
   // held a spring (which both must clear).
   const Packing start = random_packing(5);
-  std::size_t touching = 0, parted_with_spring = 0;
+  std::size_t touching = 0, touching_across = 0, parted_with_spring = 0;
   for (std::size_t i = 0; i < n; ++i)
     for (std::int32_t q = start.first[i]; q < start.first[i + 1]; ++q) {
       const std::int32_t j = start.partner[q];
       const double radsum = start.radius[i] + start.radius[j];
-      const bool touches = norm2(start.position[i] - start.position[j]) < radsum * radsum;
+      const bool touches =
+          norm2(start.position[i] - start.position[j] - Vec3{start.shift[q], 0.0, 0.0}) < radsum * radsum;
       touching += touches;
+      touching_across += touches && start.shift[q] != 0.0;
       parted_with_spring += !touches && norm2(start.shear[q]) > 0.0;
     }
   for (std::size_t i = 0; i < n; ++i) {
@@ -200,6 +218,7 @@ void expect_kernel_matches_reference() {
   EXPECT_EQ(out.worst_i, wa);
   EXPECT_EQ(out.worst_j, wb);
   EXPECT_GT(touching, 4u * 128u);
+  EXPECT_GT(touching_across, 50u);  // contacts through the periodic boundary (shifted images)
   EXPECT_GT(parted_with_spring, 100u);
   EXPECT_GT(worst_ref, 0.0);
 }
@@ -207,6 +226,56 @@ void expect_kernel_matches_reference() {
 TEST(PairKernel, FrictionalForcesTorquesAndHistoriesAreThePairLoopsBits) { expect_kernel_matches_reference<true>(); }
 
 TEST(PairKernel, FrictionlessForcesAreThePairLoopsBits) { expect_kernel_matches_reference<false>(); }
+
+// The forces of the periodic packing do not depend on where the period starts: moved by half a
+// period and wrapped, every sphere feels the same force and torque, though the pairs that cross
+// the boundary are now others. Independent of the reference loop's reading of the shift sign.
+// Tolerance: the wrapped positions differ from the moved ones by one rounding of x (1e-16 of
+// the period), which reaches the forces through the stiffness, k delta_x ~ 2e4 * 1e-15.
+TEST(PairKernel, ForcesDoNotDependOnWhereThePeriodicBoxStarts) {
+  const Packing original = random_packing(7);
+  Packing moved = original;
+  for (Vec3& r : moved.position) {
+    r.x += 0.5 * period_x;
+    r.x -= period_x * std::floor(r.x / period_x);
+  }
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i + 1 < moved.first.size(); ++i)
+    for (std::int32_t q = moved.first[i]; q < moved.first[i + 1]; ++q) {
+      moved.shift[q] = image_shift(moved.position[i].x, moved.position[moved.partner[q]].x);
+      changed += moved.shift[q] != original.shift[q];
+    }
+  EXPECT_GT(changed, 200u) << "the move must change which pairs cross the boundary";
+  const std::size_t n = original.radius.size();
+  std::size_t most = 0;
+  for (std::size_t i = 0; i < n; ++i) most = std::max<std::size_t>(most, original.first[i + 1] - original.first[i]);
+  auto forces = [&](Packing p, std::vector<Vec3>& f, std::vector<Vec3>& tq) {
+    f.assign(n, Vec3{});
+    tq.assign(n, Vec3{});
+    PairKernel kernel;
+    kernel.reserve(most);
+    const PairKernelInput in{p.position.data(), p.velocity.data(), p.omega.data(), p.radius.data(),
+                             p.inv_mass.data(), p.first.data(),    p.partner.data(), p.shift.data(),
+                             p.shear.data(),    constants(),       0.5};
+    PairKernelOutput out{f.data(), tq.data()};
+    kernel.run<true>(in, 0, n, out);
+    return out.worst_ratio;
+  };
+  std::vector<Vec3> f0, t0, f1, t1;
+  const double worst0 = forces(original, f0, t0);
+  const double worst1 = forces(moved, f1, t1);
+  // The frozen layer (inverse mass 0) is left out: between two of its spheres m_eff is infinite.
+  double scale = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (original.inv_mass[i] > 0.0) scale = std::max(scale, std::sqrt(norm2(f0[i])));
+  ASSERT_GT(scale, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (original.inv_mass[i] == 0.0) continue;
+    ASSERT_LT(std::sqrt(norm2(f1[i] - f0[i])), 1e-9 * scale) << "force on sphere " << i;
+    ASSERT_LT(std::sqrt(norm2(t1[i] - t0[i])), 1e-9 * scale) << "torque on sphere " << i;
+  }
+  EXPECT_NEAR(worst1, worst0, 1e-12);
+}
 
 }  // namespace
 }  // namespace granseg::dem
