@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -24,7 +25,8 @@ struct BadInput {
   std::function<std::string(json)> case_text;
   // Arguments after `granseg`; the case is always case.json in the scratch folder.
   std::vector<std::string> args;
-  // Pieces the one error message must contain (pointer, value, hint).
+  // Pieces the one error message must contain (pointer, value, hint), each specific enough that
+  // the message's fixed wording ("expected a number > 0") cannot supply it.
   std::vector<std::string> needles;
 };
 
@@ -63,7 +65,7 @@ const std::vector<BadInput>& bad_inputs() {
       {"MalformedJson", [](json) { return std::string("{\n  \"schema\": 1\n  \"name\": \"x\"\n}\n"); }, solve,
        {"case.json:3:", "invalid JSON"}},
       {"TruncatedFile", [](json d) { return d.dump(2).substr(0, 120); }, solve, {"case.json:", "invalid JSON"}},
-      {"WrongSchema", [](json d) { return edited(d, "/schema", 2); }, solve, {"/schema", "2"}},
+      {"WrongSchema", [](json d) { return edited(d, "/schema", 2); }, solve, {"/schema", "got 2"}},
       {"UnknownTopLevelBlock", [](json d) { return edited(d, "/continum", json::object()); }, solve,
        {"/continum", "did you mean", "continuum"}},
       {"MissingContinuumBlock", [](json d) { return removed(d, "/continuum"); }, solve, {"/continuum", "missing"}},
@@ -74,36 +76,36 @@ const std::vector<BadInput>& bad_inputs() {
       {"UnknownKeyInArrayItem", [](json d) { return edited(d, "/continuum/segregation/0/SS", 0.1); }, solve,
        {"/continuum/segregation/0/SS", "did you mean"}},
       {"WrongTypeStringForNumber", [](json d) { return edited(d, "/continuum/H", "25"); }, solve,
-       {"/continuum/H", "\"25\""}},
+       {"/continuum/H", "got \"25\""}},
       {"WrongTypeObjectForArray", [](json d) { return edited(d, "/continuum/segregation", json{{"term", "shear_rate"}}); },
        solve, {"/continuum/segregation", "shear_rate"}},
       {"NegativeSegregation", [](json d) { return edited(d, "/continuum/segregation/0/S", -0.1); }, solve,
-       {"/continuum/segregation/0/S", ">= 0", "-0.1"}},
-      {"SizeRatioBelowOne", [](json d) { return edited(d, "/continuum/R", 0.8); }, solve, {"/continuum/R", ">= 1", "0.8"}},
+       {"/continuum/segregation/0/S", ">= 0", "got -0.1"}},
+      {"SizeRatioBelowOne", [](json d) { return edited(d, "/continuum/R", 0.8); }, solve, {"/continuum/R", ">= 1", "got 0.8"}},
       {"ZeroHeight", [](json d) { return edited(d, "/continuum/H", 0); }, solve, {"/continuum/H", "> 0", "got 0"}},
-      {"NegativeHeight", [](json d) { return edited(d, "/continuum/H", -5); }, solve, {"/continuum/H", "-5"}},
+      {"NegativeHeight", [](json d) { return edited(d, "/continuum/H", -5); }, solve, {"/continuum/H", "got -5"}},
       {"MeanConcentrationOne", [](json d) { return edited(d, "/continuum/c_mean", 1.0); }, solve,
-       {"/continuum/c_mean", "(0, 1)", "1"}},
+       {"/continuum/c_mean", "(0, 1)", "got 1.0"}},
       {"MeanConcentrationAboveOne", [](json d) { return edited(d, "/continuum/c_mean", 1.5); }, solve,
-       {"/continuum/c_mean", "1.5"}},
+       {"/continuum/c_mean", "got 1.5"}},
       {"NonIncreasingTableZ",
        [](json d) {
          return edited(d, "/continuum/kinematics/shear_rate",
                        json{{"kind", "table"}, {"z", {0, 10, 10, 25}}, {"value", {0.5, 0.1, 0.05, 0.01}}});
        },
-       solve, {"/continuum/kinematics/shear_rate/z", "10"}},
+       solve, {"/continuum/kinematics/shear_rate/z/2", "got 10 after 10"}},
       {"TableLengthMismatch",
        [](json d) {
          return edited(d, "/continuum/kinematics/shear_rate",
                        json{{"kind", "table"}, {"z", {0, 10, 25}}, {"value", {0.5, 0.1}}});
        },
-       solve, {"/continuum/kinematics/shear_rate/value", "3"}},
+       solve, {"/continuum/kinematics/shear_rate/value", "expected 3 values", "got 2"}},
       {"NaNSpelledInJson", [](json d) { return spelled(d, "\"S\": 0.1", "\"S\": NaN"); }, solve,
-       {"case.json:", "invalid JSON", "N"}},
+       {"case.json:27:", "invalid JSON", "last read: '\"S\": N'"}},
       {"InfinitySpelledInJson", [](json d) { return spelled(d, "\"H\": 25", "\"H\": Infinity"); }, solve,
-       {"case.json:", "invalid JSON", "I"}},
+       {"case.json:6:", "invalid JSON", "last read: '\"H\": I'"}},
       {"NumberBeyondDoubleRange", [](json d) { return spelled(d, "\"H\": 25", "\"H\": 1e999"); }, solve,
-       {"case.json", "1e999"}},
+       {"case.json", "overflow", "'1e999'"}},
       {"UnknownSegregationTerm", [](json d) { return edited(d, "/continuum/segregation/0/term", "shear_rat"); }, solve,
        {"/continuum/segregation/0/term", "shear_rat", "did you mean 'shear_rate'"}},
       {"UnknownDiffusionTerm", [](json d) { return edited(d, "/continuum/diffusion/term", "granular"); }, solve,
@@ -114,27 +116,27 @@ const std::vector<BadInput>& bad_inputs() {
       {"MissingFieldOfActiveTerm", [](json d) { return edited(d, "/continuum/segregation/0/term", "kinematic"); }, solve,
        {"/continuum/kinematics/pressure", "missing"}},
       {"TooFewCells", [](json d) { return edited(d, "/continuum/grid/cells", 2); }, solve,
-       {"/continuum/grid/cells", "2"}},
+       {"/continuum/grid/cells", "got 2"}},
       {"FractionalCells", [](json d) { return edited(d, "/continuum/grid/cells", 50.5); }, solve,
-       {"/continuum/grid/cells", "50.5"}},
+       {"/continuum/grid/cells", "got 50.5"}},
       {"OutputTimeBeyondEnd", [](json d) { return edited(d, "/continuum/time/outputs", {10, 1e7}); }, solve,
-       {"/continuum/time/outputs", "10000000"}},
+       {"/continuum/time/outputs", "got [10, 10000000]"}},
       {"OutputFolderMissing", [](json d) { return d.dump(2); },
-       {"solve", "case.json", "-o", "no_such_folder/out.h5"}, {"no_such_folder"}},
+       {"solve", "case.json", "-o", "no_such_folder/out.h5"}, {"-o no_such_folder/out.h5", "'no_such_folder' does not exist"}},
       {"CaseFileMissing", [](json d) { return d.dump(2); }, {"solve", "nowhere.json", "-o", "out.h5"},
-       {"nowhere.json", "cannot open"}},
+       {"nowhere.json: cannot open"}},
       {"SweepSetWithoutEquals", [](json d) { return d.dump(2); }, sweep({"/continuum/segregation/0/S"}),
        {"--set", "/continuum/segregation/0/S", "POINTER=VALUES"}},
       {"SweepSetTwoFieldRange", [](json d) { return d.dump(2); }, sweep({"/continuum/segregation/0/S=0.05:0.2"}),
-       {"--set", "0.05:0.2", "START:STOP:COUNT"}},
+       {"--set", "cannot read '0.05:0.2'"}},
       {"SweepSetNotANumber", [](json d) { return d.dump(2); }, sweep({"/continuum/segregation/0/S=0.1,abc"}),
        {"--set", "'abc' is not a number"}},
       {"SweepSetBadCount", [](json d) { return d.dump(2); }, sweep({"/continuum/segregation/0/S=0.1:0.2:0"}),
-       {"--set", "COUNT", "'0'"}},
+       {"--set", "COUNT", "got '0'"}},
       {"SweepLogSpacingOfZero", [](json d) { return d.dump(2); }, sweep({"/continuum/diffusion/A=log:0:0.1:5"}),
        {"--set", "log spacing", "START > 0"}},
       {"SweepValueOutOfRange", [](json d) { return d.dump(2); }, sweep({"/continuum/segregation/0/S=0.1,-0.05"}),
-       {"sweep point 1", "/continuum/segregation/0/S", "-0.05"}},
+       {"sweep point 1", "/continuum/segregation/0/S", "got -0.05"}},
       {"SweepUnknownPointer", [](json d) { return d.dump(2); }, sweep({"/continuum/segregation/0/s=0.1,0.2"}),
        {"/continuum/segregation/0/s", "did you mean /continuum/segregation/0/S"}},
       {"SweepPointerOutsideContinuum", [](json d) { return d.dump(2); }, sweep({"/seed=1,2"}),
@@ -147,11 +149,24 @@ const std::vector<BadInput>& bad_inputs() {
          args.push_back("--list");
          return args;
        }(),
-       {"--list", "/continuum/segregation/0/S", "2", "/continuum/diffusion/A", "3"}},
+       {"--list", "/continuum/segregation/0/S has 2", "/continuum/diffusion/A has 3"}},
       {"SweepBaseCaseInvalid", [](json d) { return edited(d, "/continuum/R", 0.5); },
-       sweep({"/continuum/segregation/0/S=0.1,0.2"}), {"/continuum/R", "0.5"}},
+       sweep({"/continuum/segregation/0/S=0.1,0.2"}), {"/continuum/R", "got 0.5"}},
   };
   return cases;
+}
+
+// `piece` occurs in `message` and does not run on into more of a number: "got 2" is not found
+// in "got 25" or "got 2.5" (a needle that ends in a digit names that whole value).
+bool contains_piece(const std::string& message, const std::string& piece) {
+  for (std::size_t at = message.find(piece); at != std::string::npos; at = message.find(piece, at + 1)) {
+    const std::size_t end = at + piece.size();
+    const bool ends_in_digit = !piece.empty() && std::isdigit(static_cast<unsigned char>(piece.back()));
+    if (!ends_in_digit || end == message.size() ||
+        !(std::isdigit(static_cast<unsigned char>(message[end])) || message[end] == '.'))
+      return true;
+  }
+  return false;
 }
 
 class BadInputTest : public ::testing::TestWithParam<BadInput> {};
@@ -164,7 +179,7 @@ TEST_P(BadInputTest, FailsWithOneClearMessageAndLeavesNoOutput) {
 
   EXPECT_EQ(run.exit_status, exit_input_error) << run.err;
   for (const auto& needle : bad.needles) {
-    EXPECT_NE(run.err.find(needle), std::string::npos) << "message lacks '" << needle << "':\n" << run.err;
+    EXPECT_TRUE(contains_piece(run.err, needle)) << "message lacks '" << needle << "':\n" << run.err;
   }
   // One message: a single line on stderr, starting with the program's error prefix.
   EXPECT_EQ(run.err.rfind("granseg: error: ", 0), 0u) << run.err;
