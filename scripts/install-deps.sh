@@ -1,14 +1,20 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages granseg needs, skipping those already present (idempotent).
-# Usage: scripts/install-deps.sh [--with-bench]   (--with-bench adds SciPy and LAMMPS for bench/)
+# Usage: scripts/install-deps.sh [--with-tests] [--with-bench]
+#   --with-tests adds Debian's LAMMPS (lmp): the test suite runs the exported decks in it;
+#   --with-bench adds SciPy and LAMMPS for bench/.
 set -euo pipefail
 packages=(build-essential cmake git pkg-config
           libsundials-dev libeigen3-dev libgsl-dev libhdf5-dev nlohmann-json3-dev
           googletest libgtest-dev libcli11-dev
           python3-matplotlib python3-h5py python3-numpy)
-if [[ "${1:-}" == "--with-bench" ]]; then
-  packages+=(python3-scipy lammps)
-fi
+for option in "$@"; do
+  case "$option" in
+    --with-tests) packages+=(lammps) ;;
+    --with-bench) packages+=(python3-scipy lammps) ;;
+    *) echo "install-deps: unknown option $option (--with-tests, --with-bench)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
