@@ -51,7 +51,11 @@ int main(int argc, char** argv) {
       return 0;
     }
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help is a request, not an error; every other parse error is bad input: one message and
+    // exit 2, as for a bad case file (CLI11's own exit codes are 100 and more, on two lines).
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::cerr << "granseg: error: " << e.what() << " (see --help)\n";
+    return granseg::app::exit_input_error;
   } catch (const granseg::InputError& e) {
     std::cerr << "granseg: error: " << e.what() << "\n";
     return granseg::app::exit_input_error;
