@@ -14,6 +14,10 @@
 // --state FILE keeps the pre-sheared state as a checkpoint: the first run settles, pre-shears
 // and writes it; later runs (same case and --preshear) resume from it, for the second thread
 // count and for profiling rounds.
+// --preshear 0 times the bed right after settling (the measurement the suite once held as a
+// disabled test):  OMP_NUM_THREADS=1 bench_dem bench/dem/paper_cell_k1e4.json --preshear 0
+// --steps 3000 --repeats 1. Each chunk also gives its CPU time per thread: on a shared machine
+// the wall clock includes the time spent waiting for a core, the CPU time does not.
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 #include "dem/lammps_export.hpp"
@@ -25,6 +29,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <filesystem>
 #include <string>
@@ -129,12 +134,16 @@ int run(const Arguments& args) {
   for (int r = 0; r < args.repeats; ++r) {
     const auto builds_before = sim.neighbours().build_count();
     const auto start = std::chrono::steady_clock::now();
+    const std::clock_t cpu_start = std::clock();
     sim.step(args.steps);
+    const double cpu_per_thread = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC / sim.threads();
     const double seconds = seconds_since(start);
     rates.push_back(spheres * static_cast<double>(args.steps) / seconds * 1e-6);
-    std::printf("chunk %d: %lld steps in %.3f s: %.3f M particle-steps/s (%lld list builds, %zu listed pairs)\n", r,
-                static_cast<long long>(args.steps), seconds, rates.back(),
-                static_cast<long long>(sim.neighbours().build_count() - builds_before), sim.neighbours().pair_count());
+    std::printf("chunk %d: %lld steps in %.3f s: %.3f M particle-steps/s (%lld list builds, %zu listed pairs; "
+                "%.3f CPU-s per thread: %.3f M per CPU-second per thread)\n",
+                r, static_cast<long long>(args.steps), seconds, rates.back(),
+                static_cast<long long>(sim.neighbours().build_count() - builds_before), sim.neighbours().pair_count(),
+                cpu_per_thread, spheres * static_cast<double>(args.steps) / cpu_per_thread * 1e-6);
   }
   std::vector<double> sorted = rates;
   std::sort(sorted.begin(), sorted.end());
