@@ -466,11 +466,16 @@ TEST_F(BedEnsemble, RunWithTwoRealisationsCalibratesOnTheirMean) {
   mine.erase("provenance");
   run.erase("provenance");
   EXPECT_EQ(mine, run) << "calibrate on the two files and run with two realisations disagree";
-  // Not the first realisation alone.
-  const Json first = read_closure_file((dir / "report" / "closure.json").string());
-  r = run_granseg(dir, "calibrate report/dem.h5 -o single.json");
-  ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(read_closure_file((dir / "single.json").string())["data_hash"], first["data_hash"]);
+  // Not either realisation alone: the fitted numbers (kinematic tables from the mean profiles,
+  // segregation and diffusion parameters) differ from those of each file calibrated by itself.
+  for (const char* single : {"dem.h5", "dem_2.h5"}) {
+    r = run_granseg(dir, std::string("calibrate report/") + single + " -o single.json");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const Json one = read_closure_file((dir / "single.json").string());
+    EXPECT_NE(one["kinematics"], run["kinematics"]) << single;
+    EXPECT_NE(one["segregation"]["parameters"], run["segregation"]["parameters"]) << single;
+    EXPECT_NE(one["diffusion"]["parameters"], run["diffusion"]["parameters"]) << single;
+  }
 }
 
 }  // namespace

@@ -95,5 +95,23 @@ TEST_F(RunSmoke, BadInputLeavesNoReportFolder) {
     EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();
 }
 
+// The shared run is redone when what made it changes: the plot script (an edited plot must be
+// drawn again), the scene, and not when nothing did. Checked on a copy of the script in dir_.
+TEST_F(RunSmoke, CachedRunIsKeyedByThePlotScriptAndTheScene) {
+  const fs::path binary(GRANSEG_BINARY);
+  const fs::path script = calibration::testing::plot_script();
+  ASSERT_TRUE(fs::is_regular_file(script)) << script;
+  const fs::path copy = dir_ / "plot_report.py";
+  fs::copy_file(script, copy);
+  const std::string key = calibration::testing::tiny_run_key(binary, copy, tiny_case());
+  EXPECT_EQ(calibration::testing::tiny_run_key(binary, copy, tiny_case()), key);
+  EXPECT_EQ(calibration::testing::tiny_run_key(binary, script, tiny_case()), key) << "same text, same key";
+  std::ofstream(copy, std::ios::app) << "# an edited plot\n";
+  EXPECT_NE(calibration::testing::tiny_run_key(binary, copy, tiny_case()), key) << "an edited plot script reuses the old run";
+  Json other = tiny_case();
+  other["seed"] = 8;
+  EXPECT_NE(calibration::testing::tiny_run_key(binary, script, other), key);
+}
+
 }  // namespace
 }  // namespace granseg

@@ -2,7 +2,8 @@
 // One `granseg run` of a tiny DEM scene, shared by the test programs that need real DEM data
 // (the smoke test, the calibrate and compare command tests). CTest runs every test in its own
 // process, so the report folder is cached on disk beside the executable under test, keyed by
-// the executable's size and time stamp (a rebuilt binary runs it again). A file lock makes
+// the executable's size and time stamp (a rebuilt binary runs it again), the text of the plot
+// script the run calls (an edited plot is drawn again) and the scene. A file lock makes
 // concurrent tests (ctest -j2) wait for the one run instead of starting their own.
 #include "common/json_input.hpp"
 
@@ -90,15 +91,24 @@ struct TinyRun {
   bool ok() const { return run.status == 0 && fs::is_regular_file(report / "summary.json"); }
 };
 
+// The plot script `granseg run` calls: scripts/plot_report.py of the build's source tree.
+inline fs::path plot_script() { return fs::path(GRANSEG_SOURCE_DIR) / "scripts" / "plot_report.py"; }
+
+// The cache key of a run: the executable (size and time stamp), the plot script's text and the
+// scene, so that a rebuilt binary, an edited plot or an edited tiny_case() makes a new run.
+inline std::string tiny_run_key(const fs::path& binary, const fs::path& script, const Json& scene) {
+  const auto stamp = fs::last_write_time(binary).time_since_epoch().count();
+  return std::to_string(fs::file_size(binary)) + "_" + std::to_string(stamp) + "_" +
+         std::to_string(std::hash<std::string>{}(read_text(script))) + "_" +
+         std::to_string(std::hash<std::string>{}(scene.dump()));
+}
+
 // The cached run, made now if needed. Every failure is reported through TinyRun::run.
 inline TinyRun tiny_run() {
   const fs::path binary(GRANSEG_BINARY);
   const fs::path cache = binary.parent_path() / "test_cache";
   fs::create_directories(cache);
-  const auto stamp = fs::last_write_time(binary).time_since_epoch().count();
-  // The executable and the scene: an edited tiny_case() must not reuse an older run.
-  const std::string key = std::to_string(fs::file_size(binary)) + "_" + std::to_string(stamp) + "_" +
-                          std::to_string(std::hash<std::string>{}(tiny_case().dump()));
+  const std::string key = tiny_run_key(binary, plot_script(), tiny_case());
   TinyRun out;
   out.folder = cache / ("tiny_run_" + key);
   out.report = out.folder / "report";
