@@ -1,6 +1,7 @@
-// The LAMMPS export: coefficients per type pair keep one collision time, the deck holds every fix
-// the scene needs with the scene's numbers, the data file is the scene, and (when Debian's lmp
-// is installed) the deck actually runs.
+// The LAMMPS export: coefficients per type pair are granseg's contact constants for the nominal
+// masses, the deck holds every fix the scene needs with the scene's numbers, the data file is the
+// scene, and in Debian's lmp (installed by the test command's set-up) the deck runs and a head-on
+// collision of every pair type gives granseg's collision time and restitution.
 #include "common/errors.hpp"
 #include "dem/lammps_export.hpp"
 #include "dem/scene_builder.hpp"
@@ -115,9 +116,24 @@ TEST(LammpsExport, EveryNominalPairHasTheSameCollisionTimeAndRestitution) {
       const auto pairs = lammps_pair_coefficients(config, k);
       ASSERT_EQ(pairs.size(), 6u);
       std::set<std::pair<int, int>> seen;
+      // The nominal masses d^3 (rho = 6/pi): small 1, large R^3, a frozen wall sphere infinite.
+      const double m_large = R * R * R;
+      const std::map<std::pair<int, int>, double> nominal_meff = {
+          {{1, 1}, 0.5}, {{1, 2}, m_large / (1.0 + m_large)}, {{2, 2}, 0.5 * m_large}, {{1, 3}, 1.0}, {{2, 3}, m_large}};
+      // granseg's own linear spring-dashpot per unit effective mass: t_c = pi / sqrt(kappa - gamma^2/4).
+      EXPECT_NEAR(k.collision_time, std::numbers::pi / std::sqrt(k.kappa - 0.25 * k.gamma * k.gamma),
+                  1e-12 * k.collision_time);
+      EXPECT_NEAR(std::exp(-0.5 * k.gamma * k.collision_time), e, 1e-12);
       for (const auto& c : pairs) {
         seen.insert({c.type_i, c.type_j});
         const double meff = c.nominal_effective_mass();
+        if (nominal_meff.count({c.type_i, c.type_j})) {
+          // LAMMPS's hooke k_n and mass_velocity eta_n0 are granseg's kappa m_eff and gamma.
+          const double m = nominal_meff.at({c.type_i, c.type_j});
+          EXPECT_NEAR(meff, m, 1e-12 * m) << c.type_i << "-" << c.type_j;
+          EXPECT_NEAR(c.kn / m, k.kappa, 1e-12 * k.kappa) << c.type_i << "-" << c.type_j;
+          EXPECT_EQ(c.eta_n0, k.gamma) << c.type_i << "-" << c.type_j;
+        }
         EXPECT_NEAR(lammps_collision_time(c.kn, c.eta_n0, meff) / k.collision_time, 1.0, 1e-12)
             << "R " << R << " pair " << c.type_i << "-" << c.type_j;
         EXPECT_NEAR(lammps_restitution(c.kn, c.eta_n0, meff), e, 1e-12);
