@@ -1,7 +1,10 @@
 #pragma once
 // A fixture that gives each test its own empty folder, removed afterwards. One folder per test,
-// named after the test, because CTest runs the tests of one fixture concurrently.
+// named after the test and the process, because CTest runs the tests of one fixture concurrently
+// (and suites of other checkouts may run beside this one).
 #include <gtest/gtest.h>
+
+#include <unistd.h>
 
 #include <filesystem>
 #include <string>
@@ -13,7 +16,8 @@ class TempFolderTest : public ::testing::Test {
   explicit TempFolderTest(std::string prefix) : prefix_(std::move(prefix)) {}
   void SetUp() override {
     dir = std::filesystem::temp_directory_path() /
-          (prefix_ + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+          (prefix_ + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+           std::to_string(::getpid()));
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
   }
