@@ -40,6 +40,7 @@ DemSteadyState dem_steady_state(const BedData& bed, const SteadySettings& settin
   }
   s.assessment = assess_steady(s.dx, s.SI, s.dx, bed.c, bed.bins(), settings);
   s.member_steady = {s.assessment.steady};
+  s.verdict = "the bed's SI(dx) records";
   const std::size_t first = s.assessment.first;
   if (bed.records() - first < 2 * settings.batches) return s;  // too short to average: no fields
   for (const auto& [name, values] : bed_fields(bed)) {
@@ -59,7 +60,30 @@ double stored_steady_window_start(const std::string& dem_path) {
 DemSteadyState dem_file_steady_state(const std::string& dem_path, const BedScene& scene, double bed_threshold) {
   SteadySettings settings;
   settings.window_start = stored_steady_window_start(dem_path);
-  return dem_steady_state(load_bed_profiles(dem_path, scene, bed_threshold), settings);
+  DemSteadyState s = dem_steady_state(load_bed_profiles(dem_path, scene, bed_threshold), settings);
+  if (!std::isfinite(settings.window_start)) return s;
+  // The run judged itself on its particle SI, sampled more often than the profiles: one verdict
+  // per run, the DEM's; the bed's profiles are averaged over the same window.
+  const H5File file = H5File::open_read(dem_path);
+  const auto scalar = [&](const char* name) { return file.read_doubles(std::string("/steady/") + name).at(0); };
+  SteadyAssessment& a = s.assessment;
+  a.judged = file.read_ints("/steady/judged").at(0) == 1;
+  a.steady = file.read_ints("/steady/steady").at(0) == 1;
+  a.window_start = scalar("window_start");
+  a.window_end = scalar("window_end");
+  a.value = scalar("SI");
+  a.value_error = scalar("SI_error");
+  a.trend = scalar("trend");
+  a.trend_error = scalar("trend_error");
+  a.trend_ok = std::fabs(a.trend) <= settings.z * a.trend_error;
+  a.profile_chi2 = scalar("profile_chi2");
+  a.profiles_ok = a.profile_chi2 <= settings.z * settings.z;
+  a.dx95_found = file.exists("/steady/dx95");
+  a.dx95 = a.dx95_found ? scalar("dx95") : 0.0;
+  a.dx95_error = a.dx95_found ? scalar("dx95_error") : 0.0;
+  s.member_steady = {a.steady};
+  s.verdict = "the DEM run's own (/steady in " + dem_path + ")";
+  return s;
 }
 
 DemSteadyState combine_steady_states(const std::vector<DemSteadyState>& members) {

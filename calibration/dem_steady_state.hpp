@@ -35,6 +35,7 @@ struct DemSteadyState {
   std::size_t realisations = 1;
   std::string errors = "batch_means";  // or "realisations"
   std::vector<bool> member_steady;     // per realisation (one entry for one file)
+  std::string verdict;                 // whose judgement the assessment is
 
   const SteadyField& field(const std::string& name) const;  // InputError for an unknown name
   double SI_steady() const { return assessment.value; }
@@ -49,7 +50,10 @@ DemSteadyState dem_steady_state(const BedData& bed, const SteadySettings& settin
 // A granseg DEM file's own steady window start (/steady/window_start, in shear displacement;
 // dem/steady_monitor.hpp), NaN when the file has none.
 double stored_steady_window_start(const std::string& dem_path);
-// One DEM file: its bed judged on the window the file itself records (MSER's where it records none).
+// One DEM file. Where the file holds the run's own verdict (/steady), that verdict, its window,
+// SI and dx_95 are taken over (one verdict per run: the DEM judged its particle SI, sampled more
+// often than the profiles) and the bed's profiles are averaged over that window; otherwise the
+// bed's own records are judged.
 DemSteadyState dem_file_steady_state(const std::string& dem_path, const BedScene& scene, double bed_threshold);
 
 // Members judged one by one and combined as described above. InputError for no member.

@@ -167,6 +167,10 @@ SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, c
     throw InputError(bed.source + ": the DEM run has not reached steady state (" + describe_steady(a) +
                      "); run it longer (dem/run/until_steady) first");
   if (predictions.laws.empty()) throw InputError("steady comparison: the closure holds no runnable law");
+  if (dem.fields.empty())
+    throw InputError(bed.source + ": the steady window (dx = " + format_number(a.window_start, 4) + " .. " +
+                     format_number(a.window_end, 4) + ") holds too few profile records to average; write profiles "
+                     "more often (dem/output/profiles/interval)");
   SteadyComparison out;
   out.dem = dem;
   const continuum::Grid grid = continuum::make_grid(predictions.laws.front().spec.grid, predictions.laws.front().spec.H);

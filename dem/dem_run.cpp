@@ -278,6 +278,7 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
   }
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   report.end_step = sim->step_count();
+  report.end_time = sim->time();  // earlier than the run length when stopped as steady or interrupted
   report.particle_steps = sim->particle_steps() - particle_steps0;
   if (progress) progress->finish(progress_sample());
   file.write_scalar("/run/end_step", report.end_step);

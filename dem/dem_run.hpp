@@ -51,7 +51,7 @@ struct DemRunReport {
   std::int64_t first_step = 0;
   std::int64_t end_step = 0;
   std::int64_t particle_steps = 0;  // in this call, spheres x steps, walls included
-  double end_time = 0.0;
+  double end_time = 0.0;     // shearing time reached
   double wall_seconds = 0.0;  // of the shearing loop
   std::string checkpoint;     // where the last checkpoint is
 };

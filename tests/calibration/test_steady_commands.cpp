@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -117,6 +118,49 @@ TEST_F(SteadyCommands, CompareSteadyRefusesARunThatIsNotSteady) {
   EXPECT_EQ(run.status, 2) << run.out << run.err;
   EXPECT_NE(run.err.find("has not reached steady state"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(dir / "cmp.h5"));
+}
+
+
+// A tiny mixed bed that is steady within a few checks, through the whole `granseg run`: every
+// steady output of the report exists and holds numbers.
+TEST_F(SteadyCommands, RunOnASteadyBedMakesTheSteadyComparisonItsHeadline) {
+  write("case.json", Json::parse(R"({"schema": 1, "name": "tiny_steady", "seed": 3,
+    "dem": {"box": {"length_x": 6, "width": 5},
+            "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 150, "start": "mixed"},
+            "contact": {"stiffness": 10000, "dt_fraction": 0.02},
+            "settle": {"min_time": 1, "max_time": 2},
+            "run": {"shear_displacement": 120, "until_steady": true, "steady_check": 10}, "threads": 1,
+            "output": {"profiles": {"interval": 0.25}, "scalars": {"interval": 0.125},
+                       "width_profiles": {"interval": 0}, "snapshots": {"interval": 5},
+                       "displacements": {"sample_interval": 0.125, "lags": [1, 2, 4], "interval": 2.5},
+                       "checkpoint": {"interval": 0}}},
+    "report": {"fit_fraction": 0.3, "cells": 30}})"));
+  const auto run = run_granseg(dir, "run case.json -o report");
+  ASSERT_EQ(run.status, 0) << run.err;
+  const fs::path report = dir / "report";
+  const std::string md = testing::read_text(report / "report.md");
+  EXPECT_NE(md.find("## Steady state"), std::string::npos);
+  EXPECT_NE(md.find("**steady over dx = "), std::string::npos) << md.substr(0, 1500);
+  EXPECT_LT(md.find("## Steady state"), md.find("## Transient comparison"));  // the headline comes first
+  EXPECT_EQ(md.find("goal"), std::string::npos);                                // results, not project goals
+  EXPECT_TRUE(fs::is_regular_file(report / "steady.png"));
+  const Json summary = Json::parse(testing::read_text(report / "summary.json"));
+  ASSERT_TRUE(summary["steady"].contains("comparison")) << summary["steady"].dump();
+  const Json& laws = summary["steady"]["comparison"]["laws"];
+  ASSERT_FALSE(laws.empty());
+  const H5File cmp = H5File::open_read((report / "comparison.h5").string());
+  for (const auto& [name, law] : laws.items()) {
+    for (const char* key : {"rms", "SI", "SI_band", "coverage", "band_mean_half_width"})
+      EXPECT_TRUE(law[key].is_number()) << name << " " << key;
+    const std::vector<double> band = cmp.read_doubles("/comparison/steady/laws/" + name + "/band");
+    EXPECT_EQ(band.size(), 30u);
+    for (double b : band) EXPECT_TRUE(std::isfinite(b) && b >= 0.0) << name;
+  }
+  // The DEM file carries the run's verdict, and the comparison uses its window.
+  const H5File dem = H5File::open_read((report / "dem.h5").string());
+  EXPECT_EQ(dem.read_ints("/steady/steady").at(0), 1);
+  EXPECT_DOUBLE_EQ(cmp.read_doubles("/comparison/steady/dem/window_start").at(0),
+                   dem.read_doubles("/steady/window_start").at(0));
 }
 
 }  // namespace
