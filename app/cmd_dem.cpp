@@ -2,7 +2,9 @@
 // of the case, settle it, shear it for the requested displacement or time, and write what the
 // `dem/output` block asks for into one HDF5 file (dem/dem_run.hpp does the work). Ctrl-C or
 // SIGTERM (common/interrupt.hpp) stops the run cleanly: checkpoint, complete output up to that
-// step, and a --resume hint.
+// step, and a --resume hint. A run killed outright (kill -9) leaves only its last checkpoint:
+// --resume from it writes the whole run, and a longer /dem/run in the case extends a finished
+// run (the checkpoint carries the records so far; dem/dem_run.hpp).
 // Sub-commands of `dem` (export-lammps) live in their own files: their entry comes after "dem"
 // in main.cpp's command_table and attaches to parent.get_subcommand("dem").
 #include "app/commands.hpp"
@@ -91,7 +93,8 @@ void add_dem_command(CLI::App& parent) {
   cmd->add_option("case", options->case_path, "case file (JSON, schema 1) with a dem block");
   cmd->add_option("-o,--output", options->output, "output HDF5 file (default: <case name>.dem.h5)");
   cmd->add_option("--resume", options->resume,
-                  "continue bit-identically from this checkpoint (same case and thread count)");
+                  "continue bit-identically from this checkpoint (same case and thread count; the run length,"
+                  " threads, stability levels and outputs may differ); the output holds the whole run");
   cmd->add_option("--threads", options->threads, "OpenMP threads (0: OpenMP default; default: the case's)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--list-fields", options->list_fields, "list the coarse-grained fields and kernels, then exit");

@@ -18,6 +18,7 @@
 #include "common/h5file.hpp"
 #include "common/interrupt.hpp"
 #include "continuum/output.hpp"
+#include "dem/dem_run.hpp"
 
 #include <chrono>
 #include <cstdlib>
@@ -200,6 +201,8 @@ void run_pipeline(const RunOptions& options) {
   write_text(dir / "report.md", report_markdown(doc.name(), dem, bed, cal, cmp, clock.times(), plots));
   write_text(dir / "summary.json", summary_json(bed, cal, cmp, clock.times()).dump(2) + "\n");
   folder.commit();
+  // Report folders of killed runs (their DEM checkpoints were taken over by run_dem_stage).
+  dem::remove_stale_partials(target, &std::cerr);
   std::cout << target.string() << "/report.md\n";
 }
 

@@ -303,6 +303,8 @@ std::vector<std::string> H5File::members(const std::string& group) const {
   return names;
 }
 
-void H5File::flush() { H5Fflush(id_, H5F_SCOPE_GLOBAL); }
+// Checked: with a full disk the cached data fails to reach the file here, and a writer that
+// renames the file into place afterwards (AtomicOutput) must learn of it first.
+void H5File::flush() { check_status(H5Fflush(id_, H5F_SCOPE_GLOBAL), "flush (is the disk full?)", path_); }
 
 }  // namespace granseg

@@ -163,6 +163,16 @@ void Simulation::save_checkpoint(const std::string& path, const nlohmann::json& 
                                                       wall_forces_.bottom.z, wall_forces_.top_z,
                                                       wall_forces_.side_low_y, wall_forces_.side_high_y,
                                                       max_overlap_ratio_});
+    // The overlap watches (interval since the last scalar record, whole run), so a resumed run
+    // writes the overlap statistics of the uninterrupted one.
+    std::vector<double> largest;
+    std::vector<std::int64_t> counters;
+    for (const OverlapWatch* w : {&interval_watch_, &run_watch_}) {
+      largest.push_back(w->largest);
+      counters.insert(counters.end(), {w->step, w->id_i, w->id_j, w->steps, w->steps_above_warning});
+    }
+    file.write(at("overlap_watch/largest"), largest);
+    file.write(at("overlap_watch/counters"), counters);
     std::ostringstream rng_text;
     rng_text << rng_;
     file.write_string(at("rng"), rng_text.str());
@@ -218,6 +228,17 @@ Simulation Simulation::resume(const std::string& path, SceneConfig config) {
   const std::vector<double> walls = file.read_doubles(at("wall_forces"));
   sim.wall_forces_ = {{walls.at(0), walls.at(1), walls.at(2)}, walls.at(3), walls.at(4), walls.at(5)};
   sim.max_overlap_ratio_ = walls.at(6);
+  if (file.exists(at("overlap_watch/largest"))) {  // absent in checkpoints of earlier versions
+    const std::vector<double> largest = file.read_doubles(at("overlap_watch/largest"));
+    const std::vector<std::int64_t> counters = file.read_ints(at("overlap_watch/counters"));
+    if (largest.size() != 2 || counters.size() != 10)
+      throw InputError(path + ": checkpoint " + at("overlap_watch") + " must hold 2 maxima and 10 counters");
+    OverlapWatch* watches[2] = {&sim.interval_watch_, &sim.run_watch_};
+    for (std::size_t k = 0; k < 2; ++k) {
+      const std::int64_t* c = counters.data() + 5 * k;
+      *watches[k] = OverlapWatch{largest[k], c[0], c[1], c[2], c[3], c[4]};
+    }
+  }
   std::istringstream rng_text(file.read_string(at("rng")));
   rng_text >> sim.rng_;
   if (list.first.size() != n + 1 || list.shift_x.size() != list.partner.size())

@@ -63,11 +63,7 @@ void DemOutputWriter::write_particles(const std::string& group, const Frame& fra
   require_finite(velocity, base + "/velocity", frame.step);
   require_finite(omega, base + "/angular_velocity", frame.step);
   auto& count = snapshot_counts_[group];
-  if (count == 0) {
-    file_->create_group(base + "/box");
-    file_->set_attribute(base + "/box", "dimension", 3.0);
-    file_->set_attribute(base + "/box", "boundary", "periodic none none");
-  }
+  if (count == 0) start_particle_group(base);
   file_->append(base + "/position/value", position, {n, 3});
   file_->append(base + "/velocity/value", velocity, {n, 3});
   if (spin) file_->append(base + "/angular_velocity/value", omega, {n, 3});
@@ -84,6 +80,12 @@ void DemOutputWriter::write_particles(const std::string& group, const Frame& fra
   ++count;
 }
 
+void DemOutputWriter::start_particle_group(const std::string& base) {
+  file_->create_group(base + "/box");
+  file_->set_attribute(base + "/box", "dimension", 3.0);
+  file_->set_attribute(base + "/box", "boundary", "periodic none none");
+}
+
 void DemOutputWriter::write_snapshot(const Frame& frame, bool walls) {
   std::vector<std::size_t> flowing, wall;
   for (std::size_t i = 0; i < frame.size(); ++i) (frame.species[i] == Species::wall ? wall : flowing).push_back(i);
@@ -97,10 +99,10 @@ void DemOutputWriter::write_profile(const std::string& group, const CgProfile& p
     throw RunError("profile group must be profiles or width_profiles, got " + group);
   const std::string base = "/observables/" + group;
   const std::string axis = profile.axis == CgAxis::z ? "z" : "y";
-  if (!file_->exists(base + "/" + axis)) {
-    file_->write(base + "/" + axis, profile.grid.centres());
-    file_->set_attribute(base, "axis", axis);
-    file_->set_attribute(base, "bin_width", profile.grid.spacing());
+  if (!statics_.count(base + "/" + axis)) {
+    statics_[base + "/" + axis].reals = profile.grid.centres();
+    attributes_[{base, "axis"}] = {axis, 0.0, true};
+    attributes_[{base, "bin_width"}] = {"", profile.grid.spacing(), false};
   }
   for (const auto& info : cg_field_table()) {
     const auto& values = profile[info.field];
@@ -111,9 +113,9 @@ void DemOutputWriter::write_profile(const std::string& group, const CgProfile& p
 
 void DemOutputWriter::write_map(const CgMap& map, std::int64_t step, double time) {
   const std::string base = "/observables/map";
-  if (!file_->exists(base + "/y")) {
-    file_->write(base + "/y", map.y.centres());
-    file_->write(base + "/z", map.z.centres());
+  if (!statics_.count(base + "/y")) {
+    statics_[base + "/y"].reals = map.y.centres();
+    statics_[base + "/z"].reals = map.z.centres();
   }
   for (const auto& info : cg_field_table()) {
     const auto& values = map[info.field];
@@ -129,21 +131,54 @@ void DemOutputWriter::write_scalars(std::int64_t step, double time,
 
 void DemOutputWriter::write_displacements(std::int64_t step, double time, const DisplacementSums& sums) {
   const std::string base = "/observables/displacements";
-  if (!file_->exists(base + "/z")) {
-    file_->write(base + "/z", sums.bins.centres());
-    std::vector<std::int64_t> lags(sums.lags.begin(), sums.lags.end());
+  if (!statics_.count(base + "/z")) {
+    statics_[base + "/z"].reals = sums.bins.centres();
+    Static& lags = statics_[base + "/lags"];
+    lags.kind = Static::Kind::integer;
+    lags.ints.assign(sums.lags.begin(), sums.lags.end());
     std::vector<double> lag_time;
     for (int lag : sums.lags) lag_time.push_back(lag * sums.sample_interval);
-    file_->write(base + "/lags", lags);
-    file_->write(base + "/lag_time", lag_time);
-    file_->set_attribute(base, "layout", "value[T][species (0 small, 1 large)][lag][z bin of the window start]");
+    statics_[base + "/lag_time"].reals = lag_time;
+    attributes_[{base, "layout"}] = {"value[T][species (0 small, 1 large)][lag][z bin of the window start]", 0.0, true};
   }
   add(base + "/count", step, time, sums.count, sums.dims());
   add(base + "/sum_dz", step, time, sums.sum_dz, sums.dims());
   add(base + "/sum_dz2", step, time, sums.sum_dz2, sums.dims());
 }
 
+void DemOutputWriter::put(const std::string& name, double value) {
+  Static& s = statics_[name] = Static{};
+  s.reals = {value};
+  s.scalar = true;
+}
+
+void DemOutputWriter::put(const std::string& name, std::int64_t value) {
+  Static& s = statics_[name] = Static{};
+  s.kind = Static::Kind::integer;
+  s.ints = {value};
+  s.scalar = true;
+}
+
+void DemOutputWriter::put(const std::string& name, const std::string& value) {
+  Static& s = statics_[name] = Static{};
+  s.kind = Static::Kind::text;
+  s.text = value;
+}
+
+void DemOutputWriter::put(const std::string& name, const std::vector<std::int64_t>& values) {
+  Static& s = statics_[name] = Static{};
+  s.kind = Static::Kind::integer;
+  s.ints = values;
+}
+
 void DemOutputWriter::commit() {
+  for (const auto& [name, s] : statics_) {
+    if (s.kind == Static::Kind::text) file_->write_string(name, s.text);
+    else if (s.kind == Static::Kind::integer && s.scalar) file_->write_scalar(name, s.ints.at(0));
+    else if (s.kind == Static::Kind::integer) file_->write(name, s.ints);
+    else if (s.scalar) file_->write_scalar(name, s.reals.at(0));
+    else file_->write(name, s.reals);
+  }
   for (const auto& [group, s] : series_) {
     file_->write(group + "/step", s.step);
     file_->write(group + "/time", s.time);
@@ -152,6 +187,11 @@ void DemOutputWriter::commit() {
     dims.insert(dims.end(), s.frame_dims.begin(), s.frame_dims.end());
     file_->write(group + "/value", s.value, dims);
   }
+  for (const auto& [key, a] : attributes_) {
+    if (a.is_text) file_->set_attribute(key.first, key.second, a.text);
+    else file_->set_attribute(key.first, key.second, a.value);
+  }
+  file_->flush();  // a failure (full disk) throws here, before the file is moved into place
   file_.reset();
   output_.commit();
 }

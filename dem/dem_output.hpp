@@ -14,6 +14,9 @@
 //   /observables/displacements/{lags,lag_time,z}, .../{count,sum_dz,sum_dz2}/{step,time,value[T][2][L][Nz]}
 // Everything is written under a temporary name and renamed by commit(): a run that fails leaves
 // nothing under the target name. A non-finite number is never written (RunError instead).
+// Crash safety: save_records() copies everything recorded so far (time series, snapshots, the
+// grids and /run items) into a checkpoint before it is committed, and restore_records() puts it
+// back, so the output of a resumed run holds the whole run, as an uninterrupted run's would.
 #include "common/atomic_output.hpp"
 #include "common/h5file.hpp"
 #include "dem/coarse_grain.hpp"
@@ -45,8 +48,18 @@ class DemOutputWriter {
   void write_map(const CgMap& map, std::int64_t step, double time);
   void write_scalars(std::int64_t step, double time, const std::vector<std::pair<std::string, double>>& scalars);
   void write_displacements(std::int64_t step, double time, const DisplacementSums& sums);
-  // Free-form run information (settling report, threads, resume origin) under /run.
-  H5File& file() { return *file_; }
+  // Run information (settling report, threads, resume origin, overlap summary) under /run:
+  // kept with the records and written by commit() (a later put of a name replaces it).
+  void put(const std::string& name, double value);
+  void put(const std::string& name, std::int64_t value);
+  void put(const std::string& name, const std::string& value);
+  void put(const std::string& name, const std::vector<std::int64_t>& values);
+
+  // The records so far into `checkpoint` (under /granseg_dem_output/records), and back from one
+  // into a fresh writer. restore_records returns false when the checkpoint holds none (written
+  // by an earlier granseg); InputError when it holds broken ones.
+  void save_records(H5File& checkpoint) const;
+  bool restore_records(const H5File& checkpoint);
 
   // Writes the buffered time series, closes the file and renames it onto the target.
   void commit();
@@ -59,10 +72,26 @@ class DemOutputWriter {
     std::vector<double> value;
     std::vector<std::size_t> frame_dims;
   };
+  // A dataset written once (a grid, a /run item), or an attribute: held until commit().
+  struct Static {
+    std::vector<double> reals;
+    std::vector<std::int64_t> ints;
+    std::string text;
+    enum class Kind { real, integer, text } kind = Kind::real;
+    bool scalar = false;
+  };
+  struct Attribute {
+    std::string text;
+    double value = 0.0;
+    bool is_text = true;
+  };
   AtomicOutput output_;
   std::optional<H5File> file_;
   std::map<std::string, Series> series_;
+  std::map<std::string, Static> statics_;
+  std::map<std::pair<std::string, std::string>, Attribute> attributes_;  // (object, name)
   std::map<std::string, std::size_t> snapshot_counts_;
+  void start_particle_group(const std::string& base);
   void add(const std::string& group, std::int64_t step, double time, const std::vector<double>& value,
            std::vector<std::size_t> frame_dims);
   void write_particles(const std::string& group, const Frame& frame, const std::vector<std::size_t>& which);

@@ -11,9 +11,22 @@
 // displacement sums: the checkpoint keeps the tracker's window history and the sums since the
 // last record, so windows straddling the resume point are counted as without it. A run that ends
 // writes those pending sums as a closing record; its continuation writes them again in its next
-// record, so a series continued across files is read from the continuation's file on (an old
-// checkpoint without the tracker restarts the windows, with a warning and
+// record (an old checkpoint without the tracker restarts the windows, with a warning and
 // /run/displacements_continued = 0).
+//
+// Crash safety: every checkpoint also carries the records written so far (time series,
+// snapshots, grids, /run items; DemOutputWriter::save_records), written into the checkpoint
+// before it is renamed into place, so a checkpoint is complete or absent and always matches its
+// records. A resumed run (also one killed by kill -9 at any moment) puts them back and goes on
+// from the step after the checkpoint's: its output holds the whole run, with the numbers of an
+// uninterrupted run at the same thread count (only /run/resumed_from and the provenance differ).
+// A checkpoint of other output settings, or of an earlier granseg, gives a file from the
+// checkpoint on, with a warning. The physics of the case must be the checkpoint's (InputError
+// naming the first differing key); /dem/run may be longer (a finished run is extended: the
+// output holds the whole extended run), and /dem/threads, /dem/stability and /dem/output may
+// differ. Temporary files of killed runs (".NAME.partial-PID-N" of a process that is gone)
+// beside the output, checkpoint or dump are removed at the start. Not carried over: the LAMMPS
+// dump frames before the checkpoint (a continuation's dump starts after it).
 #include "dem/output_config.hpp"
 #include "dem/scene_config.hpp"
 #include "dem/simulation.hpp"
@@ -58,8 +71,24 @@ struct DemRunReport {
 std::string default_checkpoint_path(const std::filesystem::path& target);
 std::string default_lammps_dump_path(const std::filesystem::path& target);
 
-// Runs the case. RunError on instability or I/O failure: the output file is then not created
-// (AtomicOutput), and the message says which checkpoint is intact.
+// Removes what killed runs left beside `target` under AtomicOutput's temporary names
+// (".NAME.partial-PID-N"), when process PID is gone; `log` names each removal.
+void remove_stale_partials(const std::filesystem::path& target, std::ostream* log);
+
+// The shearing step of `checkpoint` when it continues the physics of `resolved_case` (same
+// seed and dem block but for run, threads, stability and output), -1 otherwise; InputError when
+// it is not a readable checkpoint.
+std::int64_t checkpoint_step_if_continuing(const std::string& checkpoint, const nlohmann::json& resolved_case);
+
+// Runs the case. RunError on instability or I/O failure, the message saying which checkpoint is
+// intact. After an I/O failure no output file is created (AtomicOutput). After an instability
+// (dem/simulation.hpp) the records written so far are committed, marked /run/complete = 0 with
+// the reason in /run/stop_reason, and the error says so.
+// Every scalar record also holds the overlap statistics: overlap_max (largest overlap / smaller
+// diameter over the steps since the previous record), overlap_mean, overlap_contacts and
+// overlap_count_{1,2,5}pct (the touching contacts at this step), overlap_warning_steps (steps
+// since the previous record whose largest overlap passed /dem/stability/overlap_warning); and
+// /run/overlap/{max,max_step,max_pair,steps,warning_steps} sum up the run.
 DemRunReport run_dem_case(const DemRunRequest& request);
 
 }  // namespace granseg::dem

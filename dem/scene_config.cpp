@@ -118,6 +118,16 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
     }
     r.finish();
   }
+  {
+    const JsonReader r = dem.object_or_empty("stability");
+    auto& s = config.stability;
+    s.overlap_warning = r.number("overlap_warning", s.overlap_warning, Range::open_closed(0.0, 1.0));
+    s.overlap_abort = r.number("overlap_abort", s.overlap_abort, Range::open_closed(0.0, 1.0));
+    if (s.overlap_abort < s.overlap_warning)
+      throw InputError(r.pointer_of("overlap_abort") + ": must be at least overlap_warning " +
+                       format(s.overlap_warning) + ", got " + format(s.overlap_abort));
+    r.finish();
+  }
   config.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));
 
   // Cross-checks that need the whole scene.

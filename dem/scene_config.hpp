@@ -17,6 +17,7 @@
 //                "friction": 0.5, "dt_fraction": 0.01 (dt / t_c), "skin": 0.1}
 //   "settle":   {"damping": 0.5, "speed_tolerance": 0.02, "min_time": 2, "max_time": 100}
 //   "run":      {"shear_displacement": 400} or {"time": 200}
+//   "stability": {"overlap_warning": 0.05, "overlap_abort": 0.25}  (of the smaller diameter, see StabilityConfig)
 //   "threads":  0 (0 = OpenMP default)
 #include "common/json_input.hpp"
 
@@ -78,6 +79,19 @@ struct SettleConfig {
   double max_time = 100.0;
 };
 
+// When an overlap is worth a warning and when it means the run is unstable. Neither changes the
+// physics of a step, so a resumed run may set them anew. Why an abort level far above the
+// warning level: at the speeds of the shear cell (U = 2, granular temperature well below U^2) a
+// binary collision at k_n/(P d) = 1e3 compresses a contact by about 1 % of d, and force chains
+// under the lid's load by a few %; a single pair crossing 5 % once in a long run is a marginal
+// event, not an instability (issue 15). An unstable integration (dt too large for the contact
+// stiffness) grows its overlaps by orders of magnitude within a few collision times, through 25 %
+// into non-finite values, so the abort level catches it within those few collision times.
+struct StabilityConfig {
+  double overlap_warning = 0.05;  // logged and counted (/observables/scalars/overlap_warning_steps)
+  double overlap_abort = 0.25;    // ends the run (RunError naming step, pair and dt_fraction)
+};
+
 struct RunLength {
   bool as_shear_displacement = true;
   double value = 400.0;  // dx = U t in d_S, or t in sqrt(d_S/g)
@@ -90,6 +104,7 @@ struct SceneConfig {
   ContactConfig contact;
   SettleConfig settle;
   RunLength run;
+  StabilityConfig stability;
   int threads = 0;
   // Not case keys: switches for the isolated scenes of tests (Simulation::from_grains).
   bool side_walls = true;

@@ -14,7 +14,6 @@
 namespace granseg::dem {
 
 namespace {
-constexpr double overlap_limit = 0.05;  // of the smaller diameter
 constexpr int rebuilds_per_sort = 20;
 
 ContactModel resolve_model(const ContactConfig& c) {
@@ -145,21 +144,25 @@ void Simulation::integrate_second_half() {
 }
 
 bool Simulation::unstable_in_threads() const {
+  const double limit = config_.stability.overlap_abort;
   for (int t = 0; t < threads_; ++t)
-    if (thread_worst_[t] > overlap_limit || thread_non_finite_[t] >= 0) return true;
+    if (thread_worst_[t] > limit || thread_non_finite_[t] >= 0) return true;
   return !std::isfinite(lid_.z + lid_.velocity);
 }
 
 void Simulation::check_stability() const {
-  if (max_overlap_ratio_ > overlap_limit) {
+  const double limit = config_.stability.overlap_abort;
+  if (max_overlap_ratio_ > limit) {
     std::ostringstream out;
     out << "DEM unstable at step " << step_ << " (t = " << time_ << "): particle " << state_.id[worst_i_];
     if (worst_j_ >= 0)
       out << " overlaps particle " << state_.id[worst_j_];
     else
       out << " overlaps a side wall";
-    out << " by " << 100.0 * max_overlap_ratio_ << " % of its diameter (limit 5 %); reduce /dem/contact/dt_fraction"
-        << " (now " << config_.contact.dt_fraction << ") or raise /dem/contact/stiffness";
+    out << " by " << 100.0 * max_overlap_ratio_ << " % of its diameter (/dem/stability/overlap_abort = "
+        << 100.0 * limit << " %, far beyond any collision at this stiffness";
+    out << "); reduce /dem/contact/dt_fraction (now " << config_.contact.dt_fraction
+        << ") or raise /dem/contact/stiffness";
     throw RunError(out.str());
   }
   if (non_finite_ >= 0) {
@@ -192,6 +195,51 @@ void Simulation::finish_step() {
   ++step_;
   time_ = static_cast<double>(step_) * constants_.dt;
   particle_steps_ += static_cast<std::int64_t>(state_.size());
+  watch_overlap(interval_watch_);
+  watch_overlap(run_watch_);
+}
+
+void Simulation::watch_overlap(OverlapWatch& watch) const {
+  ++watch.steps;
+  if (max_overlap_ratio_ > config_.stability.overlap_warning) ++watch.steps_above_warning;
+  if (max_overlap_ratio_ <= watch.largest) return;
+  watch.largest = max_overlap_ratio_;
+  watch.step = step_;
+  watch.id_i = worst_i_ >= 0 ? state_.id[worst_i_] : -1;
+  watch.id_j = worst_j_ >= 0 ? state_.id[worst_j_] : -1;
+}
+
+OverlapCensus Simulation::overlap_census() const {
+  OverlapCensus census;
+  double sum = 0.0;
+  auto count = [&](double ratio) {
+    ++census.contacts;
+    sum += ratio;
+    census.largest = std::max(census.largest, ratio);
+    census.above_1pct += ratio > 0.01 ? 1 : 0;
+    census.above_2pct += ratio > 0.02 ? 1 : 0;
+    census.above_5pct += ratio > 0.05 ? 1 : 0;
+  };
+  // As the force pass sees them: the listed pairs (grains and wall spheres), then the side walls.
+  for (std::size_t i = 0; i + 1 < list_.first.size(); ++i) {
+    for (std::int32_t p = list_.first[i]; p < list_.first[i + 1]; ++p) {
+      const std::int32_t j = list_.partner[p];
+      const Vec3 pj{state_.position[j].x + list_.shift_x[p], state_.position[j].y, state_.position[j].z};
+      const double radsum = state_.radius[i] + state_.radius[j];
+      const double rsq = norm2(state_.position[i] - pj);
+      if (rsq >= radsum * radsum) continue;
+      count((radsum - std::sqrt(rsq)) / (2.0 * std::min(state_.radius[i], state_.radius[j])));
+    }
+  }
+  if (config_.side_walls) {
+    for (std::size_t i = 0; i < state_.n_flowing; ++i) {
+      const double r = state_.radius[i];
+      for (const double gap : {state_.position[i].y, config_.box.width - state_.position[i].y})
+        if (gap < r) count((r - gap) / (2.0 * r));
+    }
+  }
+  census.mean = census.contacts > 0 ? sum / static_cast<double>(census.contacts) : 0.0;
+  return census;
 }
 
 void Simulation::step(std::int64_t n) {
@@ -265,6 +313,7 @@ void Simulation::start_shearing() {
   phase_ = Phase::shearing;
   step_ = 0;
   time_ = 0.0;
+  interval_watch_ = run_watch_ = OverlapWatch{};
   const double u = config_.walls.velocity;
   for (std::size_t i = state_.bottom_begin(); i < state_.top_begin(); ++i) state_.velocity[i] = {u, 0.0, 0.0};
 }

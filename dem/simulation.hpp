@@ -14,8 +14,14 @@
 //   same mass-proportional settling damping acts on it.
 // - Settling damping is a = -c v for every body (mass-proportional force), so large and small
 //   grains fall alike and a mixed fill is not pre-sorted.
-// - Instability: an overlap above 5 % of the smaller diameter, or a non-finite force/position,
-//   throws RunError naming the step, the particle ids and suggesting a smaller dt_fraction.
+// - Instability: an overlap above /dem/stability/overlap_abort (25 % of the smaller diameter by
+//   default) or a non-finite position/velocity throws RunError naming the step, the particle ids
+//   and suggesting a smaller dt_fraction. Smaller overlaps are only watched (OverlapWatch): the
+//   largest per step, kept over an output interval and over the run, and the steps above
+//   /dem/stability/overlap_warning. Why not abort on growth over consecutive steps: a slow
+//   squeeze (the lid settling, a force chain loading up) grows an overlap monotonically over
+//   thousands of steps and is not unstable; an unstable integration passes the abort level or
+//   turns non-finite within a few collision times anyway.
 #include "dem/contact_registry.hpp"
 #include "dem/frame.hpp"
 #include "dem/neighbour_list.hpp"
@@ -55,6 +61,26 @@ struct SettleReport {
   double max_speed = 0.0;
   bool converged = false;
   bool interrupted = false;  // stopped through `stop` before the bed came to rest (not sheared)
+};
+
+// The largest overlap (of the smaller diameter; a side wall counts a grain's diameter) over the
+// steps since the watch was last reset, read from the force pass's own overlap watch: one
+// comparison per step on one thread, no pass of its own.
+struct OverlapWatch {
+  double largest = 0.0;
+  std::int64_t step = -1;            // where it was seen (-1: no step yet)
+  std::int64_t id_i = -1, id_j = -1; // particle ids; id_j = -1 for a side wall
+  std::int64_t steps = 0;            // steps watched
+  std::int64_t steps_above_warning = 0;
+};
+
+// The touching contacts at the current positions (grain-grain, grain-wall sphere, grain-side
+// wall) with their overlap ratios: computed on demand at output steps, one serial list pass.
+struct OverlapCensus {
+  std::int64_t contacts = 0;
+  double largest = 0.0;
+  double mean = 0.0;  // over touching contacts (0 without any)
+  std::int64_t above_1pct = 0, above_2pct = 0, above_5pct = 0;
 };
 
 // A grain for isolated scenes (collision and conservation tests).
@@ -102,6 +128,13 @@ class Simulation {
   double shear_displacement() const { return phase_ == Phase::shearing ? config_.walls.velocity * time_ : 0.0; }
   double bottom_velocity() const { return phase_ == Phase::shearing ? config_.walls.velocity : 0.0; }
   double max_overlap_ratio() const { return max_overlap_ratio_; }  // at the last evaluation
+  // Over the steps since reset_interval_watch() (the run loop resets it at every scalar
+  // record), and over the whole shearing phase (reset when shearing starts). Both are part of
+  // the checkpoint, so a resumed run reports what the uninterrupted one does.
+  const OverlapWatch& interval_watch() const { return interval_watch_; }
+  const OverlapWatch& run_watch() const { return run_watch_; }
+  void reset_interval_watch() { interval_watch_ = OverlapWatch{}; }
+  OverlapCensus overlap_census() const;
   int threads() const { return threads_; }
   std::int64_t particle_steps() const { return particle_steps_; }  // spheres x steps, walls included
   CellGeometry geometry() const;
@@ -160,6 +193,7 @@ class Simulation {
   }
   void integrate_second_half();
   void finish_step();
+  void watch_overlap(OverlapWatch& watch) const;
   void rebuild_list();
   double largest_drift2() const;  // since the last list build, over grains and walls
   bool unstable_in_threads() const;  // from the per-thread watch, before finish_forces
@@ -196,6 +230,7 @@ class Simulation {
   std::int64_t rebuilds_since_sort_ = 0;
   int threads_ = 1;
   double max_overlap_ratio_ = 0.0;
+  OverlapWatch interval_watch_, run_watch_;
   std::int64_t worst_i_ = -1, worst_j_ = -1;
   std::int64_t non_finite_ = -1;  // lowest grain index with a non-finite state at the last force pass
   // squared displacement of each wall since the last list build (written by different threads)

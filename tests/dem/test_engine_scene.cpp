@@ -200,9 +200,10 @@ TEST(EngineScene, ThreadCountsAgreeUpToRoundingFromOneState) {
 
 TEST(EngineScene, InstabilityNamesTheStepAndParticle) {
   SceneConfig config = testing::free_space_config({{"dt_fraction", 0.2}});
-  // A head-on impact far too fast for the stiffness: the overlap passes 5 % of a diameter.
+  // A head-on impact far too fast for the stiffness: the overlap would reach v / omega_n = 37 %
+  // of a diameter, past /dem/stability/overlap_abort (25 %).
   Simulation sim = Simulation::from_grains(
-      config, {{Species::small, 0.5, {9.4, 5, 5}, {400.0, 0, 0}, {}}, {Species::small, 0.5, {10.5, 5, 5}, {}, {}}});
+      config, {{Species::small, 0.5, {9.4, 5, 5}, {1200.0, 0, 0}, {}}, {Species::small, 0.5, {10.5, 5, 5}, {}, {}}});
   try {
     sim.step(100);
     FAIL() << "no instability reported";

@@ -2,18 +2,21 @@
 // a resumed run reproduces the uninterrupted one bit for bit at the steps both sampled, and
 // `granseg dem` turns bad input and failures into one message, an exit code and no file.
 #include "common/case_document.hpp"
+#include "common/errors.hpp"
 #include "common/h5file.hpp"
 #include "dem/dem_output.hpp"
 #include "dem/dem_run.hpp"
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <cstdio>
 #include <sys/wait.h>
 
 using namespace granseg::dem;
@@ -73,6 +76,49 @@ void expect_same_at_common_steps(const granseg::H5File& a, const granseg::H5File
   }
 }
 
+// Every dataset under `group`, as full paths (a member that is no dataset is walked into).
+void collect_datasets(const granseg::H5File& file, const std::string& group, std::vector<std::string>& out) {
+  for (const std::string& name : file.members(group)) {
+    const std::string full = (group == "/" ? "" : group) + "/" + name;
+    try {
+      file.dims(full);
+      out.push_back(full);
+    } catch (const std::exception&) {
+      collect_datasets(file, full, out);
+    }
+  }
+}
+
+// Every numeric dataset of the two files, bit for bit (provenance and /run/resumed_from aside:
+// they say how the file was made). Returns how many were compared.
+int expect_same_numbers(const fs::path& path_a, const fs::path& path_b) {
+  const auto a = granseg::H5File::open_read(path_a.string());
+  const auto b = granseg::H5File::open_read(path_b.string());
+  std::vector<std::string> names_a, names_b;
+  collect_datasets(a, "/", names_a);
+  collect_datasets(b, "/", names_b);
+  std::sort(names_a.begin(), names_a.end());
+  std::sort(names_b.begin(), names_b.end());
+  EXPECT_EQ(names_a, names_b);
+  int compared = 0;
+  for (const std::string& name : names_a) {
+    if (name.rfind("/provenance", 0) == 0 || name == "/run/resumed_from") continue;
+    if (!std::binary_search(names_b.begin(), names_b.end(), name)) continue;
+    std::vector<double> va, vb;
+    try {
+      va = a.read_doubles(name);
+    } catch (const std::exception&) {
+      EXPECT_EQ(a.read_string(name), b.read_string(name)) << name;
+      continue;
+    }
+    vb = b.read_doubles(name);
+    EXPECT_EQ(a.dims(name), b.dims(name)) << name;
+    EXPECT_TRUE(va == vb) << name << " differs";
+    ++compared;
+  }
+  return compared;
+}
+
 int run_granseg(const std::string& arguments, const fs::path& log) {
   const std::string command = std::string(GRANSEG_BINARY) + " " + arguments + " > " + log.string() + " 2>&1";
   const int status = std::system(command.c_str());
@@ -96,35 +142,60 @@ TEST(OutputRun, WritesEverySeriesAndResumesBitIdentically) {
   for (const char* series : {"/observables/profiles/c/value", "/observables/profiles/sigma_zz/value",
                              "/observables/profiles/Z_L/value", "/observables/width_profiles/phi/value",
                              "/observables/map/c/value", "/observables/scalars/SI/value",
-                             "/observables/scalars/force_top_z/value", "/observables/displacements/count/value",
+                             "/observables/scalars/force_top_z/value", "/observables/scalars/overlap_max/value",
+                             "/observables/scalars/overlap_count_2pct/value", "/observables/displacements/count/value",
                              "/particles/flowing/position/value"})
     EXPECT_TRUE(a.exists(series)) << series;
   EXPECT_EQ(a.read_ints("/observables/profiles/c/step").size(), 7u);  // t = 0, 0.2, ..., 1.2
   const auto frames = read_snapshots(full.string());
   ASSERT_EQ(frames.size(), 4u);  // t = 0, 0.4, 0.8, 1.2
+  // Every step after t = 0 is in exactly one scalar interval, so the run's largest overlap is the
+  // largest interval maximum (the record at t = 0 holds only that step's census).
+  const auto overlap_max = a.read_doubles("/observables/scalars/overlap_max/value");
+  ASSERT_GE(overlap_max.size(), 2u);
+  EXPECT_EQ(*std::max_element(overlap_max.begin() + 1, overlap_max.end()), a.read_doubles("/run/overlap/max").at(0));
+  EXPECT_GT(overlap_max.back(), 0.0);
+  EXPECT_EQ(a.read_ints("/run/complete").at(0), 1);
+  const auto mean = a.read_doubles("/observables/scalars/overlap_mean/value");
+  const auto above_1 = a.read_doubles("/observables/scalars/overlap_count_1pct/value");
+  const auto above_2 = a.read_doubles("/observables/scalars/overlap_count_2pct/value");
+  const auto contacts = a.read_doubles("/observables/scalars/overlap_contacts/value");
+  for (std::size_t k = 0; k < overlap_max.size(); ++k) {
+    EXPECT_GT(contacts[k], 0.0);
+    EXPECT_LT(mean[k], overlap_max[k]);
+    EXPECT_LE(above_2[k], above_1[k]);
+    EXPECT_LE(above_1[k], contacts[k]);
+  }
   EXPECT_EQ(frames.back().size(), report.flowing);
 
   run_case(tiny_case(0.6), first);
   ASSERT_TRUE(fs::exists(default_checkpoint_path(first)));
+  // The finished 0.6 run extended to 1.2 from its last checkpoint (issue 13): the new file
+  // holds the whole run, the uninterrupted run's numbers in every dataset (the checkpoint
+  // carries the records; issue 15, section 4).
   run_case(tiny_case(1.2), second, default_checkpoint_path(first));
+  EXPECT_GE(expect_same_numbers(full, second), 100);
   const auto b = granseg::H5File::open_read(second.string());
   int compared = 0;
   for (const char* group : {"/observables/profiles/c", "/observables/profiles/T", "/observables/profiles/sigma_xz",
                             "/observables/profiles/Z_S", "/observables/width_profiles/c", "/observables/map/phi",
                             "/observables/scalars/SI", "/observables/scalars/kinetic_energy",
-                            "/observables/scalars/force_bottom_x"})
+                            "/observables/scalars/force_bottom_x", "/observables/scalars/overlap_max",
+                            "/observables/scalars/overlap_mean", "/observables/scalars/overlap_warning_steps"})
     expect_same_at_common_steps(a, b, group, &compared);
   EXPECT_GE(compared, 20);
+  EXPECT_EQ(a.read_doubles("/run/overlap/max"), b.read_doubles("/run/overlap/max"));
+  EXPECT_EQ(a.read_ints("/run/overlap/warning_steps"), b.read_ints("/run/overlap/warning_steps"));
   // The displacement sums too, including the windows that straddle the checkpoint at t = 0.6
-  // (samples every 0.1, lags of 1 and 2 samples, records at t = 0.8 and 1.2).
+  // (samples every 0.1, lags of 1 and 2 samples, records at t = 0.8 and 1.2 continue them).
   int windows_compared = 0;
   for (const char* group : {"/observables/displacements/count", "/observables/displacements/sum_dz",
                             "/observables/displacements/sum_dz2"})
     expect_same_at_common_steps(a, b, group, &windows_compared);
-  EXPECT_EQ(windows_compared, 6);
+  EXPECT_EQ(windows_compared, 9);  // records at t = 0.4, 0.8, 1.2 (the resumed file holds them all), 3 sums each
   EXPECT_EQ(b.read_ints("/run/displacements_continued").at(0), 1);
   const auto resumed = read_snapshots(second.string());
-  ASSERT_FALSE(resumed.empty());
+  ASSERT_EQ(resumed.size(), frames.size());
   EXPECT_EQ(resumed.back().step, frames.back().step);
   EXPECT_EQ(resumed.back().x, frames.back().x);
   EXPECT_EQ(resumed.back().vz, frames.back().vz);
@@ -153,6 +224,101 @@ TEST(OutputRun, WritesEverySeriesAndResumesBitIdentically) {
     windows_restarted += counts_restarted[k];
   }
   EXPECT_LT(windows_restarted, windows_full);
+  fs::remove_all(dir);
+}
+
+TEST(OutputRun, KilledRunsResumeToTheUninterruptedOutput) {
+  // kill -9 of `granseg dem` at a few moments (settling, shearing, record and checkpoint writes
+  // come every 0.1 time units here, so the kills land among them), then resumes from the last
+  // checkpoint until the run is done: never a file under the output name before that, and at the
+  // end the uninterrupted run's numbers in every dataset, with no partial file left. The full
+  // version with 20 random kill points and re-kills is bench/dem/crash_resume.py.
+  const fs::path dir = scratch_dir() / "kills";
+  fs::create_directories(dir);
+  granseg::Json source = tiny_case(0.8);
+  source["dem"]["output"]["checkpoint"]["interval"] = 0.1;
+  const fs::path case_path = dir / "case.json", reference = dir / "reference.h5";
+  std::ofstream(case_path) << source.dump();
+  ASSERT_EQ(run_granseg("dem " + case_path.string() + " -o " + reference.string(), dir / "reference.log"), 0);
+  for (const int delay_ms : {150, 450}) {
+    const fs::path target = dir / ("killed_" + std::to_string(delay_ms) + ".h5");
+    const std::string checkpoint = default_checkpoint_path(target);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      ::freopen("/dev/null", "w", stderr);
+      ::execl(GRANSEG_BINARY, GRANSEG_BINARY, "dem", case_path.c_str(), "-o", target.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    ::usleep(static_cast<useconds_t>(delay_ms) * 1000);
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    // Under the output name only a complete file (the kill may come after the run's end).
+    if (fs::exists(target)) {
+      EXPECT_EQ(granseg::H5File::open_read(target.string()).read_ints("/run/complete").at(0), 1) << target;
+    }
+    for (int attempt = 0; attempt < 3 && !fs::exists(target); ++attempt) {
+      const std::string resume = fs::exists(checkpoint) ? " --resume " + checkpoint : "";
+      EXPECT_EQ(run_granseg("dem " + case_path.string() + " -o " + target.string() + resume, dir / "resume.log"), 0)
+          << read_text(dir / "resume.log");
+    }
+    ASSERT_TRUE(fs::exists(target));
+    EXPECT_GE(expect_same_numbers(reference, target), 100) << "killed after " << delay_ms << " ms";
+    for (const auto& entry : fs::directory_iterator(dir))
+      EXPECT_EQ(entry.path().filename().string().find(".partial-"), std::string::npos) << entry.path();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(OutputRun, ResumeRefusesOtherPhysics) {
+  const fs::path dir = scratch_dir();
+  const fs::path first = dir / "first.h5";
+  run_case(tiny_case(0.2), first);
+  granseg::Json stiffer = tiny_case(0.4);
+  stiffer["dem"]["contact"]["stiffness"] = 20000;
+  try {
+    run_case(stiffer, dir / "stiffer.h5", default_checkpoint_path(first));
+    FAIL() << "a checkpoint continued other physics";
+  } catch (const granseg::InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("/dem/contact/stiffness = 20000"), std::string::npos) << message;
+    EXPECT_NE(message.find("10000"), std::string::npos) << message;
+  }
+  EXPECT_FALSE(fs::exists(dir / "stiffer.h5"));
+  fs::remove_all(dir);
+}
+
+TEST(OutputRun, AnInstabilityKeepsTheRecordsAndTheCheckpoint) {
+  // The continuation of a sound run with an abort level below the overlaps it meets: the run
+  // stops with the reason, and what was recorded is committed, marked incomplete.
+  const fs::path dir = scratch_dir();
+  const fs::path first = dir / "sound.h5", broken = dir / "broken.h5";
+  run_case(tiny_case(0.6), first);
+  const double largest = granseg::H5File::open_read(first.string()).read_doubles("/run/overlap/max").at(0);
+  granseg::Json strict = tiny_case(1.2);
+  strict["dem"]["stability"] = {{"overlap_warning", 0.5 * largest}, {"overlap_abort", 0.5 * largest}};
+  const std::string checkpoint = default_checkpoint_path(first);
+  try {
+    run_case(strict, broken, checkpoint);
+    FAIL() << "the run did not stop";
+  } catch (const granseg::RunError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("DEM unstable at step"), std::string::npos) << message;
+    EXPECT_NE(message.find("marked incomplete"), std::string::npos) << message;
+    EXPECT_NE(message.find(checkpoint + " (step"), std::string::npos) << message;
+  }
+  ASSERT_TRUE(fs::exists(broken));
+  const auto file = granseg::H5File::open_read(broken.string());
+  EXPECT_EQ(file.read_ints("/run/complete").at(0), 0);
+  EXPECT_NE(file.read_string("/run/stop_reason").find("overlap_abort"), std::string::npos);
+  // The records of the sound part (restored from the checkpoint) and those up to the stop.
+  const auto kept = file.read_ints("/observables/scalars/SI/step");
+  const auto sound = granseg::H5File::open_read(first.string()).read_ints("/observables/scalars/SI/step");
+  ASSERT_GE(kept.size(), sound.size());
+  EXPECT_TRUE(std::equal(sound.begin(), sound.end(), kept.begin()));
+  // The checkpoint it started from is untouched and still resumes.
+  EXPECT_NO_THROW(run_case(tiny_case(0.7), dir / "again.h5", checkpoint));
   fs::remove_all(dir);
 }
 
