@@ -11,9 +11,15 @@ namespace granseg {
 namespace {
 
 // HDF5's default error stack prints to stderr; granseg reports its own messages instead.
+// H5dont_atexit (before any other HDF5 call): every file is closed by its H5File, and HDF5's own
+// clean-up at exit crashes (SIGSEGV in H5F__close_cb, HDF5 1.10) on a file whose close failed
+// because the disk was full, turning the one clear message and exit 3 into a segfault.
 void silence_hdf5() {
   static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+  std::call_once(once, [] {
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  });
 }
 
 // Closes an HDF5 handle of any kind when it goes out of scope.
