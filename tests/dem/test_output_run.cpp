@@ -240,7 +240,14 @@ TEST(OutputRun, KilledRunsResumeToTheUninterruptedOutput) {
   const fs::path case_path = dir / "case.json", reference = dir / "reference.h5";
   std::ofstream(case_path) << source.dump();
   ASSERT_EQ(run_granseg("dem " + case_path.string() + " -o " + reference.string(), dir / "reference.log"), 0);
-  for (const int delay_ms : {150, 450}) {
+  // Kill points tied to the run's progress, not to the clock (a loaded machine runs 3x slower):
+  // once the output's temporary file appears (shearing has begun), then 0, 40 or 120 ms later.
+  auto partial_file_present = [&] {
+    for (const auto& entry : fs::directory_iterator(dir))
+      if (entry.path().filename().string().find(".partial-") != std::string::npos) return true;
+    return false;
+  };
+  for (const int delay_ms : {0, 40, 120}) {
     const fs::path target = dir / ("killed_" + std::to_string(delay_ms) + ".h5");
     const std::string checkpoint = default_checkpoint_path(target);
     const pid_t child = ::fork();
@@ -250,9 +257,10 @@ TEST(OutputRun, KilledRunsResumeToTheUninterruptedOutput) {
       ::execl(GRANSEG_BINARY, GRANSEG_BINARY, "dem", case_path.c_str(), "-o", target.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
+    int status = 0;
+    while (!partial_file_present() && ::waitpid(child, &status, WNOHANG) == 0) ::usleep(2000);
     ::usleep(static_cast<useconds_t>(delay_ms) * 1000);
     ::kill(child, SIGKILL);
-    int status = 0;
     ::waitpid(child, &status, 0);
     // Under the output name only a complete file (the kill may come after the run's end).
     if (fs::exists(target)) {
