@@ -67,7 +67,7 @@ DemSteadyState dem_file_steady_state(const std::string& dem_path, const BedScene
   const H5File file = H5File::open_read(dem_path);
   const auto scalar = [&](const char* name) { return file.read_doubles(std::string("/steady/") + name).at(0); };
   SteadyAssessment& a = s.assessment;
-  a.judged = file.read_ints("/steady/judged").at(0) == 1;
+  a.judged = !file.exists("/steady/judged") || file.read_ints("/steady/judged").at(0) == 1;
   a.steady = file.read_ints("/steady/steady").at(0) == 1;
   a.window_start = scalar("window_start");
   a.window_end = scalar("window_end");

@@ -11,9 +11,15 @@ namespace granseg {
 namespace {
 
 // HDF5's default error stack prints to stderr; granseg reports its own messages instead.
+// H5dont_atexit (before any other HDF5 call): every file is closed by its H5File, and HDF5's own
+// clean-up at exit crashes (SIGSEGV in H5F__close_cb, HDF5 1.10) on a file whose close failed
+// because the disk was full, turning the one clear message and exit 3 into a segfault.
 void silence_hdf5() {
   static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+  std::call_once(once, [] {
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  });
 }
 
 // Closes an HDF5 handle of any kind when it goes out of scope.
@@ -303,6 +309,8 @@ std::vector<std::string> H5File::members(const std::string& group) const {
   return names;
 }
 
-void H5File::flush() { H5Fflush(id_, H5F_SCOPE_GLOBAL); }
+// Checked: with a full disk the cached data fails to reach the file here, and a writer that
+// renames the file into place afterwards (AtomicOutput) must learn of it first.
+void H5File::flush() { check_status(H5Fflush(id_, H5F_SCOPE_GLOBAL), "flush (is the disk full?)", path_); }
 
 }  // namespace granseg

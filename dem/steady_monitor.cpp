@@ -1,7 +1,10 @@
 #include "dem/steady_monitor.hpp"
 
 #include "common/errors.hpp"
-#include "common/h5file.hpp"
+
+#include <optional>
+#include <string>
+#include "dem/dem_output.hpp"
 
 namespace granseg::dem {
 
@@ -14,7 +17,7 @@ void SteadyMonitor::add_si(double time, double si) {
 
 void SteadyMonitor::add_profile(double time, const CgProfile& profile) {
   if (profile_x_.empty()) {
-    z_ = profile.grid.centres();
+    if (z_.size() != profile.grid.bins) z_ = profile.grid.centres();
     fields_ = profile.fields;
     values_.assign(cg_field_count, {});
   } else if (profile.fields != fields_ || profile.grid.bins != z_.size()) {
@@ -32,31 +35,59 @@ SteadyAssessment SteadyMonitor::assess() const {
                        with_c ? values_[c] : std::vector<double>{}, with_c ? z_.size() : 0, settings_);
 }
 
-void SteadyMonitor::write(H5File& file) const {
+void SteadyMonitor::restore(const DemOutputWriter& writer) {
+  if (const auto si = writer.series("/observables/scalars/SI"))
+    for (std::size_t k = 0; k < si->time->size(); ++k) add_si((*si->time)[k], (*si->value)[k]);
+  const auto c = writer.series("/observables/profiles/c");
+  if (!c || c->time->empty()) return;
+  const std::size_t records = c->time->size(), bins = c->value->size() / records;
+  if (const std::vector<double>* z = writer.grid("/observables/profiles/z"); z && z->size() == bins && profile_x_.empty())
+    z_ = *z;
+  CgProfile profile;
+  profile.grid = CgGrid{0.0, static_cast<double>(bins), bins};
+  std::vector<const std::vector<double>*> values(cg_field_count, nullptr);
+  for (const auto& info : cg_field_table()) {
+    const auto f = static_cast<std::size_t>(info.field);
+    const auto view = writer.series(std::string("/observables/profiles/") + info.name);
+    if (view && view->value->size() == c->value->size()) {
+      values[f] = view->value;
+      profile.fields.set(f);
+    }
+  }
+  for (std::size_t k = 0; k < records; ++k) {
+    for (std::size_t f = 0; f < cg_field_count; ++f)
+      if (values[f])
+        profile.values[f].assign(values[f]->begin() + static_cast<std::ptrdiff_t>(k * bins),
+                                 values[f]->begin() + static_cast<std::ptrdiff_t>((k + 1) * bins));
+    add_profile((*c->time)[k], profile);
+  }
+}
+
+void SteadyMonitor::write(DemOutputWriter& writer) const {
   const SteadyAssessment a = assess();
-  file.write_scalar("/steady/steady", static_cast<std::int64_t>(a.steady));
-  file.write_scalar("/steady/judged", static_cast<std::int64_t>(a.judged));
-  file.write_string("/steady/verdict", describe_steady(a, settings_));
-  file.write_scalar("/steady/window_start", a.window_start);
-  file.write_scalar("/steady/window_end", a.window_end);
-  file.write_scalar("/steady/SI", a.value);
-  file.write_scalar("/steady/SI_error", a.value_error);
-  file.write_scalar("/steady/trend", a.trend);
-  file.write_scalar("/steady/trend_error", a.trend_error);
-  file.write_scalar("/steady/profile_chi2", a.profile_chi2);
+  writer.put("/steady/steady", static_cast<std::int64_t>(a.steady));
+  writer.put("/steady/judged", static_cast<std::int64_t>(a.judged));
+  writer.put("/steady/verdict", describe_steady(a, settings_));
+  writer.put("/steady/window_start", a.window_start);
+  writer.put("/steady/window_end", a.window_end);
+  writer.put("/steady/SI", a.value);
+  writer.put("/steady/SI_error", a.value_error);
+  writer.put("/steady/trend", a.trend);
+  writer.put("/steady/trend_error", a.trend_error);
+  writer.put("/steady/profile_chi2", a.profile_chi2);
   if (a.dx95_found) {
-    file.write_scalar("/steady/dx95", a.dx95);
-    file.write_scalar("/steady/dx95_error", a.dx95_error);
+    writer.put("/steady/dx95", a.dx95);
+    writer.put("/steady/dx95_error", a.dx95_error);
   }
   const std::size_t records = profile_x_.size() - std::min(a.profile_first, profile_x_.size());
   if (records < 2 * settings_.batches) return;
-  file.write("/steady/profiles/z", z_);
+  writer.put("/steady/profiles/z", z_);
   for (std::size_t f = 0; f < cg_field_count; ++f) {
     if (!fields_.test(f)) continue;
     const ProfileMean pm = profile_batch_mean(values_[f], z_.size(), a.profile_first, profile_x_.size(), settings_.batches);
     const std::string base = "/steady/profiles/" + cg_field_names()[f];
-    file.write(base + "/mean", pm.mean);
-    file.write(base + "/standard_error", pm.standard_error);
+    writer.put(base + "/mean", pm.mean);
+    writer.put(base + "/standard_error", pm.standard_error);
   }
 }
 

@@ -18,11 +18,9 @@
 #include <string>
 #include <vector>
 
-namespace granseg {
-class H5File;
-}
-
 namespace granseg::dem {
+
+class DemOutputWriter;
 
 class SteadyMonitor {
  public:
@@ -30,13 +28,15 @@ class SteadyMonitor {
 
   void add_si(double time, double si);
   void add_profile(double time, const CgProfile& profile);
-  // Records restored from an earlier part of the run (a resumed run), in time order.
+  // The SI and profile records a resumed run's writer restored (the run so far), before the run
+  // adds its own.
+  void restore(const DemOutputWriter& writer);
   std::size_t si_samples() const { return si_.size(); }
   std::size_t profile_records() const { return profile_x_.size(); }
 
   SteadyAssessment assess() const;
-  // The assessment and the steady profiles into `file` under /steady.
-  void write(H5File& file) const;
+  // The assessment and the steady profiles under /steady of the writer's file.
+  void write(DemOutputWriter& writer) const;
 
  private:
   double U_;

@@ -25,10 +25,12 @@ for case in "${cases[@]}"; do
   name=$(basename "$case" .json)
   dir="$out/$name"
   mkdir -p "$dir"
-  : > "$dir/times.txt"
   if [[ "${REUSE:-0}" == 1 && -f "$dir/dem.h5" ]]; then
     echo "$name: reusing $dir/dem.h5"
+    grep '^dem_seconds' "$dir/times.txt" > "$dir/times.tmp" 2>/dev/null || true
+    mv "$dir/times.tmp" "$dir/times.txt"
   else
+    : > "$dir/times.txt"
     t0=$(now)
     "$granseg" dem "$case" -o "$dir/dem.h5" --threads "$threads" 2> "$dir/dem.log"
     t1=$(now)

@@ -3,6 +3,7 @@
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
+#include "dem/dem_output.hpp"
 #include "dem/dem_run.hpp"
 #include "dem/steady_monitor.hpp"
 
@@ -60,8 +61,9 @@ TEST(SteadyMonitor, WritesTheWindowAndTheSteadyProfiles) {
 
   const fs::path path = scratch_dir() / "monitor.h5";
   {
-    granseg::H5File file = granseg::H5File::create(path.string());
-    monitor.write(file);
+    DemOutputWriter writer(path, granseg::Json::object(), 1);
+    monitor.write(writer);
+    writer.commit();
   }
   const granseg::H5File file = granseg::H5File::open_read(path.string());
   EXPECT_EQ(file.read_ints("/steady/steady").at(0), 1);
