@@ -103,7 +103,7 @@ const std::vector<BadInput>& bad_inputs() {
       {"NaNSpelledInJson", [](json d) { return spelled(d, "\"S\": 0.1", "\"S\": NaN"); }, solve,
        {"case.json:27:", "invalid JSON", "last read: '\"S\": N'"}},
       {"InfinitySpelledInJson", [](json d) { return spelled(d, "\"H\": 25", "\"H\": Infinity"); }, solve,
-       {"case.json:6:", "invalid JSON", "last read: '\"H\": I'"}},
+       {"case.json:3:", "invalid JSON", "last read: '\"H\": I'"}},
       {"NumberBeyondDoubleRange", [](json d) { return spelled(d, "\"H\": 25", "\"H\": 1e999"); }, solve,
        {"case.json", "overflow", "'1e999'"}},
       {"UnknownSegregationTerm", [](json d) { return edited(d, "/continuum/segregation/0/term", "shear_rat"); }, solve,
