@@ -50,6 +50,9 @@ class DumpParser {
  public:
   DumpParser(const std::string& path, const DumpReadOptions& options) : path_(path), options_(options), in_(path) {
     if (!in_) throw InputError(path + ": cannot open LAMMPS dump file");
+    std::error_code error;
+    file_size_ = std::filesystem::file_size(path, error);
+    if (error) throw InputError(path + ": cannot read the size of the LAMMPS dump file (" + error.message() + ")");
   }
 
   std::vector<dem::Frame> read_all() {
@@ -69,6 +72,7 @@ class DumpParser {
   std::string path_;
   const DumpReadOptions& options_;
   std::ifstream in_;
+  std::uintmax_t file_size_ = 0;
   long line_no_ = 0;
   long step_line_ = 0;
   std::string line_;
@@ -240,6 +244,14 @@ class DumpParser {
   void read_atoms(const std::string& item, std::size_t n, long count_line, dem::Frame& frame) {
     const Columns c = columns_of(item);
     const bool omega = c.omega[0] >= 0 && c.omega[1] >= 0 && c.omega[2] >= 0;
+    // An atom line holds c.count words and their separators: at least 2 c.count - 1 bytes. A count
+    // the rest of the file cannot hold is wrong; checked before the arrays are sized by it, so that
+    // a bad count (e.g. 1e12) is this message instead of an allocation failure.
+    const std::streamoff here = in_.tellg();
+    const auto bytes_left = static_cast<std::uintmax_t>(here < 0 ? 0 : file_size_ - static_cast<std::uintmax_t>(here));
+    if (n > (bytes_left + 1) / (2 * c.count))
+      fail(count_line, "number of atoms " + std::to_string(n) + " is more than the " + std::to_string(bytes_left) +
+                           " bytes left in the file can hold (wrong atom count or truncated step)");
     frame.resize(n);
     if (omega) {
       frame.wx.resize(n);

@@ -42,6 +42,24 @@ void check_status(herr_t status, const std::string& what, const std::string& fil
   if (status < 0) throw RunError(file + ": HDF5 " + what + " failed");
 }
 
+// Reading is reading input: a file that HDF5 cannot read back (damaged, truncated, or not
+// written by granseg) is bad input, not a failed run.
+hid_t check_read(hid_t id, const std::string& what, const std::string& file) {
+  if (id < 0) throw InputError(file + ": cannot read " + what + " (damaged HDF5 file?)");
+  return id;
+}
+
+void check_read_status(herr_t status, const std::string& what, const std::string& file) {
+  if (status < 0) throw InputError(file + ": cannot read " + what + " (damaged HDF5 file?)");
+}
+
+// Number of elements of a dataspace; InputError for a space HDF5 cannot describe.
+std::size_t element_count(hid_t space, const std::string& what, const std::string& file) {
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n < 0) throw InputError(file + ": cannot read the shape of " + what + " (damaged HDF5 file?)");
+  return static_cast<std::size_t>(n);
+}
+
 std::vector<hsize_t> to_hsize(const std::vector<std::size_t>& dims) {
   return std::vector<hsize_t>(dims.begin(), dims.end());
 }
@@ -231,11 +249,15 @@ std::string H5File::attribute_string(const std::string& object, const std::strin
   if (!exists(object) || H5Aexists_by_name(id_, object.c_str(), attr.c_str(), H5P_DEFAULT) <= 0) {
     throw InputError(path_ + ": missing attribute " + object + "@" + attr);
   }
-  Handle a(H5Aopen_by_name(id_, object.c_str(), attr.c_str(), H5P_DEFAULT, H5P_DEFAULT));
+  const std::string what = "attribute " + object + "@" + attr;
+  Handle a(check_read(H5Aopen_by_name(id_, object.c_str(), attr.c_str(), H5P_DEFAULT, H5P_DEFAULT), what, path_));
+  // One string is read into one pointer: an attribute of any other size would overrun it.
+  Handle space(check_read(H5Aget_space(a.get()), what, path_));
+  if (element_count(space.get(), what, path_) != 1) throw InputError(path_ + ": " + what + " is not one string");
   Handle type(H5Tcopy(H5T_C_S1));
   H5Tset_size(type.get(), H5T_VARIABLE);
   char* text = nullptr;
-  check_status(H5Aread(a.get(), type.get(), &text), "read attribute " + attr, path_);
+  check_read_status(H5Aread(a.get(), type.get(), &text), what, path_);
   std::string out = text ? text : "";
   H5free_memory(text);
   return out;
@@ -243,23 +265,45 @@ std::string H5File::attribute_string(const std::string& object, const std::strin
 
 std::vector<std::size_t> H5File::dims(const std::string& name) const {
   if (!exists(name)) throw InputError(path_ + ": missing dataset " + name);
-  Handle set(check(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), "open " + name, path_));
-  Handle space(H5Dget_space(set.get()));
+  Handle set(check_read(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), name, path_));
+  Handle space(check_read(H5Dget_space(set.get()), name, path_));
   const int rank = H5Sget_simple_extent_ndims(space.get());
-  std::vector<hsize_t> d(rank > 0 ? rank : 0);
-  if (rank > 0) H5Sget_simple_extent_dims(space.get(), d.data(), nullptr);
+  if (rank < 0) throw InputError(path_ + ": cannot read the shape of " + name + " (damaged HDF5 file?)");
+  std::vector<hsize_t> d(static_cast<std::size_t>(rank));
+  if (rank > 0) check_read_status(H5Sget_simple_extent_dims(space.get(), d.data(), nullptr), name, path_);
   return std::vector<std::size_t>(d.begin(), d.end());
 }
 
 void H5File::read_raw(const std::string& name, hid_t type, void* out) const {
-  Handle set(check(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), "open " + name, path_));
-  check_status(H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out), "read " + name, path_);
+  Handle set(check_read(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), name, path_));
+  check_read_status(H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out), name, path_);
+}
+
+std::size_t H5File::checked_element_count(const std::string& name, const std::vector<std::size_t>& dims,
+                                          std::size_t element_size) const {
+  // granseg writes no compression filter, so every element of a dataset it wrote is stored: a
+  // shape that claims more bytes than the dataset stores (a damaged header, e.g. a flipped bit in
+  // a dimension) is rejected before anything is allocated for it.
+  std::size_t n = 1;
+  for (auto v : dims)
+    if (__builtin_mul_overflow(n, v, &n)) throw InputError(path_ + ": " + name + ": shape too large (damaged HDF5 file?)");
+  std::size_t bytes = 0;
+  if (__builtin_mul_overflow(n, element_size, &bytes))
+    throw InputError(path_ + ": " + name + ": shape too large (damaged HDF5 file?)");
+  if (n > 0) {
+    Handle set(check_read(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), name, path_));
+    const hsize_t stored = H5Dget_storage_size(set.get());
+    if (stored < bytes) {
+      throw InputError(path_ + ": " + name + ": its shape needs " + std::to_string(bytes) + " bytes, the file stores " +
+                       std::to_string(stored) + " (damaged or truncated HDF5 file?)");
+    }
+  }
+  return n;
 }
 
 std::vector<double> H5File::read_doubles(const std::string& name, std::vector<std::size_t>* dims_out) const {
   const std::vector<std::size_t> d = dims(name);
-  std::size_t n = 1;
-  for (auto v : d) n *= v;
+  const std::size_t n = checked_element_count(name, d, sizeof(double));
   std::vector<double> out(n);
   if (n > 0) read_raw(name, H5T_NATIVE_DOUBLE, out.data());
   if (dims_out) *dims_out = d;
@@ -268,8 +312,7 @@ std::vector<double> H5File::read_doubles(const std::string& name, std::vector<st
 
 std::vector<std::int64_t> H5File::read_ints(const std::string& name, std::vector<std::size_t>* dims_out) const {
   const std::vector<std::size_t> d = dims(name);
-  std::size_t n = 1;
-  for (auto v : d) n *= v;
+  const std::size_t n = checked_element_count(name, d, sizeof(std::int64_t));
   std::vector<std::int64_t> out(n);
   if (n > 0) read_raw(name, H5T_NATIVE_INT64, out.data());
   if (dims_out) *dims_out = d;
@@ -278,6 +321,12 @@ std::vector<std::int64_t> H5File::read_ints(const std::string& name, std::vector
 
 std::string H5File::read_string(const std::string& name) const {
   if (!exists(name)) throw InputError(path_ + ": missing dataset " + name);
+  {
+    // One string is read into one pointer: a dataset of any other size would overrun it.
+    Handle set(check_read(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), name, path_));
+    Handle space(check_read(H5Dget_space(set.get()), name, path_));
+    if (element_count(space.get(), name, path_) != 1) throw InputError(path_ + ": " + name + " is not one string");
+  }
   Handle type(H5Tcopy(H5T_C_S1));
   H5Tset_size(type.get(), H5T_VARIABLE);
   H5Tset_cset(type.get(), H5T_CSET_UTF8);
@@ -291,13 +340,16 @@ std::string H5File::read_string(const std::string& name) const {
 std::vector<std::string> H5File::members(const std::string& group) const {
   std::vector<std::string> names;
   if (!exists(group)) return names;
-  Handle g(H5Gopen2(id_, group.c_str(), H5P_DEFAULT));
+  Handle g(check_read(H5Gopen2(id_, group.c_str(), H5P_DEFAULT), "group " + group, path_));
   H5G_info_t info;
-  H5Gget_info(g.get(), &info);
+  check_read_status(H5Gget_info(g.get(), &info), "group " + group, path_);
   for (hsize_t i = 0; i < info.nlinks; ++i) {
     const ssize_t size = H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (size < 0) throw InputError(path_ + ": cannot read the members of " + group + " (damaged HDF5 file?)");
     std::string name(static_cast<std::size_t>(size), '\0');
-    H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), size + 1, H5P_DEFAULT);
+    if (H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), static_cast<std::size_t>(size) + 1,
+                           H5P_DEFAULT) < 0)
+      throw InputError(path_ + ": cannot read the members of " + group + " (damaged HDF5 file?)");
     names.push_back(name);
   }
   return names;

@@ -58,6 +58,9 @@ class H5File {
   void write_raw(const std::string& name, std::int64_t type, const void* data, std::vector<std::size_t> dims);
   void append_raw(const std::string& name, std::int64_t type, const void* data, std::vector<std::size_t> frame_dims);
   void read_raw(const std::string& name, std::int64_t type, void* out) const;
+  // The element count of `dims`; InputError when it overflows or exceeds what the dataset stores.
+  std::size_t checked_element_count(const std::string& name, const std::vector<std::size_t>& dims,
+                                    std::size_t element_size) const;
 };
 
 }  // namespace granseg

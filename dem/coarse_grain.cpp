@@ -160,7 +160,10 @@ CgProfile coarse_grain_profile(const Frame& frame, CgAxis axis, const CgGrid& gr
   const double w = settings.width;
   const CgKernel& kernel = *settings.kernel;
   const auto& coordinate = axis == CgAxis::z ? frame.z : frame.y;
-  const auto [z_lo, z_hi] = z_range.value_or(std::make_pair(frame.cell.z_bottom, frame.cell.z_top));
+  // Named variables, not a structured binding: the lambda below captures them, which clang 14
+  // (the fuzzing and ThreadSanitizer builds) does not allow for bindings.
+  const std::pair<double, double> range = z_range.value_or(std::make_pair(frame.cell.z_bottom, frame.cell.z_top));
+  const double z_lo = range.first, z_hi = range.second;
   const double area = axis == CgAxis::z ? frame.cell.length_x * frame.cell.width
                                         : frame.cell.length_x * (z_hi - z_lo);
   if (!(area > 0.0)) throw RunError("coarse-graining: cell cross-section must be positive");

@@ -5,7 +5,8 @@ set -euo pipefail
 packages=(build-essential cmake git pkg-config
           libsundials-dev libeigen3-dev libgsl-dev libhdf5-dev nlohmann-json3-dev
           googletest libgtest-dev libcli11-dev
-          python3-matplotlib python3-h5py python3-numpy)
+          python3-matplotlib python3-h5py python3-numpy
+          clang-14 libclang-rt-14-dev libomp-14-dev)  # sanitizers and libFuzzer (scripts/sanitize.sh, bench/fuzz)
 if [[ "${1:-}" == "--with-bench" ]]; then
   packages+=(python3-scipy lammps)
 fi

@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Builds granseg with sanitizers in its own build folder and runs the whole test suite under them.
+# Any sanitizer report fails the run, also one from a `granseg` child process whose stderr a test
+# swallowed: reports go to files in the build folder (log_path), which are checked at the end.
+#
+# Usage: scripts/sanitize.sh [address|thread] [BUILD_DIR]
+#   address (default): AddressSanitizer + LeakSanitizer + UndefinedBehaviorSanitizer, GCC and
+#                      libgomp (build-asan/).
+#   thread:            ThreadSanitizer with clang and LLVM's libomp, whose libarcher tells TSan
+#                      about OpenMP's barriers and tasks (build-tsan/). GCC's libgomp is not built
+#                      with TSan, so its synchronisation is invisible and every parallel region
+#                      would be reported as a race. Runs the threaded programs (test_dem,
+#                      test_continuum) only.
+# The build is RelWithDebInfo at -O1: fast enough for the suite, exact stack traces, and no
+# -march (the Release-only instruction-set flags stay out of it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+kind="${1:-address}"
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+case "$kind" in
+  address)
+    build="${2:-build-asan}"
+    flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
+    compilers=(-DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++)
+    ;;
+  thread)
+    build="${2:-build-tsan}"
+    flags="-O1 -g -fno-omit-frame-pointer -fsanitize=thread"
+    compilers=(-DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14)
+    ;;
+  *) echo "sanitize.sh: unknown sanitizer '$kind' (address or thread)" >&2; exit 2 ;;
+esac
+reports="$PWD/$build/sanitizer-reports"
+
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${compilers[@]}" "${launcher[@]}" \
+      -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
+      -DCMAKE_EXE_LINKER_FLAGS="${flags#-O1 -g }" >/dev/null
+# ThreadSanitizer checks the threaded code: the OpenMP DEM (test_dem) and the parallel sweeps
+# (test_continuum); the address build runs everything.
+tsan_programs=(test_dem test_continuum)
+if [[ "$kind" == thread ]]; then
+  cmake --build "$build" -j"$(nproc)" --target granseg "${tsan_programs[@]}"
+else
+  cmake --build "$build" -j"$(nproc)"
+fi
+
+rm -rf "$reports" && mkdir -p "$reports"
+common="exitcode=86:log_path=$reports/report:print_stacktrace=1"
+export ASAN_OPTIONS="$common:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+export UBSAN_OPTIONS="$common:halt_on_error=1"
+export TSAN_OPTIONS="$common:halt_on_error=1:second_deadlock_stack=1"
+if [[ "$kind" == thread ]]; then
+  export OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so
+  export ARCHER_OPTIONS="verbose=0"
+fi
+status=0
+if [[ "$kind" == thread ]]; then
+  for program in "${tsan_programs[@]}"; do "$build/tests/$program" || status=$?; done
+else
+  ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 1200 || status=$?
+fi
+
+if compgen -G "$reports/report*" >/dev/null; then
+  echo "sanitize.sh: sanitizer reports ($kind):" >&2
+  for f in "$reports"/report*; do echo "== $f" >&2; cat "$f" >&2; done
+  exit 1
+fi
+echo "sanitize.sh: no $kind-sanitizer report"
+exit "$status"

@@ -1,0 +1,130 @@
+// Damaged HDF5 input (the fuzzing of the DEM reader, tests/calibration/test_fuzz_inputs.cpp, feeds
+// truncated and bit-flipped files): every read problem is an InputError (bad input, exit 2), a
+// shape that claims more than the dataset stores is rejected before anything is allocated for it,
+// and a string is read only from a dataset or attribute of exactly one element.
+#include "common/errors.hpp"
+#include "common/h5file.hpp"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <cstring>
+#include <functional>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+namespace granseg {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("granseg_test_damaged_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_bytes(const fs::path& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::string message_of(const std::function<void()>& read) {
+  try {
+    read();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A dimension of 1000 elements rewritten to 2^40 in the dataspace message: 8 TB of doubles that
+// the file does not hold. Before the storage check, read_doubles sized a vector by it
+// (std::bad_alloc, or an allocation failure under AddressSanitizer).
+TEST(H5DamagedFile, ShapeBeyondTheStoredBytesIsAnInputErrorBeforeAnyAllocation) {
+  const fs::path dir = fresh_dir("shape");
+  const fs::path good = dir / "good.h5";
+  {
+    H5File f = H5File::create(good.string());
+    f.write("/values", std::vector<double>(1000, 1.5));
+  }
+  const std::string bytes = read_bytes(good);
+  std::string dim(8, '\0');
+  const std::uint64_t thousand = 1000, huge = std::uint64_t{1} << 40;
+  std::memcpy(dim.data(), &thousand, 8);  // little endian, as HDF5 stores it on x86-64
+  std::size_t patched = 0, rejected_for_shape = 0;
+  for (std::size_t at = bytes.find(dim); at != std::string::npos; at = bytes.find(dim, at + 1)) {
+    std::string damaged = bytes;
+    std::memcpy(damaged.data() + at, &huge, 8);
+    const fs::path bad = dir / ("bad_" + std::to_string(at) + ".h5");
+    write_bytes(bad, damaged);
+    ++patched;
+    const std::string message = message_of([&] {
+      const H5File f = H5File::open_read(bad.string());
+      const std::vector<double> values = f.read_doubles("/values");
+      // A patch that did not hit the shape leaves the data as it was.
+      EXPECT_EQ(values.size(), 1000u);
+    });
+    if (message.find("the file stores") != std::string::npos) ++rejected_for_shape;
+  }
+  ASSERT_GT(patched, 0u) << "the dimension 1000 is not in the file as a little-endian 64-bit integer";
+  EXPECT_GE(rejected_for_shape, 1u) << "no patched dimension was caught by the storage check";
+}
+
+// A string dataset or attribute of two elements would be read into one pointer: an overrun inside
+// the HDF5 library, where AddressSanitizer does not see it.
+TEST(H5DamagedFile, StringOfMoreThanOneElementIsAnInputError) {
+  const fs::path dir = fresh_dir("strings");
+  const fs::path path = dir / "two.h5";
+  {
+    H5File f = H5File::create(path.string());
+    f.write_string("/one", "hello");
+  }
+  {
+    const hid_t file = H5Fopen(path.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, H5T_VARIABLE);
+    const hsize_t two = 2;
+    const hid_t space = H5Screate_simple(1, &two, nullptr);
+    const char* texts[2] = {"a", "b"};
+    const hid_t set = H5Dcreate2(file, "/two", type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, texts);
+    const hid_t attr = H5Acreate2(set, "unit", type, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(attr, type, texts);
+    H5Aclose(attr);
+    H5Dclose(set);
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Fclose(file);
+  }
+  const H5File f = H5File::open_read(path.string());
+  EXPECT_EQ(f.read_string("/one"), "hello");
+  EXPECT_NE(message_of([&] { f.read_string("/two"); }).find("/two is not one string"), std::string::npos);
+  EXPECT_NE(message_of([&] { f.attribute_string("/two", "unit"); }).find("/two@unit is not one string"),
+            std::string::npos);
+}
+
+// HDF5 cannot convert a number dataset to a string: a read failure of an input file, so InputError
+// (it was a RunError, exit 3, as if the run had failed).
+TEST(H5DamagedFile, ReadFailureIsAnInputErrorNamingTheDataset) {
+  const fs::path dir = fresh_dir("read_failure");
+  const fs::path path = dir / "numbers.h5";
+  {
+    H5File f = H5File::create(path.string());
+    f.write_scalar("/number", 2.5);
+  }
+  const H5File f = H5File::open_read(path.string());
+  const std::string message = message_of([&] { f.read_string("/number"); });
+  EXPECT_NE(message.find("cannot read /number"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace granseg
