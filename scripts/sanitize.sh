@@ -42,14 +42,15 @@ tsan_programs=(test_dem test_continuum)
 if [[ "$kind" == thread ]]; then
   cmake --build "$build" -j"$(nproc)" --target granseg "${tsan_programs[@]}"
 else
-  cmake --build "$build" -j"$(nproc)"
+  # The command and the test programs: the benchmarks are never run by the suite.
+  cmake --build "$build" -j"$(nproc)" --target granseg test_common test_continuum test_dem test_calibration
 fi
 
 rm -rf "$reports" && mkdir -p "$reports"
 common="exitcode=86:log_path=$reports/report:print_stacktrace=1"
 export ASAN_OPTIONS="$common:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
 export UBSAN_OPTIONS="$common:halt_on_error=1"
-export TSAN_OPTIONS="$common:halt_on_error=1:second_deadlock_stack=1"
+export TSAN_OPTIONS="$common:halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1"
 if [[ "$kind" == thread ]]; then
   export OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so
   export ARCHER_OPTIONS="verbose=0"

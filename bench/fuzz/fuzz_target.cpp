@@ -15,7 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // One scratch file per process: parsers of files read the input from disk, as the commands do.
-fs::path scratch(const char* name) {
+[[maybe_unused]] fs::path scratch(const char* name) {
   const fs::path folder = fs::temp_directory_path() / ("granseg_fuzz_" + std::to_string(::getpid()));
   fs::create_directories(folder);
   return folder / name;

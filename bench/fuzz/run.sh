@@ -8,7 +8,8 @@
 # A crash, leak, timeout or sanitizer report leaves crash-*/leak-*/timeout-* files in
 # build-fuzz/fuzz-work/<parser>/ and fails the script; the table at the end gives inputs per parser.
 #
-# Usage: bench/fuzz/run.sh [RUNS]      e.g. RUNS=2000 for a quick check
+# Usage: bench/fuzz/run.sh [RUNS [PARSER...]]   e.g. `bench/fuzz/run.sh 2000` for a quick check,
+#        `bench/fuzz/run.sh 100000 dem_h5` for one parser
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 runs="${1:-100000}"
@@ -22,6 +23,7 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clan
       "${launcher[@]}" -DGRANSEG_FUZZ=ON \
       -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" >/dev/null
 targets=(case closure dump dem_h5 sweep_set)
+(($# > 1)) && targets=("${@:2}")
 cmake --build "$build" -j"$(nproc)" --target fuzz_make_dump "${targets[@]/#/fuzz_}"
 # The tiny run that makes the closure, DEM file and dump seeds: the Release binary when there is
 # one (GRANSEG=path overrides), else this build's.
@@ -38,12 +40,12 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 mkdir -p "$work/tiny"
 cp bench/fuzz/tiny_case.json "$work/tiny/case.json"
 (cd "$work/tiny" && "$granseg" run case.json -o report --threads 2 >run.log 2>&1)
-for t in "${targets[@]}"; do mkdir -p "$work/$t/seeds" "$work/$t/corpus"; done
+for t in case closure dump dem_h5 sweep_set; do mkdir -p "$work/$t/seeds" "$work/$t/corpus"; done
 find cases -name '*.json' -exec cp {} "$work/case/seeds/" \;
 cp bench/dem/paper_cell_k1e4.json bench/fuzz/tiny_case.json "$work/case/seeds/"
 cp "$work/tiny/report/closure.json" "$work/closure/seeds/"
 cp "$work/tiny/report/dem.h5" "$work/dem_h5/seeds/"
-"$build/fuzz_make_dump" "$work/tiny/report/dem.h5" "$work/dump/seeds/tiny.dump"
+"$build/bench/fuzz/fuzz_make_dump" "$work/tiny/report/dem.h5" "$work/dump/seeds/tiny.dump"
 i=0
 for s in "/continuum/segregation/0/S=0.05:0.2:16" "/continuum/diffusion/A=log:1e-3:1e-1:9" "/continuum/R=1.5,2" \
          "/continuum/R=2" "/continuum/grid/cells=20:80:4" "/continuum/segregation/0/S=-0.1,0,0.1"; do
@@ -53,12 +55,12 @@ done
 status=0
 declare -A executed seconds findings
 for t in "${targets[@]}"; do
-  # The DEM file is ~100 kB; the text inputs stay small.
-  max_len=4096
-  [[ $t == dem_h5 ]] && max_len=$(( $(stat -c %s "$work/dem_h5/seeds/dem.h5") + 1024 ))
-  [[ $t == dump ]] && max_len=$(( $(stat -c %s "$work/dump/seeds/tiny.dump") + 1024 ))
+  # Inputs up to the largest seed and a little more (the DEM file is ~270 kB, the closure 35 kB),
+  # at least 4 kB: a max_len below a seed's size would cut every seed.
+  largest=$(find "$work/$t/seeds" -type f -printf '%s\n' | sort -n | tail -1)
+  max_len=$(( largest + 1024 > 4096 ? largest + 1024 : 4096 ))
   start=$(date +%s)
-  (cd "$work/$t" && "$OLDPWD/$build/fuzz_$t" corpus seeds -runs="$runs" -seed=1 -max_len="$max_len" -timeout=20 \
+  (cd "$work/$t" && "$OLDPWD/$build/bench/fuzz/fuzz_$t" corpus seeds -runs="$runs" -seed=1 -max_len="$max_len" -timeout=20 \
       -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="$work/$t/" >log.txt 2>&1) || status=1
   seconds[$t]=$(( $(date +%s) - start ))
   executed[$t]=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/$t/log.txt" | grep -o '[0-9]*$' || echo "?")
