@@ -1,16 +1,14 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds granseg (Release) and runs every test with CTest on 2 cores;
-# with GRANSEG_SANITIZE=1 it then builds the tree again with AddressSanitizer and
-# UndefinedBehaviorSanitizer (build-asan/) and runs the whole suite under them
-# (scripts/sanitize.sh; any sanitizer report fails). Off by default until one whole sanitizer
-# suite has been seen green within CI's time (the per-test timeout of 300 s may be short for the
-# slowest run tests under ASan).
+# then builds the tree again with AddressSanitizer and UndefinedBehaviorSanitizer (build-asan/)
+# and runs the whole suite under them (scripts/sanitize.sh; any sanitizer report fails).
+# GRANSEG_SANITIZE=0 skips the sanitizer pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
 ctest --test-dir build --output-on-failure -j"$(nproc)" --timeout 600
-if [[ "${GRANSEG_SANITIZE:-0}" == 1 ]]; then
+if [[ "${GRANSEG_SANITIZE:-1}" != 0 ]]; then
   scripts/sanitize.sh address
 fi
