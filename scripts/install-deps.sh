@@ -8,10 +8,12 @@ packages=(build-essential cmake git pkg-config
           libsundials-dev libeigen3-dev libgsl-dev libhdf5-dev nlohmann-json3-dev
           googletest libgtest-dev libcli11-dev
           python3-matplotlib python3-h5py python3-numpy)
+# clang-14 and its runtimes: the sanitizer pass of the tests (scripts/sanitize.sh) and libFuzzer (bench/fuzz).
+sanitizers=(clang-14 libclang-rt-14-dev libomp-14-dev)
 for option in "$@"; do
   case "$option" in
-    --with-tests) packages+=(lammps) ;;
-    --with-bench) packages+=(python3-scipy lammps) ;;
+    --with-tests) packages+=(lammps "${sanitizers[@]}") ;;
+    --with-bench) packages+=(python3-scipy lammps "${sanitizers[@]}") ;;
     *) echo "install-deps: unknown option $option (--with-tests, --with-bench)" >&2; exit 2 ;;
   esac
 done
