@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <string>
 
 #include <cmath>
@@ -57,6 +58,19 @@ inline double logistic_profile(double z, double H, double c_mean, double ell) {
   const double log_a = ell * 0 + std::log(std::expm1(H / ell) - std::expm1(c_mean * H / ell)) - std::log(std::expm1(c_mean * H / ell));
   const double z0 = ell * log_a;
   return 1.0 / (1.0 + std::exp(-(z - z0) / ell));
+}
+
+// `piece` occurs in `message` and does not run on into more of a number: "got 2" is not found
+// in "got 25" or "got 2.5" (a needle that ends in a digit names that whole value).
+inline bool contains_piece(const std::string& message, const std::string& piece) {
+  for (std::size_t at = message.find(piece); at != std::string::npos; at = message.find(piece, at + 1)) {
+    const std::size_t end = at + piece.size();
+    const bool ends_in_digit = !piece.empty() && std::isdigit(static_cast<unsigned char>(piece.back()));
+    if (!ends_in_digit || end == message.size() ||
+        !(std::isdigit(static_cast<unsigned char>(message[end])) || message[end] == '.'))
+      return true;
+  }
+  return false;
 }
 
 // Every record of `r` keeps the initial mass (relative) and 0 <= c <= 1, within the tolerances.

@@ -1,6 +1,7 @@
 // Bad input of every kind, through the real executable: each must end with a non-zero exit, one
 // message that names the offending key (JSON pointer, file:line or option) and value, and no
 // output file left behind, neither under the target name nor as a temporary.
+#include "tests/continuum/case_helpers.hpp"
 #include "tests/continuum/test_cli_harness.hpp"
 
 #include <gtest/gtest.h>
@@ -156,18 +157,7 @@ const std::vector<BadInput>& bad_inputs() {
   return cases;
 }
 
-// `piece` occurs in `message` and does not run on into more of a number: "got 2" is not found
-// in "got 25" or "got 2.5" (a needle that ends in a digit names that whole value).
-bool contains_piece(const std::string& message, const std::string& piece) {
-  for (std::size_t at = message.find(piece); at != std::string::npos; at = message.find(piece, at + 1)) {
-    const std::size_t end = at + piece.size();
-    const bool ends_in_digit = !piece.empty() && std::isdigit(static_cast<unsigned char>(piece.back()));
-    if (!ends_in_digit || end == message.size() ||
-        !(std::isdigit(static_cast<unsigned char>(message[end])) || message[end] == '.'))
-      return true;
-  }
-  return false;
-}
+using granseg::continuum::testing::contains_piece;
 
 class BadInputTest : public ::testing::TestWithParam<BadInput> {};
 

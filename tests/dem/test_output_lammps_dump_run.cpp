@@ -5,6 +5,7 @@
 #include "common/case_document.hpp"
 #include "dem/dem_output.hpp"
 #include "dem/dem_run.hpp"
+#include "run_case_helpers.hpp"
 #include "dem/lammps_dump.hpp"
 #include "dem/simulation.hpp"
 
@@ -112,16 +113,7 @@ TEST(OutputLammpsDump, EveryDumpBlockIsTheRunsStateAtItsStep) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path target = dir / "run.h5";
-  CaseDocument doc = CaseDocument::from_json(dump_case(), "dump");
-  const JsonReader block = doc.block("dem");
-  DemRunRequest request;
-  request.scene = parse_scene_config(block);
-  request.output = parse_dem_output_config(block);
-  block.finish();
-  request.resolved_case = doc.resolved();
-  request.seed = doc.seed();
-  request.target = target;
-  const DemRunReport report = run_dem_case(request);
+  const DemRunReport report = testing::run_case(dump_case(), target);
 
   const fs::path dump = default_lammps_dump_path(target);
   ASSERT_TRUE(fs::is_regular_file(dump));
@@ -136,7 +128,8 @@ TEST(OutputLammpsDump, EveryDumpBlockIsTheRunsStateAtItsStep) {
     expect_block_is_frame(blocks[k], snapshots[k], "block " + std::to_string(k) + " vs snapshot");
 
   // The last block is the state at the end of the run, kept in its final checkpoint.
-  const Simulation end = Simulation::resume(report.checkpoint, request.scene);
+  CaseDocument doc = CaseDocument::from_json(dump_case(), "dump");
+  const Simulation end = Simulation::resume(report.checkpoint, parse_scene_config(doc.block("dem")));
   EXPECT_EQ(end.step_count(), report.end_step);
   Frame final_state;
   end.fill_frame(final_state, false);

@@ -6,6 +6,7 @@
 #include "common/h5file.hpp"
 #include "dem/dem_output.hpp"
 #include "dem/dem_run.hpp"
+#include "run_case_helpers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -44,19 +45,7 @@ granseg::Json tiny_case(double run_time) {
                        "checkpoint": {"interval": 0}}}})");
 }
 
-DemRunReport run_case(const granseg::Json& source, const fs::path& target, const std::string& resume = "") {
-  auto doc = granseg::CaseDocument::from_json(source, "tiny");
-  const granseg::JsonReader dem = doc.block("dem");
-  DemRunRequest request;
-  request.scene = parse_scene_config(dem);
-  request.output = parse_dem_output_config(dem);
-  dem.finish();
-  request.resolved_case = doc.resolved();
-  request.seed = doc.seed();
-  request.target = target;
-  request.resume = resume;
-  return run_dem_case(request);
-}
+using granseg::dem::testing::run_case;
 
 // Values of `dataset` at the steps both files sampled.
 void expect_same_at_common_steps(const granseg::H5File& a, const granseg::H5File& b, const std::string& group,

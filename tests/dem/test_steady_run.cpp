@@ -6,6 +6,7 @@
 #include "dem/dem_output.hpp"
 #include "dem/dem_run.hpp"
 #include "dem/steady_monitor.hpp"
+#include "run_case_helpers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -20,11 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("granseg_test_steady_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch_dir() { return granseg::dem::testing::scratch_dir("granseg_test_steady_"); }
 
 CgProfile profile_of(const std::vector<double>& c, const std::vector<double>& vx) {
   CgProfile p;
@@ -103,18 +100,7 @@ granseg::Json tiny_steady_case(bool until_steady) {
                        "displacements": {"sample_interval": 0}, "checkpoint": {"interval": 0}}}})");
 }
 
-DemRunReport run_case(const granseg::Json& source, const fs::path& target) {
-  auto doc = granseg::CaseDocument::from_json(source, "tiny_steady");
-  const granseg::JsonReader dem = doc.block("dem");
-  DemRunRequest request;
-  request.scene = parse_scene_config(dem);
-  request.output = parse_dem_output_config(dem);
-  dem.finish();
-  request.resolved_case = doc.resolved();
-  request.seed = doc.seed();
-  request.target = target;
-  return run_dem_case(request);
-}
+using granseg::dem::testing::run_case;
 
 TEST(UntilSteady, TheOutputHoldsTheVerdictAndStopsNoLaterThanTheMaximum) {
   const fs::path dir = scratch_dir();
