@@ -168,8 +168,10 @@ void remove_stale_partials(const std::filesystem::path& target, std::ostream* lo
     const std::string rest = name.substr(prefix.size());
     const auto dash = rest.find('-');
     if (dash == std::string::npos || dash == 0) continue;
+    // Named, so that `end` points into a string that lives as long as it is read.
+    const std::string pid_text = rest.substr(0, dash);
     char* end = nullptr;
-    const long pid = std::strtol(rest.substr(0, dash).c_str(), &end, 10);
+    const long pid = std::strtol(pid_text.c_str(), &end, 10);
     if (pid <= 0 || *end != '\0' || pid == static_cast<long>(::getpid())) continue;
     if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // its writer may still run
     std::error_code removed;
