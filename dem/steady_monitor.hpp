@@ -31,8 +31,6 @@ class SteadyMonitor {
   // The SI and profile records a resumed run's writer restored (the run so far), before the run
   // adds its own.
   void restore(const DemOutputWriter& writer);
-  std::size_t si_samples() const { return si_.size(); }
-  std::size_t profile_records() const { return profile_x_.size(); }
 
   SteadyAssessment assess() const;
   // The assessment and the steady profiles under /steady of the writer's file.
