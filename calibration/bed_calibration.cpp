@@ -79,11 +79,7 @@ BedCalibrationSettings parse_bed_calibration_settings(const JsonReader& report) 
       bool known = false;
       for (const auto& n : segregation_law_names()) known = known || n == name;
       if (!known) {
-        std::string all;
-        for (const auto& n : segregation_law_names()) all += (all.empty() ? "" : ", ") + n;
-        const std::string hint = closest_name(name, segregation_law_names());
-        throw InputError(pointer + ": unknown candidate law \"" + name + "\"" +
-                         (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)") + "; known: " + all);
+        throw_unknown_name(pointer, "candidate law", name, segregation_law_names());
       }
       s.candidates.push_back(name);
     }
@@ -272,7 +268,7 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
     const bool usable = inverse.values.size() == start.size() &&
                         std::all_of(inverse.values.begin(), inverse.values.end(), [](double v) { return std::isfinite(v); });
     const std::vector<double> values = usable ? inverse.values : start;
-    Candidate cand{name, inverse.fit, apply_law(base, law, values), values, law.help};
+    Candidate cand{name, inverse.fit, law.continuum_case(base, values), values, law.help};
     if (!usable) {
       cand.fit.identifiable = false;
       cand.fit.reason = "the inverse fit returned no finite values; the start values are used";

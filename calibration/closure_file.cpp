@@ -4,6 +4,7 @@
 #include "common/atomic_output.hpp"
 #include "common/errors.hpp"
 #include "common/provenance.hpp"
+#include "continuum/terms.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -12,10 +13,17 @@ namespace granseg::calibration {
 
 namespace {
 
-const char* const diffusion_laws[] = {"shear_rate", "temperature"};
+// The diffusion laws a closure file may name: the continuum's diffusion terms.
+std::vector<std::string> diffusion_law_names() {
+  std::vector<std::string> names;
+  for (const auto& term : continuum::diffusion_terms()) names.emplace_back(term.name);
+  return names;
+}
 
 std::vector<std::string> diffusion_parameter_names(const std::string& law) {
-  return {law == "shear_rate" ? "A" : "B"};
+  std::vector<std::string> names;
+  for (const auto& p : continuum::find_diffusion_term(law, "/diffusion/law").parameters) names.emplace_back(p.name);
+  return names;
 }
 
 std::vector<std::string> segregation_parameter_names(const std::string& law) {
@@ -109,7 +117,7 @@ void validate_document(const Json& closure) {
   seg.finish();
 
   const JsonReader dif = root.object("diffusion");
-  const std::string dlaw = dif.choice("law", {diffusion_laws[0], diffusion_laws[1]});
+  const std::string dlaw = dif.choice("law", diffusion_law_names());
   const bool dif_ok = dif.object("quality").boolean("identifiable", false);
   validate_fit_block(dif, diffusion_parameter_names(dlaw), !dif_ok);
   dif.finish();
@@ -194,8 +202,10 @@ Json closure_continuum_terms(const Json& closure, const std::string& origin) {
   Json out = law_continuum_terms(find_segregation_law(law, origin + ": /segregation/law"),
                                  values_of("segregation", segregation_parameter_names(law)));
   const std::string dlaw = closure["diffusion"]["law"];
-  const auto d = values_of("diffusion", diffusion_parameter_names(dlaw));
-  out["diffusion"] = {{"term", dlaw}, {diffusion_parameter_names(dlaw)[0], d[0]}};
+  const auto dnames = diffusion_parameter_names(dlaw);
+  const auto d = values_of("diffusion", dnames);
+  out["diffusion"] = {{"term", dlaw}};
+  for (std::size_t k = 0; k < dnames.size(); ++k) out["diffusion"][dnames[k]] = d[k];
   Json kin = Json::object();
   for (const auto& [key, table] : closure["kinematics"].items())
     kin[key] = {{"kind", "table"}, {"z", table["z"]}, {"value", table["value"]}};

@@ -144,7 +144,7 @@ ClosurePredictions predictions_from_closure(const Json& closure, const std::stri
       out.skipped.push_back(name + ": " + reason);
       continue;
     }
-    continuum::ContinuumCase spec = apply_law(base, law, values);
+    continuum::ContinuumCase spec = law.continuum_case(base, values);
     try {
       continuum::check_continuum_case(spec);
     } catch (const InputError& e) {

@@ -121,7 +121,11 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
     for (std::size_t b = 0; b < nb; ++b) {
       if (c[k][b] < s.c_margin || c[k][b] > 1.0 - s.c_margin || phi[k][b] < 0.3) continue;
       SegregationSample smp;
-      smp.state = {c[k][b], gdot[b], dgdot[b], T[b], p[b] / (phi_mean[b] * s.density * s.gravity)};
+      smp.state.c = c[k][b];
+      smp.state.kinematics.gdot = gdot[b];
+      smp.state.kinematics.dgdot_dz = dgdot[b];
+      smp.state.kinematics.T = T[b];
+      smp.state.kinematics.head = p[b] / (phi_mean[b] * s.density * s.gravity);
       smp.omega_L = om_L[k][b];
       smp.omega_S = om_S[k][b];
       samples.push_back(smp);

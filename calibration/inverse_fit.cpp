@@ -112,7 +112,7 @@ std::optional<continuum::ClosurePerturbation> perturbation_in_theta(const contin
   std::vector<double> up = v, down = v;
   up[k] += h;
   down[k] -= h;
-  return continuum::ClosurePerturbation{apply_law(base, law, up), apply_law(base, law, down), 2.0 * h / dv_dtheta};
+  return continuum::ClosurePerturbation{law.continuum_case(base, up), law.continuum_case(base, down), 2.0 * h / dv_dtheta};
 }
 
 }  // namespace
@@ -135,25 +135,6 @@ void check_observed(const ObservedProfiles& data, double H) {
     if (!(data.c[i] >= 0.0 && data.c[i] <= 1.0))
       throw InputError("observed C_L(z,t): value " + std::to_string(data.c[i]) + " at record " +
                        std::to_string(i / data.bins()) + ", bin " + std::to_string(i % data.bins()) + " outside [0, 1]");
-}
-
-continuum::ContinuumCase apply_law(const continuum::ContinuumCase& base, const SegregationLaw& law,
-                                   const std::vector<double>& values) {
-  const Json terms = law_continuum_terms(law, values);
-  continuum::ContinuumCase spec = base;
-  spec.segregation.clear();
-  for (std::size_t k = 0; k < terms["segregation"].size(); ++k) {
-    const Json& t = terms["segregation"][k];
-    const std::string pointer = "/continuum/segregation/" + std::to_string(k);
-    const auto& info = continuum::find_segregation_term(t["term"].get<std::string>(), pointer);
-    continuum::TermSpec term{info.name, {}};
-    for (const auto& p : info.parameters)
-      term.parameters.push_back(t.contains(p.name) ? t[p.name].get<double>() : p.default_value(spec.d_S, spec.R));
-    spec.segregation.push_back(term);
-  }
-  spec.factors.asymmetry_alpha =
-      terms["factors"].contains("asymmetry") ? terms["factors"]["asymmetry"]["alpha"].get<double>() : 0.0;
-  return spec;
 }
 
 std::vector<double> predict_observed(const continuum::ContinuumCase& spec, const ObservedProfiles& data,
@@ -195,7 +176,7 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
   continuum::ContinuumCase budgeted = base;
   long start_steps = 0;
   try {
-    predict_with(solver, apply_law(base, law, natural(theta0)), data, records - 1, &start_steps);
+    predict_with(solver, law.continuum_case(base, natural(theta0)), data, records - 1, &start_steps);
     budgeted.solver.max_steps = std::min(base.solver.max_steps, std::max(2000L, 50 * start_steps));
   } catch (const RunError&) {
     // the start point itself fails: the fit reports it through its first evaluation
@@ -214,14 +195,14 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
     }
   };
   const auto residual = [&](const std::vector<double>& theta, std::vector<double>& r) {
-    const std::vector<double> predicted = budgeted_run(apply_law(budgeted, law, natural(theta)), {}, nullptr);
+    const std::vector<double> predicted = budgeted_run(law.continuum_case(budgeted, natural(theta)), {}, nullptr);
     for (std::size_t i = 0; i < n; ++i) r[i] = predicted[bins + i] - data.c[bins + i];
   };
   // The same prediction with its CVODES sensitivities: J_ik = d r_i / d theta_k.
   const auto residual_and_jacobian = [&](const std::vector<double>& theta, std::vector<double>& r,
                                          std::vector<double>& J) {
     const std::vector<double> v = natural(theta);
-    const continuum::ContinuumCase spec = apply_law(budgeted, law, v);
+    const continuum::ContinuumCase spec = law.continuum_case(budgeted, v);
     std::vector<continuum::ClosurePerturbation> perturbations;
     std::vector<std::size_t> column;  // the Jacobian column of each perturbation
     for (std::size_t k = 0; k < p; ++k) {

@@ -33,10 +33,6 @@ struct ObservedProfiles {
 // InputError for mismatched sizes, non-increasing times or z, values outside [0, 1].
 void check_observed(const ObservedProfiles& data, double H);
 
-// The base case with the law's terms and factors set to `values` (natural variables).
-continuum::ContinuumCase apply_law(const continuum::ContinuumCase& base, const SegregationLaw& law,
-                                   const std::vector<double>& values);
-
 // The continuum run from the observed profile at record 0, interpolated to the observed z at
 // the observed times of records [0, last]; [last+1][bins] row-major (row 0 is the start).
 std::vector<double> predict_observed(const continuum::ContinuumCase& spec, const ObservedProfiles& data,

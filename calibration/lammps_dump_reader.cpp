@@ -33,9 +33,7 @@ dem::Species role_of(const std::string& name, const std::string& where) {
   if (name == "small") return dem::Species::small;
   if (name == "large") return dem::Species::large;
   if (name == "wall") return dem::Species::wall;
-  const std::string hint = closest_name(name, {"small", "large", "wall"});
-  throw InputError(where + ": unknown particle role \"" + name + "\" (expected small, large or wall" +
-                   (hint.empty() ? "" : "; did you mean \"" + hint + "\"?") + ")");
+  throw_unknown_name(where, "particle role", name, {"small", "large", "wall"});
 }
 
 void add_type(TypeMap& map, long type, dem::Species role, const std::string& where) {

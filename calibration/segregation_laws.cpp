@@ -12,103 +12,121 @@ namespace granseg::calibration {
 
 namespace {
 
-using continuum::asymmetry_factor;
-using continuum::kinematic_segregation;
-using continuum::shear_rate_segregation;
-using continuum::temperature_segregation;
+// One candidate: a name, the continuum terms it sums, and whether q carries 1 - alpha c. Adding a
+// candidate on existing terms is one row here; a new term is one row in continuum/terms.cpp.
+struct CandidateRow {
+  const char* name;
+  const char* help;
+  std::vector<const char*> terms;
+  bool asymmetry;
+};
 
-double start_S(double d_S, double R) { return continuum::default_shear_segregation(d_S, R); }
-double start_S_T(double d_S, double R) { return continuum::default_shear_segregation(d_S, R); }
-double start_kappa(double, double R) { return continuum::jing_f_k(R) / continuum::jing_f_g(R); }
-double start_alpha(double, double) { return 0.2; }
-// The temperature part of a two-term law starts neutral: the data decide its sign.
-double start_zero(double, double) { return 0.0; }
-
-const LawParameter S{"S", "d_S", ParameterDomain::positive, start_S};
-const LawParameter S_T{"S_T", "1", ParameterDomain::any, start_S_T};
-const LawParameter kappa{"kappa", "1", ParameterDomain::positive, start_kappa};
-const LawParameter S_T_second{"S_T", "1", ParameterDomain::any, start_zero};
-const LawParameter alpha{"alpha", "1", ParameterDomain::unit_interval, start_alpha};
-
-Json term(const char* name, std::initializer_list<std::pair<const char*, double>> values) {
-  Json t = {{"term", name}};
-  for (const auto& [k, v] : values) t[k] = v;
-  return t;
+const std::vector<CandidateRow>& candidate_rows() {
+  static const std::vector<CandidateRow> rows = {
+      {"shear_rate", "q = S gdot (Fan et al. 2014)", {"shear_rate"}, false},
+      {"shear_rate_asymmetric", "q = S gdot (1 - alpha c) (van der Vaart 2015)", {"shear_rate"}, true},
+      {"temperature", "q = S_T sqrt(T) (seed paper's collapse)", {"temperature"}, false},
+      {"temperature_asymmetric", "q = S_T sqrt(T) (1 - alpha c)", {"temperature"}, true},
+      {"shear_rate_temperature",
+       "q = S gdot + S_T sqrt(T); S_T < 0 sends large grains down where the flow is slow but agitated",
+       {"shear_rate", "temperature"}, false},
+      {"kinematic", "q = S (gdot + kappa l_p dgdot/dz) (Jing et al. 2021; inverse near the bottom)", {"kinematic"},
+       false},
+      {"kinematic_asymmetric", "q = S (gdot + kappa l_p dgdot/dz) (1 - alpha c)", {"kinematic"}, true},
+  };
+  return rows;
 }
 
-const std::vector<SegregationLaw> law_table = {
-    {"shear_rate", "q = S gdot (Fan et al. 2014)", {S}, false, false,
-     [](const double* p, const LocalState& s) { return shear_rate_segregation(p[0], s.gdot); },
-     [](const double* p, Json& seg, Json&) { seg.push_back(term("shear_rate", {{"S", p[0]}})); }},
-    {"shear_rate_asymmetric", "q = S gdot (1 - alpha c) (van der Vaart 2015)", {S, alpha}, false, false,
-     [](const double* p, const LocalState& s) {
-       return shear_rate_segregation(p[0], s.gdot) * asymmetry_factor(p[1], s.c);
-     },
-     [](const double* p, Json& seg, Json& f) {
-       seg.push_back(term("shear_rate", {{"S", p[0]}}));
-       f["asymmetry"] = {{"alpha", p[1]}};
-     }},
-    {"temperature", "q = S_T sqrt(T) (seed paper's collapse)", {S_T}, true, false,
-     [](const double* p, const LocalState& s) { return temperature_segregation(p[0], s.T); },
-     [](const double* p, Json& seg, Json&) { seg.push_back(term("temperature", {{"S_T", p[0]}})); }},
-    {"temperature_asymmetric", "q = S_T sqrt(T) (1 - alpha c)", {S_T, alpha}, true, false,
-     [](const double* p, const LocalState& s) {
-       return temperature_segregation(p[0], s.T) * asymmetry_factor(p[1], s.c);
-     },
-     [](const double* p, Json& seg, Json& f) {
-       seg.push_back(term("temperature", {{"S_T", p[0]}}));
-       f["asymmetry"] = {{"alpha", p[1]}};
-     }},
-    {"shear_rate_temperature",
-     "q = S gdot + S_T sqrt(T); S_T < 0 sends large grains down where the flow is slow but agitated", {S, S_T_second},
-     true, false,
-     [](const double* p, const LocalState& s) {
-       return shear_rate_segregation(p[0], s.gdot) + temperature_segregation(p[1], s.T);
-     },
-     [](const double* p, Json& seg, Json&) {
-       seg.push_back(term("shear_rate", {{"S", p[0]}}));
-       seg.push_back(term("temperature", {{"S_T", p[1]}}));
-     }},
-    {"kinematic", "q = S (gdot + kappa l_p dgdot/dz) (Jing et al. 2021; inverse near the bottom)", {S, kappa},
-     false, true,
-     [](const double* p, const LocalState& s) {
-       return kinematic_segregation(p[0], p[1], s.gdot, s.dgdot_dz, s.head);
-     },
-     [](const double* p, Json& seg, Json&) { seg.push_back(term("kinematic", {{"S", p[0]}, {"kappa", p[1]}})); }},
-    {"kinematic_asymmetric", "q = S (gdot + kappa l_p dgdot/dz) (1 - alpha c)", {S, kappa, alpha}, false, true,
-     [](const double* p, const LocalState& s) {
-       return kinematic_segregation(p[0], p[1], s.gdot, s.dgdot_dz, s.head) * asymmetry_factor(p[2], s.c);
-     },
-     [](const double* p, Json& seg, Json& f) {
-       seg.push_back(term("kinematic", {{"S", p[0]}, {"kappa", p[1]}}));
-       f["asymmetry"] = {{"alpha", p[2]}};
-     }},
-};
+ParameterDomain fit_domain(const continuum::ParameterInfo& p) {
+  const Range& r = p.range;
+  if (r.lo == 0.0 && r.hi == 1.0) return ParameterDomain::unit_interval;
+  if (r.lo == 0.0 && std::isinf(r.hi)) return ParameterDomain::positive;
+  if (std::isinf(r.lo) && std::isinf(r.hi)) return ParameterDomain::any;
+  throw std::logic_error(std::string("parameter ") + p.name + ": no fit domain for the range " + r.describe());
+}
+
+void add_parameter(SegregationLaw& law, const continuum::ParameterInfo& p, bool neutral_start) {
+  law.parameters.push_back({p.name, p.unit, fit_domain(p), p.linear, &p, neutral_start});
+}
+
+void add_needs(continuum::FieldNeeds& to, const continuum::FieldNeeds& n) {
+  to.shear_rate |= n.shear_rate;
+  to.shear_rate_gradient |= n.shear_rate_gradient;
+  to.temperature |= n.temperature;
+  to.pressure |= n.pressure;
+  to.solid_fraction |= n.solid_fraction;
+}
+
+SegregationLaw resolve(const CandidateRow& row) {
+  SegregationLaw law{row.name, row.help, {}, row.asymmetry, {}, {}};
+  for (std::size_t t = 0; t < row.terms.size(); ++t) {
+    const auto& term = continuum::find_segregation_term(row.terms[t], std::string("candidate ") + row.name);
+    law.terms.push_back(&term);
+    add_needs(law.needs, term.needs);
+    for (const auto& p : term.parameters) add_parameter(law, p, t > 0 && fit_domain(p) == ParameterDomain::any);
+  }
+  if (row.asymmetry) add_parameter(law, continuum::asymmetry_parameter(), false);
+  return law;
+}
+
+std::vector<SegregationLaw> resolve_all() {
+  std::vector<SegregationLaw> laws;
+  for (const auto& row : candidate_rows()) laws.push_back(resolve(row));
+  return laws;
+}
+
+void check_count(const SegregationLaw& law, std::size_t count) {
+  if (count != law.parameters.size())
+    throw std::invalid_argument(std::string("law ") + law.name + ": " + std::to_string(count) +
+                                " parameter values for " + std::to_string(law.parameters.size()) + " parameters");
+}
 
 }  // namespace
 
-const std::vector<SegregationLaw>& segregation_laws() { return law_table; }
+double SegregationLaw::q(const double* values, const LocalState& s) const {
+  // The same sum, in the same order, as the continuum's closure_scales(); then the factor.
+  double sum = 0.0;
+  std::size_t offset = 0;
+  for (const auto* term : terms) {
+    sum += term->q(values + offset, s.kinematics);
+    offset += term->parameters.size();
+  }
+  return asymmetry ? sum * continuum::asymmetry_factor(values[offset], s.c) : sum;
+}
+
+continuum::ContinuumCase SegregationLaw::continuum_case(const continuum::ContinuumCase& base,
+                                                        const std::vector<double>& values) const {
+  check_count(*this, values.size());
+  continuum::ContinuumCase spec = base;
+  spec.segregation.clear();
+  std::size_t offset = 0;
+  for (const auto* term : terms) {
+    const auto first = values.begin() + static_cast<std::ptrdiff_t>(offset);
+    spec.segregation.push_back({term->name, {first, first + static_cast<std::ptrdiff_t>(term->parameters.size())}});
+    offset += term->parameters.size();
+  }
+  spec.factors.asymmetry_alpha = asymmetry ? values[offset] : 0.0;
+  return spec;
+}
+
+const std::vector<SegregationLaw>& segregation_laws() {
+  static const std::vector<SegregationLaw> laws = resolve_all();
+  return laws;
+}
 
 std::vector<std::string> segregation_law_names() {
   std::vector<std::string> names;
-  for (const auto& law : law_table) names.emplace_back(law.name);
+  for (const auto& law : segregation_laws()) names.emplace_back(law.name);
   return names;
 }
 
 const SegregationLaw& find_segregation_law(const std::string& name, const std::string& pointer) {
-  for (const auto& law : law_table)
-    if (name == law.name) return law;
-  const auto names = segregation_law_names();
-  const std::string hint = closest_name(name, names);
-  std::string known;
-  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-  throw InputError(pointer + ": unknown segregation law '" + name + "'" +
-                   (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; known: " + known);
+  return find_named(segregation_laws(), name, "segregation law", pointer);
 }
 
 std::string list_segregation_laws() {
   std::ostringstream out;
-  for (const auto& law : law_table) {
+  for (const auto& law : segregation_laws()) {
     out << law.name << ": " << law.help << "\n   parameters:";
     for (const auto& p : law.parameters) out << " " << p.name << " [" << p.unit << "]";
     out << "\n";
@@ -118,16 +136,21 @@ std::string list_segregation_laws() {
 
 std::vector<double> law_start(const SegregationLaw& law, double d_S, double R) {
   std::vector<double> b;
-  for (const auto& p : law.parameters) b.push_back(p.start(d_S, R));
+  for (const auto& p : law.parameters) b.push_back(p.neutral_start ? 0.0 : p.info->start(d_S, R));
   return b;
 }
 
 Json law_continuum_terms(const SegregationLaw& law, const std::vector<double>& values) {
-  if (values.size() != law.parameters.size())
-    throw std::invalid_argument(std::string("law ") + law.name + ": wrong number of parameter values");
+  const continuum::ContinuumCase spec = law.continuum_case(continuum::ContinuumCase{}, values);
   Json seg = Json::array();
+  for (std::size_t t = 0; t < spec.segregation.size(); ++t) {
+    Json term = {{"term", spec.segregation[t].name}};
+    for (std::size_t k = 0; k < law.terms[t]->parameters.size(); ++k)
+      term[law.terms[t]->parameters[k].name] = spec.segregation[t].parameters[k];
+    seg.push_back(term);
+  }
   Json factors = Json::object();
-  law.to_continuum(values.data(), seg, factors);
+  if (law.asymmetry) factors["asymmetry"] = {{"alpha", spec.factors.asymmetry_alpha}};
   return {{"segregation", seg}, {"factors", factors}};
 }
 
@@ -164,13 +187,13 @@ FitResult fit_local_segregation(const std::vector<SegregationSample>& samples, c
 std::vector<LocalLawFit> fit_local_laws(const std::vector<SegregationSample>& samples, double d_S, double R,
                                         const std::vector<std::string>& names) {
   bool have_T = false;
-  for (const auto& s : samples) have_T = have_T || s.state.T > 0;
+  for (const auto& s : samples) have_T = have_T || s.state.kinematics.T > 0;
   std::vector<LocalLawFit> out;
-  for (const auto& law : law_table) {
+  for (const auto& law : segregation_laws()) {
     if (!names.empty() && std::find(names.begin(), names.end(), law.name) == names.end()) continue;
     LocalLawFit entry;
     entry.law = law.name;
-    if (law.needs_temperature && !have_T) {
+    if (law.needs.temperature && !have_T) {
       entry.fit.model = law.help;
       entry.fit.reason = "no temperature in the data";
     } else {

@@ -1,50 +1,61 @@
 #pragma once
-// The candidate segregation-velocity laws the calibration compares, in ONE table: shear-rate and
-// temperature driven, each with and without the concentration asymmetry factor, their sum with a
-// temperature part of free sign (does the DEM send large grains to hotter or colder places?
-// MODELS.md leaves it to the data), and the kinematic (inverse, Jing et al. 2021) term with and
-// without the asymmetry factor. Each law knows its parameters,
-// their domains and defaults, its q(z, c), and how it is written as continuum case terms, so the
-// local regression, the global inverse fit and the closure file all speak of the same laws.
+// The candidate segregation-velocity laws the calibration compares. A candidate is a row
+// {name, continuum terms, asymmetry}: the sum of one or more segregation terms of the continuum's
+// term table (continuum/terms.cpp), optionally times the asymmetry factor 1 - alpha c. Its
+// parameters, their domains, units and start values and its q(z, c) all come from that table, so
+// a law fitted here is the law the continuum runs (docs/closures.md). The candidates: shear-rate
+// and temperature driven, each with and without the asymmetry factor; their sum with a temperature
+// part of free sign (does the DEM send large grains to hotter or colder places? the data decide);
+// and the kinematic (inverse, Jing et al. 2021) term with and without the asymmetry factor.
 //
 // Local regression: with the flux of large particles relative to the bulk F = q c (1 - c), the
 // species velocities relative to the bulk are omega_L = q (1 - c) and omega_S = -q c. Both are
 // fitted together, sample by sample (z, t), by least squares; laws are ranked by AIC.
 #include "calibration/least_squares.hpp"
 #include "common/json_input.hpp"
+#include "continuum/case.hpp"
+#include "continuum/terms.hpp"
 
 #include <string>
 #include <vector>
 
 namespace granseg::calibration {
 
-// The local state at one coarse-grained sample (z, t).
+// The local state at one coarse-grained sample (z, t): the concentration and what the
+// continuum's terms read at that height.
 struct LocalState {
-  double c = 0.0;         // large-particle concentration
-  double gdot = 0.0;      // shear rate
-  double dgdot_dz = 0.0;  // its gradient
-  double T = 0.0;         // granular temperature
-  double head = 0.0;      // pressure head l_p = p / (phi rho g)
+  double c = 0.0;                       // large-particle concentration
+  continuum::PointKinematics kinematics;  // gdot, dgdot/dz, T, p, phi, pressure head
 };
 
+// How a fit moves a parameter: through log (positive), logit (unit interval) or freely.
 enum class ParameterDomain { positive, unit_interval, any };
 
 struct LawParameter {
   const char* name;
   const char* unit;
   ParameterDomain domain;
-  double (*start)(double d_S, double R);  // published value or a neutral start
+  bool linear;                           // q is linear in it (continuum::ParameterInfo::linear)
+  const continuum::ParameterInfo* info;  // its row in the continuum's term table
+  bool neutral_start;                    // starts at 0 instead of the table's start
 };
 
+// A candidate resolved against the continuum's term table.
 struct SegregationLaw {
   const char* name;
   const char* help;
+  std::vector<const continuum::SegregationTermInfo*> terms;
+  bool asymmetry = false;  // last parameter: alpha of q *= 1 - alpha c
+  // Each term's parameters in order, then alpha. A free-sign parameter of a term after the first
+  // starts at 0 (neutral: the data decide its sign); the others at the table's start.
   std::vector<LawParameter> parameters;
-  bool needs_temperature;
-  bool needs_kinematic;  // gradient of gdot and the pressure head
-  double (*q)(const double* p, const LocalState& s);
-  // The law as continuum terms: fills the "segregation" array and the "factors" object.
-  void (*to_continuum)(const double* p, Json& segregation, Json& factors);
+  continuum::FieldNeeds needs;
+
+  // The velocity scale at one sample, by the continuum's own term functions.
+  double q(const double* values, const LocalState& s) const;
+  // `base` with this law's terms and asymmetry factor (other fields kept); std::invalid_argument
+  // on a wrong number of values.
+  continuum::ContinuumCase continuum_case(const continuum::ContinuumCase& base, const std::vector<double>& values) const;
 };
 
 const std::vector<SegregationLaw>& segregation_laws();
@@ -55,7 +66,7 @@ std::string list_segregation_laws();
 
 // The law's start values (published defaults) for a mixture.
 std::vector<double> law_start(const SegregationLaw& law, double d_S, double R);
-// {"segregation": [...], "factors": {...}} for a continuum block.
+// {"segregation": [...], "factors": {...}} for a continuum block (closure files, case files).
 Json law_continuum_terms(const SegregationLaw& law, const std::vector<double>& values);
 
 struct SegregationSample {

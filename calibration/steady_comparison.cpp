@@ -111,7 +111,7 @@ BandParameters band_parameters(const Json& closure, const PredictionLaw& law) {
       std::vector<double> up = values, down = values;
       up[slot] += h;
       down[slot] -= h;
-      out.perturbations.push_back({apply_law(law.spec, *seg, up), apply_law(law.spec, *seg, down), 2.0 * h});
+      out.perturbations.push_back({seg->continuum_case(law.spec, up), seg->continuum_case(law.spec, down), 2.0 * h});
       out.names.push_back(name);
       index.push_back(k);
       sd.push_back(std::isfinite(re) ? std::max(se, re) : se);

@@ -9,25 +9,6 @@
 
 namespace granseg {
 
-namespace {
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
-}  // namespace
-
 std::string format_number(double v, int precision) {
   std::ostringstream out;
   out.precision(precision);
@@ -55,19 +36,6 @@ std::string describe_value(const Json& value) {
   std::string text = value.dump();
   if (text.size() > 60) text = text.substr(0, 57) + "...";
   return text;
-}
-
-std::string closest_name(const std::string& name, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_distance = std::max<std::size_t>(2, name.size() / 3) + 1;
-  for (const auto& candidate : candidates) {
-    const std::size_t d = edit_distance(name, candidate);
-    if (d < best_distance) {
-      best_distance = d;
-      best = candidate;
-    }
-  }
-  return best;
 }
 
 JsonReader::JsonReader(const Json& source, std::string pointer, Json& resolved)
@@ -179,10 +147,7 @@ std::string JsonReader::choice(const std::string& key, const std::vector<std::st
   if (!value.is_string()) fail(key, "one of " + list, value);
   const std::string name = value.get<std::string>();
   if (std::find(choices.begin(), choices.end(), name) == choices.end()) {
-    const std::string hint = closest_name(name, choices);
-    throw InputError(pointer_of(key) + ": unknown name " + describe_value(value) +
-                     (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; expected one of " +
-                     list);
+    throw_unknown_name(pointer_of(key), "name", name, choices);
   }
   (*resolved_)[key] = name;
   return name;
@@ -263,9 +228,8 @@ void JsonReader::finish() const {
   std::vector<std::string> known(used_->begin(), used_->end());
   for (auto it = source_->begin(); it != source_->end(); ++it) {
     if (used_->count(it.key())) continue;
-    const std::string hint = closest_name(it.key(), known);
-    throw InputError(pointer_of(it.key()) + ": unknown key" +
-                     (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+    // The keys read so far are the hint's candidates, not a full list of the block's keys.
+    throw_unknown_name(pointer_of(it.key()), "key", it.key(), known, false);
   }
 }
 

@@ -4,6 +4,8 @@
 // so the fully resolved case can be written into every output. finish() rejects unknown keys
 // with a "did you mean" hint. Every error names the JSON pointer and the offending value, e.g.
 //   /continuum/diffusion/A: expected a number > 0, got -1
+#include "common/name_lookup.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <limits>
@@ -86,9 +88,6 @@ class JsonReader {
 
 // Reads a JSON file; a syntax error names the file, line and column.
 Json read_json_file(const std::string& path);
-
-// The closest candidate by edit distance, for "did you mean" hints (empty when none is close).
-std::string closest_name(const std::string& name, const std::vector<std::string>& candidates);
 
 // A number as messages print it: shortest form at `precision` significant digits.
 std::string format_number(double v, int precision = 12);

@@ -52,7 +52,16 @@ inline double pressure_weakening(double p, double p_ref, double beta) {
 inline double mixture_diameter(double d_S, double d_L, double c) { return c * d_L + (1.0 - c) * d_S; }
 inline double mixture_diameter_dc(double d_S, double d_L) { return d_L - d_S; }
 
-// Utter & Behringer 2004, Fan 2014: D = A gdot dbar^2.
+// Utter & Behringer 2004, Fan 2014: D = A gdot dbar^2, with A = 0.042 measured.
+inline constexpr double default_shear_diffusivity = 0.042;
+
+// dbar^m for the diffusion laws' exponent m (2: shear rate, 1: temperature).
+// Templated for the steady solver's dual numbers.
+template <class T>
+T dbar_power(const T& dbar, int exponent) {
+  return exponent == 2 ? dbar * dbar : dbar;
+}
+
 inline double shear_rate_diffusion(double A, double gdot, double dbar) { return A * gdot * dbar * dbar; }
 inline double shear_rate_diffusion_ddbar(double A, double gdot, double dbar) { return 2.0 * A * gdot * dbar; }
 

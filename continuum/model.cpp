@@ -255,7 +255,7 @@ void DiscreteModel::parameter_rhs(const double* c, const std::vector<ClosureDeri
     double q, dq_dc, D, dD_dc;
     face_closures(f, face_c, q, dq_dc, D, dD_dc);
     const double d = dbar(face_c);
-    const double dbar_power = m_ == 2 ? d * d : d;
+    const double d_m = dbar_power(d, m_);
     // face_coefficients differentiates a and b along whatever (dq, dD) describe, linearly in
     // them: the partials in q and in D, once per face, serve every parameter.
     const FaceCoefficients along_q = face_coefficients(q, 1.0, D, 0.0, spacing_[f]);
@@ -265,7 +265,7 @@ void DiscreteModel::parameter_rhs(const double* c, const std::vector<ClosureDeri
       const ClosureDerivative& x = derivatives[k];
       // q = q0 (1 - alpha c), D = K dbar^m: their derivatives in x at this face concentration.
       const double dq = x.dq0[f] * asymmetry_factor(alpha_, face_c) - q0_[f] * face_c * x.dalpha;
-      const double dD = x.dK[f] * dbar_power;
+      const double dD = x.dK[f] * d_m;
       const double da = along_q.da * dq + along_D.da * dD, db = along_q.db * dq + along_D.db * dD;
       const double dJ = da * left - db * right;
       out[k * n + f] -= dJ / grid_.widths[f];

@@ -139,7 +139,7 @@ std::vector<double> relative_logits(const ContinuumCase& spec, const Grid& grid)
       z.push_back(mid + node * half);
     }
     const ClosureScales scales = closure_scales(spec, z);
-    const double dm = scales.dbar_exponent == 2 ? d * d : d;
+    const double dm = dbar_power(d, scales.dbar_exponent);
     for (std::size_t i = start; i < end; ++i) {
       const std::size_t k = 3 * (i - start);
       const double half = 0.5 * (grid.centres[i + 1] - grid.centres[i]);
@@ -212,7 +212,7 @@ ShootingPlan shooting_plan(const ContinuumCase& spec, const Grid& grid) {
   ShootingPlan plan;
   plan.substeps.assign(n - 1, 1);
   const ClosureScales ends = closure_scales(spec, grid.centres);
-  const double dm = ends.dbar_exponent == 2 ? d_low * d_low : d_low;
+  const double dm = dbar_power(d_low, ends.dbar_exponent);
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const double K = std::min(ends.K[i], ends.K[i + 1]) * dm;
     const double q = std::max(std::fabs(ends.q0[i]), std::fabs(ends.q0[i + 1]));
@@ -237,7 +237,7 @@ void shoot_logits(const ContinuumCase& spec, const Grid& grid, const ShootingPla
   const auto rate = [&](std::size_t node, const T& v) {
     const T c = logistic_of(v);
     const T d = spec.d_mean ? T(*spec.d_mean) : c * spec.d_L() + (1.0 - c) * spec.d_S;
-    const T r = ratio_of(q0(node) * (1.0 - alpha * c), K(node) * (m == 2 ? d * d : d));
+    const T r = ratio_of(q0(node) * (1.0 - alpha * c), K(node) * dbar_power(d, m));
     return clamp_value(r, 1e300);
   };
   u.resize(n);
@@ -380,7 +380,7 @@ std::vector<SteadyDual> dual_relative_logits(const ContinuumCase& spec, const Gr
   }
   const DualScales scales = dual_scales(spec, perturbations, z);
   const double d = dbar_of(spec, 0.0);
-  const double dm = scales.dbar_exponent == 2 ? d * d : d;
+  const double dm = dbar_power(d, scales.dbar_exponent);
   std::vector<SteadyDual> u(n);
   u[0] = SteadyDual(s);
   u[0].d[0] = 1.0;

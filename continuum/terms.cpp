@@ -1,6 +1,7 @@
 #include "continuum/terms.hpp"
 
 #include "common/errors.hpp"
+#include "common/name_lookup.hpp"
 
 #include <sstream>
 
@@ -9,8 +10,11 @@ namespace granseg::continuum {
 namespace {
 
 double shear_default_S(double d_S, double R) { return default_shear_segregation(d_S, R); }
+// A fit of S_T starts from the number of the published S at d_S = 1, since sqrt(T) ~ gdot d_S.
+double temperature_start_S_T(double, double R) { return default_shear_segregation(1.0, R); }
 double jing_default_kappa(double, double R) { return jing_f_k(R) / jing_f_g(R); }
-double default_A(double, double) { return 0.042; }
+double default_A(double, double) { return default_shear_diffusivity; }
+double asymmetry_start_alpha(double, double) { return 0.2; }
 
 FieldNeeds needs_shear() { return {true, false, false, false, false}; }
 FieldNeeds needs_temperature() { return {false, false, true, false, false}; }
@@ -21,18 +25,19 @@ FieldNeeds needs_kinematic() { return {true, true, false, true, true}; }
 const std::vector<SegregationTermInfo>& segregation_terms() {
   static const std::vector<SegregationTermInfo> table = {
       {"shear_rate", "q = S gdot (Fan et al. 2014, Schlick et al. 2015)",
-       {{"S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S}},
+       {{"S", "d_S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S}},
        needs_shear(),
        [](const double* p, const PointKinematics& k) { return shear_rate_segregation(p[0], k.gdot); }},
       {"temperature", "q = S_T sqrt(T) (seed paper: omega collapses with sqrt(T))",
-       {{"S_T", "velocity per sqrt(T); either sign", Range::any(), nullptr}},
+       {{"S_T", "1", "velocity per sqrt(T); either sign", Range::any(), nullptr, temperature_start_S_T}},
        needs_temperature(),
        [](const double* p, const PointKinematics& k) { return temperature_segregation(p[0], k.T); }},
       {"kinematic",
        "q = S gdot [1 + kappa l_p dln(gdot)/dz], l_p = p/(phi rho g) (Jing et al. 2021); pushes large "
        "particles down where l_p > lambda/kappa",
-       {{"S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S},
-        {"kappa", "kinematic over gravity factor, default f_k(R)/f_g(R)", Range::non_negative(), jing_default_kappa}},
+       {{"S", "d_S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S},
+        {"kappa", "1", "kinematic over gravity factor, default f_k(R)/f_g(R)", Range::non_negative(),
+         jing_default_kappa}},
        needs_kinematic(),
        [](const double* p, const PointKinematics& k) {
          return kinematic_segregation(p[0], p[1], k.gdot, k.dgdot_dz, k.head);
@@ -44,12 +49,12 @@ const std::vector<SegregationTermInfo>& segregation_terms() {
 const std::vector<DiffusionTermInfo>& diffusion_terms() {
   static const std::vector<DiffusionTermInfo> table = {
       {"shear_rate", "D = A gdot dbar^2 (Utter & Behringer 2004, Fan et al. 2014)",
-       {{"A", "dimensionless diffusivity", Range::positive(), default_A}},
+       {{"A", "1", "dimensionless diffusivity", Range::positive(), default_A}},
        needs_shear(),
        [](const double* p, const PointKinematics& k) { return p[0] * k.gdot; },
        2},
       {"temperature", "D = B dbar sqrt(T) (kinetic-theory scaling, Artoni et al. 2021)",
-       {{"B", "dimensionless diffusivity", Range::positive(), nullptr}},
+       {{"B", "1", "dimensionless diffusivity", Range::positive(), nullptr}},
        needs_temperature(),
        [](const double* p, const PointKinematics& k) { return p[0] * std::sqrt(k.T); },
        1},
@@ -57,22 +62,13 @@ const std::vector<DiffusionTermInfo>& diffusion_terms() {
   return table;
 }
 
-namespace {
-
-template <class Info>
-const Info& find_term(const std::vector<Info>& table, const std::string& family, const std::string& name,
-                      const std::string& pointer) {
-  std::vector<std::string> names;
-  for (const auto& info : table) {
-    if (name == info.name) return info;
-    names.push_back(info.name);
-  }
-  std::string known;
-  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-  const std::string hint = closest_name(name, names);
-  throw InputError(pointer + ": unknown " + family + " term '" + name + "'" +
-                   (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; known: " + known);
+const ParameterInfo& asymmetry_parameter() {
+  static const ParameterInfo alpha{"alpha", "1", "asymmetry: q *= 1 - alpha c", Range::closed(0.0, 1.0), nullptr,
+                                   asymmetry_start_alpha};
+  return alpha;
 }
+
+namespace {
 
 template <class Info>
 void list_family(std::ostringstream& out, const char* title, const std::vector<Info>& table) {
@@ -94,11 +90,11 @@ void list_family(std::ostringstream& out, const char* title, const std::vector<I
 }  // namespace
 
 const SegregationTermInfo& find_segregation_term(const std::string& name, const std::string& pointer) {
-  return find_term(segregation_terms(), "segregation", name, pointer);
+  return find_named(segregation_terms(), name, "segregation term", pointer);
 }
 
 const DiffusionTermInfo& find_diffusion_term(const std::string& name, const std::string& pointer) {
-  return find_term(diffusion_terms(), "diffusion", name, pointer);
+  return find_named(diffusion_terms(), name, "diffusion term", pointer);
 }
 
 std::string list_terms() {

@@ -25,12 +25,23 @@ struct FieldNeeds {
   bool solid_fraction = false;
 };
 
+// One parameter of a term or factor. The case file reads it with `range` and `default_value`;
+// calibration fits it in the domain that `range` implies (positive, unit interval or free) from
+// `fit_start`, and reports it in `unit`.
 struct ParameterInfo {
   const char* name;
+  const char* unit;
   const char* help;
   Range range;
-  // Default from the mixture (d_S, R); nullptr means the parameter is required.
+  // Default from the mixture (d_S, R); nullptr means the parameter is required in a case file.
   double (*default_value)(double d_S, double R);
+  // Where a fit starts; nullptr means default_value.
+  double (*fit_start)(double d_S, double R) = nullptr;
+  // q or D is linear in this parameter at fixed others: central differences of the closure (the
+  // sensitivities and the band) are then exact to round-off, else second order in the step.
+  bool linear = true;
+
+  double start(double d_S, double R) const { return fit_start ? fit_start(d_S, R) : default_value(d_S, R); }
 };
 
 struct SegregationTermInfo {
@@ -52,6 +63,8 @@ struct DiffusionTermInfo {
 
 const std::vector<SegregationTermInfo>& segregation_terms();
 const std::vector<DiffusionTermInfo>& diffusion_terms();
+// The parameter of the asymmetry factor q *= 1 - alpha c (/continuum/factors/asymmetry/alpha).
+const ParameterInfo& asymmetry_parameter();
 
 // InputError "<pointer>: unknown segregation term 'x' (did you mean 'y'?); known: ..."
 const SegregationTermInfo& find_segregation_term(const std::string& name, const std::string& pointer);

@@ -25,12 +25,7 @@ std::vector<std::string> cg_kernel_names() {
 const CgKernel& find_cg_kernel(const std::string& name, const std::string& pointer) {
   for (const auto& kernel : cg_kernel_table())
     if (name == kernel.name) return kernel;
-  const auto names = cg_kernel_names();
-  const std::string hint = closest_name(name, names);
-  std::string list;
-  for (const auto& known : names) list += (list.empty() ? "" : ", ") + known;
-  throw InputError(pointer + ": unknown coarse-graining kernel \"" + name + "\"" +
-                   (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; expected one of " + list);
+  throw_unknown_name(pointer, "coarse-graining kernel", name, cg_kernel_names());
 }
 
 }  // namespace granseg::dem

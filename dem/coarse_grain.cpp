@@ -46,12 +46,7 @@ std::vector<std::string> cg_field_names() {
 CgField find_cg_field(const std::string& name, const std::string& pointer) {
   for (const auto& info : cg_field_table())
     if (name == info.name) return info.field;
-  const auto names = cg_field_names();
-  const std::string hint = closest_name(name, names);
-  std::string list;
-  for (const auto& known : names) list += (list.empty() ? "" : ", ") + known;
-  throw InputError(pointer + ": unknown field \"" + name + "\"" +
-                   (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; expected one of " + list);
+  throw_unknown_name(pointer, "field", name, cg_field_names());
 }
 
 CgFieldSet all_cg_fields() { return CgFieldSet{}.set(); }

@@ -45,7 +45,7 @@ ObservedProfiles synthetic_data(const SegregationLaw& law, const std::vector<dou
   for (std::size_t k = 0; k < records; ++k) data.times.push_back(400.0 * static_cast<double>(k) / (records - 1));
   data.c.assign(records * 25, 0.0);
   for (std::size_t b = 0; b < 25; ++b) data.c[b] = 0.5 + 0.05 * std::sin(data.z[b]);
-  const auto clean = predict_observed(apply_law(base_case(), law, truth), data, records - 1);
+  const auto clean = predict_observed(law.continuum_case(base_case(), truth), data, records - 1);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, noise_level);
   for (std::size_t i = 25; i < data.c.size(); ++i) data.c[i] = std::clamp(clean[i] + noise(rng), 0.0, 1.0);
@@ -91,7 +91,7 @@ TEST(InverseFit, AicPrefersTheTrueLawAndHeldOutSkillBeatsPersistence) {
   const InverseFit shear = fit_inverse(base_case(), data, shear_law, settings);
   ASSERT_TRUE(kin.fit.identifiable) << kin.fit.reason;
   EXPECT_LT(kin.fit.aic, shear.fit.aic - 10.0);
-  const auto predicted = predict_observed(apply_law(base_case(), truth_law, kin.values), data, data.records() - 1);
+  const auto predicted = predict_observed(truth_law.continuum_case(base_case(), kin.values), data, data.records() - 1);
   const HeldOutScore score = score_held_out(data, predicted, 11, 25.0);
   EXPECT_GT(score.skill, 0.0);
   EXPECT_LT(score.rms_model, 0.0075);  // about the noise

@@ -139,7 +139,7 @@ TEST(RealisationErrors, AgreeWithTheFitsErrorWhenRealisationsDifferByWhiteNoise)
   for (std::size_t k = 0; k < records; ++k) start.times.push_back(40.0 * static_cast<double>(k));
   start.c.assign(records * bins, 0.0);
   for (std::size_t i = 0; i < bins; ++i) start.c[i] = 0.5 + 0.05 * std::sin(start.z[i]);
-  const std::vector<double> clean = predict_observed(apply_law(base, law, {0.1}), start, records - 1);
+  const std::vector<double> clean = predict_observed(law.continuum_case(base, {0.1}), start, records - 1);
 
   const std::size_t members = 8;
   BedData bed;
@@ -165,7 +165,7 @@ TEST(RealisationErrors, AgreeWithTheFitsErrorWhenRealisationsDifferByWhiteNoise)
   fit_settings.start = std::vector<double>{0.05};
   const InverseFit mean_fit = fit_inverse(base, ObservedProfiles{bed.times, bed.z, bed.c}, law, fit_settings);
   ASSERT_TRUE(mean_fit.fit.identifiable) << mean_fit.fit.reason;
-  cal.candidates.push_back({"shear_rate", mean_fit.fit, apply_law(base, law, mean_fit.values), mean_fit.values, ""});
+  cal.candidates.push_back({"shear_rate", mean_fit.fit, law.continuum_case(base, mean_fit.values), mean_fit.values, ""});
   add_realisation_errors(base, bed, settings, cal);
 
   const FittedParameter& S = cal.candidates.front().fit.parameters.front();

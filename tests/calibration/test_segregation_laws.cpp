@@ -21,10 +21,10 @@ std::vector<SegregationSample> synthetic_samples(const SegregationLaw& law, cons
     const double z = 25.0 * (static_cast<double>(k % 50) + 0.5) / 50.0;
     SegregationSample s;
     s.state.c = 0.1 + 0.8 * static_cast<double>((k * 7) % 23) / 22.0;
-    s.state.gdot = 0.5 * std::exp(-z / 3.0) + 1e-3;
-    s.state.dgdot_dz = -0.5 / 3.0 * std::exp(-z / 3.0);
-    s.state.head = (10.0 + 1.1 * (25.0 - z)) / (0.6 * 6.0 / M_PI);
-    s.state.T = 0.2 * std::pow(s.state.gdot, 1.6);
+    s.state.kinematics.gdot = 0.5 * std::exp(-z / 3.0) + 1e-3;
+    s.state.kinematics.dgdot_dz = -0.5 / 3.0 * std::exp(-z / 3.0);
+    s.state.kinematics.head = (10.0 + 1.1 * (25.0 - z)) / (0.6 * 6.0 / M_PI);
+    s.state.kinematics.T = 0.2 * std::pow(s.state.kinematics.gdot, 1.6);
     const double q = law.q(truth.data(), s.state);
     s.omega_L = q * (1.0 - s.state.c) + noise(rng);
     s.omega_S = -q * s.state.c + noise(rng);
@@ -104,7 +104,7 @@ TEST(LocalRegression, TwoTermLawRecoversANegativeTemperaturePart) {
 TEST(LocalRegression, NoShearMeansNoShearRateLaw) {
   const auto& law = find_segregation_law("shear_rate", "/");
   auto samples = synthetic_samples(law, {0.1}, 1e-3, 200, 3);
-  for (auto& s : samples) s.state.gdot = 0.0;
+  for (auto& s : samples) s.state.kinematics.gdot = 0.0;
   const FitResult fit = fit_local_segregation(samples, law, 1.0, 1.5);
   EXPECT_FALSE(fit.identifiable);
   EXPECT_NE(fit.reason.find("flat residual"), std::string::npos) << fit.reason;
@@ -119,7 +119,7 @@ TEST(LocalRegression, NoSegregationGivesAScaleConsistentWithZero) {
 TEST(LocalRegression, TemperatureLawsAreSkippedWithoutTemperature) {
   const auto& law = find_segregation_law("shear_rate", "/");
   auto samples = synthetic_samples(law, {0.1}, 1e-3, 200, 4);
-  for (auto& s : samples) s.state.T = 0.0;
+  for (auto& s : samples) s.state.kinematics.T = 0.0;
   const auto fits = fit_local_laws(samples, 1.0, 1.5, {"temperature", "shear_rate"});
   ASSERT_EQ(fits.size(), 2u);  // the two laws asked for, in the table's order
   EXPECT_EQ(fits[0].law, "shear_rate");

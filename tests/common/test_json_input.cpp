@@ -60,7 +60,7 @@ TEST(JsonReader, UnknownKeySuggestsClosestName) {
   r.number("gamma0");
   r.number("length", 3.0);
   const std::string msg = input_error_of([&] { r.finish(); });
-  EXPECT_EQ(msg, "/k/lenght: unknown key (did you mean 'length'?)");
+  EXPECT_EQ(msg, "/k/lenght: unknown key 'lenght' (did you mean 'length'?)");
 }
 
 TEST(JsonReader, ChoiceListsAlternatives) {
@@ -101,7 +101,7 @@ TEST(CaseDocument, ChecksSchemaAndTopLevelKeys) {
                 .find("/schema"),
             std::string::npos);
   EXPECT_NE(input_error_of([] { CaseDocument::from_json(Json::parse(R"({"schema": 1, "contnuum": {}})"), "x.json"); })
-                .find("/contnuum: unknown key (did you mean 'continuum'?)"),
+                .find("/contnuum: unknown key 'contnuum' (did you mean 'continuum'?)"),
             std::string::npos);
   EXPECT_NE(input_error_of([] { CaseDocument::from_json(Json::parse(R"({"schema": 1, "dem": 3})"), "x.json"); })
                 .find("/dem: expected an object"),

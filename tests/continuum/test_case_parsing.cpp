@@ -91,7 +91,7 @@ const BadInput bad_inputs[] = {
     {"UnknownTopKey", R"([{"op":"add","path":"/continuum/c_maen","value":3}])", "/continuum/c_maen", "did you mean 'c_mean'"},
     {"UnknownDeepKey", R"([{"op":"add","path":"/continuum/kinematics/shear_rate/gama0","value":3}])",
      "/continuum/kinematics/shear_rate/gama0", "did you mean 'gamma0'"},
-    {"UnknownTermKey", R"([{"op":"add","path":"/continuum/segregation/0/s","value":3}])", "/continuum/segregation/0/s", "unknown key (did you mean 'S'?)"},
+    {"UnknownTermKey", R"([{"op":"add","path":"/continuum/segregation/0/s","value":3}])", "/continuum/segregation/0/s", "unknown key 's' (did you mean 'S'?)"},
     {"UnknownTerm", R"([{"op":"replace","path":"/continuum/segregation/0/term","value":"sheer_rate"}])",
      "/continuum/segregation/0/term", "did you mean 'shear_rate'"},
     {"UnknownDiffusion", R"([{"op":"replace","path":"/continuum/diffusion/term","value":"temperatur"}])",
