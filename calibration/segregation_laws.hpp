@@ -2,7 +2,7 @@
 // The candidate segregation-velocity laws the calibration compares, in ONE table: shear-rate and
 // temperature driven, each with and without the concentration asymmetry factor, their sum with a
 // temperature part of free sign (does the DEM send large grains to hotter or colder places?
-// MODELS.md leaves it to the data), and the kinematic (inverse, Jing et al. 2021) term with and
+// docs/closures.md leaves it to the data), and the kinematic (inverse, Jing et al. 2021) term with and
 // without the asymmetry factor. Each law knows its parameters,
 // their domains and defaults, its q(z, c), and how it is written as continuum case terms, so the
 // local regression, the global inverse fit and the closure file all speak of the same laws.

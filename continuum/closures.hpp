@@ -1,7 +1,7 @@
 #pragma once
 // The closure physics as pure inline functions: segregation velocity scales q(z, c), diffusion
 // D(z, c), the mixture diameter and the optional factors, each with its derivative in c where it
-// depends on c (for the analytic Jacobian). Formulas and published values: shared/MODELS.md.
+// depends on c (for the analytic Jacobian). Formulas and published values: docs/closures.md.
 #include <cmath>
 
 namespace granseg::continuum {

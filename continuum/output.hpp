@@ -1,5 +1,5 @@
 #pragma once
-// The HDF5 file of one continuum run (shared/STYLE.md layout):
+// The HDF5 file of one continuum run (docs/formats.md, section 4):
 //   /observables/profiles/z                     cell centres [N]
 //   /observables/profiles/c/{time [T], value [T][N]}
 //   /observables/scalars/{SI,COM_L,COM_S}/{time, value}

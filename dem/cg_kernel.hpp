@@ -10,7 +10,7 @@
 
 namespace granseg::dem {
 
-// Lucy (1977) in 1D: phi(s) = 5/(4w) (1 - 6r^2 + 8r^3 - 3r^4), r = |s|/w < 1 (MODELS.md).
+// Lucy (1977) in 1D: phi(s) = 5/(4w) (1 - 6r^2 + 8r^3 - 3r^4), r = |s|/w < 1 (docs/dem.md, section 5).
 inline double lucy_density(double s, double w) {
   const double r = std::abs(s) / w;
   if (r >= 1.0) return 0.0;

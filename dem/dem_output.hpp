@@ -1,5 +1,5 @@
 #pragma once
-// The HDF5 file of a DEM run (shared/STYLE.md layout) and its readers.
+// The HDF5 file of a DEM run (layout: docs/formats.md, section 3) and its readers.
 //   /h5md, /provenance/json, /parameters/{case,case_hash,seed}       (write_output_stamp)
 //   /particles/flowing/{position,velocity,angular_velocity}/{step,time,value[T][N][3]}
 //   /particles/flowing/{species,id}/{step,time,value[T][N]}          (int64; species 0 small, 1 large)

@@ -1,6 +1,6 @@
 #pragma once
 // The physics of a DEM scene, read from the case file's `dem` block. Every value defaults to the
-// seed paper's set-up (shared/MODELS.md section 5). Dimensionless units: d_S = 1, m(d=1) = 1
+// seed paper's set-up (docs/dem.md, section 1). Dimensionless units: d_S = 1, m(d=1) = 1
 // (rho = 6/pi), g = 1, time sqrt(d_S/g).
 //
 // Keys read here (the observables/output keys of the same block are read by their owners, and

@@ -8,7 +8,7 @@ Writes <prefix>_map.png, <prefix>_si.png and <prefix>_profile.png next to OUT.h5
 datasets of the continuum layout or holds non-finite values ends the script with one message on
 stderr and exit status 2, and no PNG is written.
 
-Layout read (shared/STYLE.md):
+Layout read (docs/formats.md, section 4):
   /observables/profiles/z                 cell centres [N]
   /observables/profiles/c/time            output times [T]
   /observables/profiles/c/value           c [T][N]

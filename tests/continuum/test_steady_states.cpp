@@ -1,4 +1,4 @@
-// Exact steady states (shared/MODELS.md section 3): the logistic for constant q/D, reached by the
+// Exact steady states (docs/model.md, section 5): the logistic for constant q/D, reached by the
 // steady solver directly and by the transient solver; the implicit solution with dbar(c).
 #include "case_helpers.hpp"
 #include "continuum/solver.hpp"
