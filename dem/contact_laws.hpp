@@ -11,12 +11,13 @@
 
 namespace granseg::dem {
 
-// Normal slot "hooke": the elastic part of the normal force, per unit effective mass.
+// Normal law "hooke" (the only one): the elastic part of the normal force, per unit effective mass.
 inline double normal_hooke(double kappa, double delta) { return kappa * delta; }
 
-// Damping slot "viscoelastic": dashpot along the normal, per unit effective mass; vn = v_rel . n
-// (negative while approaching). Not clamped: the force may turn slightly tensile just before
-// separation, which is what makes e_n = exp(-gamma t_c / 2) and the duration exactly t_c.
+// Damping law "viscoelastic" (the only one): dashpot along the normal, per unit effective mass;
+// vn = v_rel . n (negative while approaching). Not clamped: the force may turn slightly tensile
+// just before separation, which is what makes e_n = exp(-gamma t_c / 2) and the duration exactly
+// t_c.
 inline double damping_viscoelastic(double gamma, double vn) { return -gamma * vn; }
 
 // Relative velocity of the contact point of body i with respect to body j, for spheres of radii

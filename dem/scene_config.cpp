@@ -25,12 +25,13 @@ StartPattern parse_start(const std::string& name) {
 }
 
 void read_contact(const JsonReader& r, ContactConfig& c) {
-  c.normal = r.string("normal", c.normal);
-  c.damping = r.string("damping", c.damping);
+  // Read (and so resolved into the stored case) but fixed: there is one normal and one damping law.
+  require_fixed_contact_law("normal", normal_law_name, r.string("normal", normal_law_name),
+                            r.pointer_of("normal"));
+  require_fixed_contact_law("damping", damping_law_name, r.string("damping", damping_law_name),
+                            r.pointer_of("damping"));
   c.tangential = r.string("tangential", c.tangential);
-  find_contact_sub_model(ContactSlot::normal, c.normal, r.pointer_of("normal"));
-  find_contact_sub_model(ContactSlot::damping, c.damping, r.pointer_of("damping"));
-  find_contact_sub_model(ContactSlot::tangential, c.tangential, r.pointer_of("tangential"));
+  find_tangential_sub_model(c.tangential, r.pointer_of("tangential"));
   c.stiffness = r.number("stiffness", c.stiffness, Range::positive());
   c.restitution = r.number("restitution", c.restitution, Range::open_closed(0.0, 1.0));
   c.stiffness_ratio = r.number("stiffness_ratio", c.stiffness_ratio, Range::positive());

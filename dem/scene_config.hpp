@@ -11,7 +11,8 @@
 //   "walls":    {"velocity": 2, "sphere_diameter": 1, "wall_friction": 0.3,
 //                "lattice_spacing": 20/9, "row_spacing": 10.25/18   (targets, see WallConfig)
 //                or "per_row": 9, "rows": 19                       (explicit counts)}
-//   "contact":  {"normal": "hooke", "damping": "viscoelastic", "tangential": "linear_history",
+//   "contact":  {"normal": "hooke", "damping": "viscoelastic" (one value each), "tangential":
+//                "linear_history" | "frictionless",
 //                "stiffness": 1e5  (k_n^SS / (P d_S)), "restitution": 0.7,
 //                "stiffness_ratio": 2/7 (k_t/k_n), "tangential_damping_ratio": 0.5 (gamma_t/gamma_n),
 //                "friction": 0.5, "dt_fraction": 0.01 (dt / t_c), "skin": 0.1}
@@ -61,8 +62,6 @@ struct WallConfig {
 };
 
 struct ContactConfig {
-  std::string normal = "hooke";
-  std::string damping = "viscoelastic";
   std::string tangential = "linear_history";
   double stiffness = 1e5;           // k_n^SS / (P d_S), P = bottom pressure (load + weight) / area
   double restitution = 0.7;         // e_n, for every pair type and the side walls

@@ -18,11 +18,7 @@ constexpr int rebuilds_per_sort = 20;
 
 ContactModel resolve_model(const ContactConfig& c) {
   ContactModel m;
-  m.normal = static_cast<NormalModel>(find_contact_sub_model(ContactSlot::normal, c.normal, "/dem/contact/normal").code);
-  m.damping =
-      static_cast<DampingModel>(find_contact_sub_model(ContactSlot::damping, c.damping, "/dem/contact/damping").code);
-  m.tangential = static_cast<TangentialModel>(
-      find_contact_sub_model(ContactSlot::tangential, c.tangential, "/dem/contact/tangential").code);
+  m.tangential = find_tangential_sub_model(c.tangential, "/dem/contact/tangential").model;
   return m;
 }
 

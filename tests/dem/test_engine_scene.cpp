@@ -329,6 +329,24 @@ void expect_input_error(const Json& dem, const std::string& pointer) {
   }
 }
 
+// The normal and damping keys have one value each: a case naming another is refused with the
+// key and the one law, and the defaults still appear in the resolved case (stored outputs keep
+// reading as before).
+TEST(EngineScene, NormalAndDampingLawsAreFixed) {
+  expect_input_error({{"contact", {{"normal", "hertz"}}}},
+                     "/dem/contact/normal: granseg has one normal law, \"hooke\", got \"hertz\"");
+  expect_input_error({{"contact", {{"damping", "none"}}}},
+                     "/dem/contact/damping: granseg has one damping law");
+  Json resolved;
+  const Json dem = {{"contact", {{"normal", "hooke"}, {"damping", "viscoelastic"}}}};
+  const JsonReader reader(dem, "/dem", resolved);
+  parse_scene_config(reader);
+  reader.finish();
+  EXPECT_EQ(resolved["contact"]["normal"], "hooke");
+  EXPECT_EQ(resolved["contact"]["damping"], "viscoelastic");
+  EXPECT_EQ(resolved["contact"]["tangential"], "linear_history");
+}
+
 TEST(EngineScene, BadSceneInputsNameTheirKey) {
   expect_input_error({{"mixture", {{"size_ratio", 0.8}}}}, "/dem/mixture/size_ratio");
   expect_input_error({{"contact", {{"restitution", 0.0}}}}, "/dem/contact/restitution");
