@@ -22,6 +22,7 @@
 #include "calibration/closure_file.hpp"
 #include "calibration/closure_predictions.hpp"
 #include "calibration/comparison.hpp"
+#include "calibration/comparison_output.hpp"
 #include "calibration/dem_profiles.hpp"
 #include "calibration/dem_steady_state.hpp"
 #include "calibration/steady_comparison.hpp"

@@ -13,6 +13,7 @@
 #include "calibration/bed_ensemble.hpp"
 #include "calibration/closure_file.hpp"
 #include "calibration/closure_predictions.hpp"
+#include "calibration/comparison_output.hpp"
 #include "calibration/dem_steady_state.hpp"
 #include "calibration/steady_comparison.hpp"
 #include "common/atomic_output.hpp"

@@ -2,6 +2,7 @@
 
 #include "calibration/closure_file.hpp"
 #include "calibration/inverse_fit.hpp"
+#include "calibration/jackknife.hpp"
 #include "calibration/segregation_laws.hpp"
 #include "common/errors.hpp"
 #include "continuum/model.hpp"

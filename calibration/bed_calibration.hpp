@@ -7,7 +7,7 @@
 // (inverse_fit.hpp, the laws of segregation_laws.hpp). The preferred law has the smallest AIC
 // among the identifiable inverse fits. This is what `granseg run` and `granseg calibrate` on a
 // granseg HDF5 file share; closure_json() turns it into the closure file.
-#include "calibration/comparison.hpp"
+#include "calibration/prediction.hpp"
 #include "calibration/dem_profiles.hpp"
 #include "calibration/inverse_fit.hpp"
 #include "calibration/kinematics_fit.hpp"

@@ -13,7 +13,7 @@
 //    coordinates): the other members' bed edges differ by a fraction of a bin, so their rows are
 //    interpolated (interpolate_clamped) onto it. z_offset and H are the first member's too;
 //  - member_c keeps every member's own C_L on that grid, for the scatter of the comparison's scores
-//    over realisations (add_realisation_spread, calibration/comparison.hpp);
+//    over realisations (add_realisation_spread, calibration/realisation_spread.hpp);
 //  - the diffusion comes from the members' displacement sums added before D is formed (the same
 //    var(dz) fit as one file, on all displacements), so it is the profile one longer run would
 //    give, not an average of noisy per-run fits. The DEM fits its displacement bins to each run's

@@ -17,7 +17,7 @@
 // wall speed U other than the DEM's (when the closure records it), or for a bed height more
 // than 10 % off the DEM's.
 #include "calibration/bed_calibration.hpp"
-#include "calibration/comparison.hpp"
+#include "calibration/prediction.hpp"
 #include "calibration/dem_profiles.hpp"
 #include "common/json_input.hpp"
 

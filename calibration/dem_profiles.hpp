@@ -59,7 +59,7 @@ struct BedData {
   std::vector<std::uint64_t> seeds;
   // Each realisation's own C_L [times][z] on this z grid, in the order of `seeds` (empty for one
   // file): the comparison's scores get their scatter over realisations from them (jackknife,
-  // add_realisation_spread in calibration/comparison.hpp).
+  // add_realisation_spread in calibration/realisation_spread.hpp).
   std::vector<std::vector<double>> member_c;
   std::size_t records() const { return times.size(); }
   std::size_t bins() const { return z.size(); }

@@ -1,5 +1,6 @@
-// The held-out scores' noise-robust pieces (calibration/comparison.hpp) and the fit-window rule of
-// the diffusion measured from a DEM file's displacement sums (calibration/dem_profiles.hpp):
+// The held-out scores' noise-robust pieces (calibration/trend_statistics.hpp,
+// calibration/kinematic_drift.hpp) and the fit-window rule of the diffusion measured from a DEM
+// file's displacement sums (calibration/dem_profiles.hpp):
 //  - trend_change is slope x span of the least-squares line: exact on a line, blind to any
 //    scatter orthogonal to (1, t), and not the endpoint difference when the last point scatters;
 //  - straight_line_residual_rms is the RMS of exactly that orthogonal scatter, cell by cell;
@@ -7,8 +8,9 @@
 //    written later (with a very different D) changes nothing, and without an early record there
 //    is no diffusion profile at all;
 //  - kinematic_drift is the relative RMS change of the held-out against the fit-window mean profiles.
-#include "calibration/comparison.hpp"
 #include "calibration/dem_profiles.hpp"
+#include "calibration/kinematic_drift.hpp"
+#include "calibration/trend_statistics.hpp"
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"

@@ -1,8 +1,11 @@
-#include "calibration/comparison.hpp"
+#include "calibration/realisation_spread.hpp"
 
 #include "calibration/bed_calibration.hpp"
+#include "calibration/comparison.hpp"
 #include "calibration/inverse_fit.hpp"
+#include "calibration/jackknife.hpp"
 #include "calibration/segregation_laws.hpp"
+#include "calibration/trend_statistics.hpp"
 #include "continuum/model.hpp"
 
 #include <gtest/gtest.h>
