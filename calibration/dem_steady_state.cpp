@@ -1,8 +1,8 @@
 #include "calibration/dem_steady_state.hpp"
 
-#include "calibration/inverse_fit.hpp"
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
+#include "continuum/model.hpp"
 
 #include <cmath>
 #include <limits>
@@ -27,7 +27,9 @@ const SteadyField& DemSteadyState::field(const std::string& name) const {
 }
 
 double bed_segregation_index(const BedData& bed, std::size_t record) {
-  return segregation_index(bed.z, bed.c.data() + record * bed.bins(), bed.H);
+  // The bins are equal: unit widths (see continuum::segregation_index).
+  const std::vector<double> unit_widths(bed.bins(), 1.0);
+  return continuum::segregation_index(bed.z, unit_widths, bed.H, bed.c.data() + record * bed.bins()).SI;
 }
 
 DemSteadyState dem_steady_state(const BedData& bed, const SteadySettings& settings) {

@@ -6,9 +6,7 @@
 // positive ones, logit for those in (0,1)) so that no trial step leaves the continuum's valid
 // range; values and errors are reported in the natural variable (delta method).
 //
-// Model comparison on a held-out window: fit on records [0, split), predict the rest from the
-// same start, and score against persistence (the forecast that nothing changes after the fit
-// window): skill = 1 - RMS_model / RMS_persistence, and the error of the predicted SI change.
+// The fits are compared on a held-out window by calibration/held_out.hpp.
 #include "calibration/least_squares.hpp"
 #include "calibration/segregation_laws.hpp"
 #include "continuum/case.hpp"
@@ -61,23 +59,5 @@ struct InverseFit {
 
 InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfiles& data, const SegregationLaw& law,
                        const InverseFitSettings& settings = {});
-
-// SI = 2 (COM_L - COM_S) / H of a profile on bin centres z (bins of equal share of [0, H]).
-double segregation_index(const std::vector<double>& z, const double* c, double H);
-
-struct HeldOutScore {
-  std::size_t split = 0;            // first held-out record
-  double rms_model = 0.0;           // over records [split, end), all z
-  double rms_persistence = 0.0;     // the observed profile at split-1 held for all later records
-  double skill = 0.0;               // 1 - rms_model / rms_persistence
-  double dSI_observed = 0.0;        // SI(end) - SI(split-1)
-  double dSI_model = 0.0;
-  double dSI_relative_error = 0.0;  // |dSI_model - dSI_observed| / |dSI_observed|
-  std::vector<double> rms_per_record;  // every record, 0 at record 0
-};
-
-// `predicted` is [records][bins] as predict_observed returns it for the whole record range.
-HeldOutScore score_held_out(const ObservedProfiles& data, const std::vector<double>& predicted, std::size_t split,
-                            double H);
 
 }  // namespace granseg::calibration

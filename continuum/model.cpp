@@ -291,21 +291,25 @@ double DiscreteModel::mass(const double* c) const {
   return m;
 }
 
-Segregation segregation_index(const Grid& grid, const double* c) {
+Segregation segregation_index(const std::vector<double>& centres, const std::vector<double>& widths, double H,
+                              const double* c) {
   double large = 0.0, small = 0.0, z_large = 0.0, z_small = 0.0;
-  for (std::size_t i = 0; i < grid.size(); ++i) {
-    const double h = grid.widths[i];
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const double h = widths[i];
     large += h * c[i];
     small += h * (1.0 - c[i]);
-    z_large += h * c[i] * grid.centres[i];
-    z_small += h * (1.0 - c[i]) * grid.centres[i];
+    z_large += h * c[i] * centres[i];
+    z_small += h * (1.0 - c[i]) * centres[i];
   }
-  const double H = grid.faces.back();
   Segregation s;
   s.COM_L = large > 0.0 ? z_large / large : 0.5 * H;
   s.COM_S = small > 0.0 ? z_small / small : 0.5 * H;
   s.SI = 2.0 * (s.COM_L - s.COM_S) / H;
   return s;
+}
+
+Segregation segregation_index(const Grid& grid, const double* c) {
+  return segregation_index(grid.centres, grid.widths, grid.faces.back(), c);
 }
 
 }  // namespace granseg::continuum

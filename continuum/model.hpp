@@ -96,6 +96,12 @@ ClosureScales closure_scales(const ContinuumCase& spec, const std::vector<double
 struct Segregation {
   double COM_L, COM_S, SI;
 };
+// c on cells with these centres and widths over [0, H]; a species that is absent has its centre
+// of mass at H / 2. Bins of equal width may pass widths of 1: the common width cancels from the
+// centres of mass, and unit widths keep the sums those of the plain values, bit for bit.
+Segregation segregation_index(const std::vector<double>& centres, const std::vector<double>& widths, double H,
+                              const double* c);
+// On the continuum's cells.
 Segregation segregation_index(const Grid& grid, const double* c);
 
 }  // namespace granseg::continuum

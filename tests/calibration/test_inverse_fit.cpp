@@ -1,6 +1,8 @@
 #include "calibration/inverse_fit.hpp"
 
+#include "calibration/held_out.hpp"
 #include "common/errors.hpp"
+#include "continuum/model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -52,6 +54,26 @@ ObservedProfiles synthetic_data(const SegregationLaw& law, const std::vector<dou
   return data;
 }
 
+// The equal cells of [0, H] whose centres are the observed bins.
+continuum::Grid bins_as_cells(const ObservedProfiles& data, double H) {
+  continuum::GridSpec spec;
+  spec.cells = static_cast<long>(data.bins());
+  return continuum::make_grid(spec, H);
+}
+
+// Rows [records][bins] on those cells from record `from` on, as the forecast the held-out scores take.
+continuum::ContinuumResult as_forecast(const continuum::Grid& grid, const ObservedProfiles& data,
+                                       const std::vector<double>& rows, std::size_t from) {
+  continuum::ContinuumResult r;
+  r.z = grid.centres;
+  for (std::size_t k = from; k < data.records(); ++k) {
+    r.times.push_back(data.times[k] - data.times[from]);
+    r.profiles.insert(r.profiles.end(), rows.begin() + k * data.bins(), rows.begin() + (k + 1) * data.bins());
+    r.SI.push_back(continuum::segregation_index(grid, rows.data() + k * data.bins()).SI);
+  }
+  return r;
+}
+
 TEST(InverseFit, RecoversTheShearRateLawWithinThreeErrorsAndErrorsShrinkWithData) {
   const auto& law = find_segregation_law("shear_rate", "/");
   const std::vector<double> truth{0.12};
@@ -92,10 +114,13 @@ TEST(InverseFit, AicPrefersTheTrueLawAndHeldOutSkillBeatsPersistence) {
   ASSERT_TRUE(kin.fit.identifiable) << kin.fit.reason;
   EXPECT_LT(kin.fit.aic, shear.fit.aic - 10.0);
   const auto predicted = predict_observed(apply_law(base_case(), truth_law, kin.values), data, data.records() - 1);
-  const HeldOutScore score = score_held_out(data, predicted, 11, 25.0);
+  // Held out: records 11.. against the fit-window end, record 10.
+  const continuum::Grid grid = bins_as_cells(data, 25.0);
+  const HeldOutScores score = held_out_scores(held_out_target(grid, data.times, data.c, 10),
+                                              as_forecast(grid, data, predicted, 10));
   EXPECT_GT(score.skill, 0.0);
-  EXPECT_LT(score.rms_model, 0.0075);  // about the noise
-  EXPECT_LT(score.dSI_relative_error, 0.1);  // 0.03 measured
+  EXPECT_LT(score.forecast_rms, 0.0075);  // about the noise
+  EXPECT_LT(score.dSI_error, 0.1);  // 0.047 measured (trends; the endpoints gave 0.03)
 }
 
 // The Jacobian from CVODES sensitivities (the default) and from central differences of whole runs
@@ -173,13 +198,15 @@ TEST(HeldOut, PersistenceScoresZeroSkillAndSIIsAntisymmetric) {
   // Predicting persistence from record 1 gives skill 0 exactly.
   std::vector<double> persistence = data.c;
   for (std::size_t b = 0; b < 4; ++b) persistence[8 + b] = data.c[4 + b];
-  const HeldOutScore s = score_held_out(data, persistence, 2, 4.0);
+  const continuum::Grid grid = bins_as_cells(data, 4.0);
+  const HeldOutScores s =
+      held_out_scores(held_out_target(grid, data.times, data.c, 1), as_forecast(grid, data, persistence, 1));
   EXPECT_NEAR(s.skill, 0.0, 1e-14);
   EXPECT_NEAR(s.dSI_model, 0.0, 1e-14);
-  const double si = segregation_index(data.z, data.c.data(), 4.0);
+  const double si = continuum::segregation_index(grid, data.c.data()).SI;
   std::vector<double> flipped{0.8, 0.6, 0.4, 0.2};
   EXPECT_GT(si, 0.0);  // large on top
-  EXPECT_NEAR(segregation_index(data.z, flipped.data(), 4.0), -si, 1e-14);
+  EXPECT_NEAR(continuum::segregation_index(grid, flipped.data()).SI, -si, 1e-14);
 }
 
 }  // namespace

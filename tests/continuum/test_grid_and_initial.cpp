@@ -121,6 +121,29 @@ TEST(InitialCondition, NormalIsPureLargeOnTop) {
   for (std::size_t i = 0; i < 20; ++i) EXPECT_EQ(inverse[i], c[19 - i]) << "cell " << i;
 }
 
+// Equal bins may pass unit widths: the centres of mass are then exactly the plain-sum ones
+// (sum z c / sum c), which is what a DEM bed's binned profile needs; on a uniform grid the
+// cell-width weights give the same SI up to rounding. An absent species sits at H / 2.
+TEST(SegregationIndex, UnitWidthsGiveThePlainCentresOfMassBitForBit) {
+  const std::vector<double> z{0.5, 1.5, 2.5, 3.5, 4.5}, c{0.1, 0.35, 0.2, 0.7, 0.9};
+  double mL = 0, zL = 0, mS = 0, zS = 0;
+  for (std::size_t b = 0; b < z.size(); ++b) {
+    mL += c[b];
+    zL += z[b] * c[b];
+    mS += 1.0 - c[b];
+    zS += z[b] * (1.0 - c[b]);
+  }
+  const Segregation unit = segregation_index(z, std::vector<double>(z.size(), 1.0), 5.0, c.data());
+  EXPECT_EQ(unit.COM_L, zL / mL);
+  EXPECT_EQ(unit.COM_S, zS / mS);
+  EXPECT_EQ(unit.SI, 2.0 * (zL / mL - zS / mS) / 5.0);
+  GridSpec spec;
+  spec.cells = 5;
+  EXPECT_NEAR(segregation_index(make_grid(spec, 5.0), c.data()).SI, unit.SI, 1e-15);
+  const std::vector<double> none(z.size(), 0.0);
+  EXPECT_EQ(segregation_index(z, std::vector<double>(z.size(), 1.0), 5.0, none.data()).COM_L, 2.5);
+}
+
 // Per-cell values (C++ callers, e.g. a fit starting from a DEM profile) are used as given, and
 // the first record of a run is exactly them; a wrong count or value is named.
 TEST(InitialCondition, CellsAreUsedAsGivenAndCheckedOneByOne) {
