@@ -421,7 +421,7 @@ Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolv
       {"diffusion_shear_rate", cal.diffusion.shear_rate.to_json()},
       {"diffusion_temperature", cal.diffusion.temperature.to_json()},
       {"candidates", candidates},
-      {"local_regressions", local},
+      {"local_segregation", local},
       {"continuum", continuum_block(best->spec)}};
   content.data_hash = bed.data_hash;
   content.settings = resolved_settings;

@@ -381,7 +381,7 @@ TEST_F(BedEnsemble, CommandsOnTheTinyRunPairedWithItself) {
   for (const char* key : {"fit_window", "bed", "velocity", "velocity_with_floor", "temperature_law"})
     EXPECT_EQ(pair["fits"][key], single["fits"][key]) << key;
   for (const char* key : {"omega_L_shear_rate", "omega_L_temperature"})
-    EXPECT_EQ(pair["fits"]["local_regressions"][key], single["fits"]["local_regressions"][key]) << key;
+    EXPECT_EQ(pair["fits"]["local_segregation"][key], single["fits"]["local_segregation"][key]) << key;
   EXPECT_TRUE(pair["diffusion"]["quality"]["identifiable"].get<bool>());
 
   const std::string case_path = testing::shell_quote((tiny.folder / "case.json").string());
