@@ -380,8 +380,11 @@ TEST_F(BedEnsemble, CommandsOnTheTinyRunPairedWithItself) {
   for (const char* key : {"kinematics", "mixture"}) EXPECT_EQ(pair[key], single[key]) << key;
   for (const char* key : {"fit_window", "bed", "velocity", "velocity_with_floor", "temperature_law"})
     EXPECT_EQ(pair["fits"][key], single["fits"][key]) << key;
-  for (const char* key : {"omega_L_shear_rate", "omega_L_temperature"})
+  for (const char* key : {"omega_L_shear_rate", "omega_L_temperature"}) {
+    // The local fits sit under the key the readers (closure_predictions, steady_comparison) use.
+    ASSERT_TRUE(single["fits"]["local_segregation"].contains(key)) << key;
     EXPECT_EQ(pair["fits"]["local_segregation"][key], single["fits"]["local_segregation"][key]) << key;
+  }
   EXPECT_TRUE(pair["diffusion"]["quality"]["identifiable"].get<bool>());
 
   const std::string case_path = testing::shell_quote((tiny.folder / "case.json").string());
