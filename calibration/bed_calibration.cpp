@@ -5,6 +5,7 @@
 #include "calibration/jackknife.hpp"
 #include "calibration/segregation_laws.hpp"
 #include "common/errors.hpp"
+#include "common/linear_interpolation.hpp"
 #include "continuum/model.hpp"
 #include "continuum/terms.hpp"
 

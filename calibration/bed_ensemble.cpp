@@ -1,6 +1,7 @@
 #include "calibration/bed_ensemble.hpp"
 
 #include "common/errors.hpp"
+#include "common/linear_interpolation.hpp"
 #include "common/provenance.hpp"
 
 #include <algorithm>

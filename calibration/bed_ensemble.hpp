@@ -11,7 +11,8 @@
 //    records (one line on `log`, when given: the commands pass std::cerr);
 //  - every [times][z] field is the mean over members on the FIRST member's z grid (continuum
 //    coordinates): the other members' bed edges differ by a fraction of a bin, so their rows are
-//    interpolated (interpolate_clamped) onto it. z_offset and H are the first member's too;
+//    interpolated (interpolate_clamped, common/linear_interpolation.hpp) onto it. z_offset and H
+//    are the first member's too;
 //  - member_c keeps every member's own C_L on that grid, for the scatter of the comparison's scores
 //    over realisations (add_realisation_spread, calibration/realisation_spread.hpp);
 //  - the diffusion comes from the members' displacement sums added before D is formed (the same

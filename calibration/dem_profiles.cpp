@@ -2,6 +2,7 @@
 
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
+#include "common/linear_interpolation.hpp"
 #include "common/output_stamp.hpp"
 #include "common/provenance.hpp"
 #include "dem/dem_output.hpp"
@@ -201,14 +202,6 @@ std::vector<double> time_average(const std::vector<double>& field, std::size_t b
     for (std::size_t k = 0; k < bins; ++k) mean[k] += field[r * bins + k];
   for (double& v : mean) v /= static_cast<double>(last - first);
   return mean;
-}
-
-double interpolate_clamped(const std::vector<double>& zs, const std::vector<double>& vs, double z) {
-  if (z <= zs.front()) return vs.front();
-  if (z >= zs.back()) return vs.back();
-  const auto it = std::upper_bound(zs.begin(), zs.end(), z);
-  const std::size_t b = static_cast<std::size_t>(it - zs.begin()), a = b - 1;
-  return vs[a] + (vs[b] - vs[a]) * (z - zs[a]) / (zs[b] - zs[a]);
 }
 
 std::vector<double> bed_profile_on_cells(const BedData& bed, std::size_t record, const std::vector<double>& centres) {

@@ -94,9 +94,6 @@ BedData load_bed_data(const std::string& dem_path, const BedScene& scene, double
 std::vector<double> time_average(const std::vector<double>& field, std::size_t bins, std::size_t first,
                                  std::size_t last);
 
-// Linear interpolation in a table with increasing zs; the end values beyond its ends.
-double interpolate_clamped(const std::vector<double>& zs, const std::vector<double>& vs, double z);
-
 // The DEM's C_L at record k at the given heights (continuum coordinates), clamped to [0, 1].
 std::vector<double> bed_profile_on_cells(const BedData& bed, std::size_t record, const std::vector<double>& centres);
 

@@ -2,6 +2,7 @@
 
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
+#include "common/linear_interpolation.hpp"
 #include "continuum/model.hpp"
 
 #include <cmath>

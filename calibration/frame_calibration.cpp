@@ -15,6 +15,8 @@ namespace {
 
 using dem::CgField;
 
+// Linear interpolation held at the end values. Not common/linear_interpolation.hpp: this one
+// rounds y0 + s (y1 - y0) with s = (u - x0) / (x1 - x0), and the closure values depend on those bits.
 double interpolate(const std::vector<double>& x, const std::vector<double>& y, double u) {
   if (u <= x.front()) return y.front();
   if (u >= x.back()) return y.back();

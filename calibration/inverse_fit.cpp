@@ -14,7 +14,9 @@ namespace granseg::calibration {
 
 namespace {
 
-// Linear interpolation of (x, y) at u, held constant beyond the ends.
+// Linear interpolation of (x, y) at u, held constant beyond the ends. Not common/
+// linear_interpolation.hpp: this one rounds y0 + s (y1 - y0) with s = (u - x0) / (x1 - x0), and
+// the fitted closure values depend on those bits.
 double interpolate(const std::vector<double>& x, const double* y, double u) {
   if (u <= x.front()) return y[0];
   if (u >= x.back()) return y[x.size() - 1];

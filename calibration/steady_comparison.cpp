@@ -3,6 +3,7 @@
 #include "calibration/inverse_fit.hpp"
 #include "calibration/segregation_laws.hpp"
 #include "common/errors.hpp"
+#include "common/linear_interpolation.hpp"
 #include "continuum/model.hpp"
 
 #include <algorithm>

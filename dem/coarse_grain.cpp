@@ -111,7 +111,9 @@ std::pair<std::size_t, std::size_t> bins_in_support(const CgGrid& grid, double s
   return {lo, std::max(lo, hi)};
 }
 
-// Linear interpolation of a bin-centre field at s, clamped to the end values.
+// Linear interpolation of a bin-centre field at s, clamped to the end values. On the uniform grid
+// the bin comes from s directly (no search), with weights (1 - frac, frac): not the table
+// interpolation of common/linear_interpolation.hpp, whose rounding differs.
 double interpolate(const CgGrid& grid, const std::vector<double>& field, double s) {
   const double t = (s - grid.lo) / grid.spacing() - 0.5;
   if (t <= 0.0) return field.front();
