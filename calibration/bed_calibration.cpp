@@ -102,8 +102,8 @@ std::size_t fit_window_records(const std::vector<double>& times, double fit_frac
   return std::clamp<std::size_t>(n, 2, records - 1);
 }
 
-std::vector<PredictionLaw> prediction_laws(const Calibration& cal) {
-  std::vector<PredictionLaw> laws;
+std::vector<PredictionCandidate> prediction_laws(const Calibration& cal) {
+  std::vector<PredictionCandidate> laws;
   for (const auto& cand : cal.candidates) laws.push_back({cand.name, cand.spec, cand.fit.aic});
   return laws;
 }

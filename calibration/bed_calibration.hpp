@@ -84,7 +84,7 @@ void add_realisation_errors(const continuum::ContinuumCase& base, const BedData&
                             const BedCalibrationSettings& settings, Calibration& cal);
 
 // The candidates as the comparison runs them.
-std::vector<PredictionLaw> prediction_laws(const Calibration& cal);
+std::vector<PredictionCandidate> prediction_laws(const Calibration& cal);
 
 // The closure file (closure_file.hpp) of the preferred law; every candidate (with the values its
 // prediction runs with), the local regressions, the fit window, the bed and the preferred law's

@@ -32,7 +32,7 @@ constexpr double closure_height_tolerance = 0.1;
 
 struct ClosurePredictions {
   std::string preferred;              // the closure's segregation law
-  std::vector<PredictionLaw> laws;    // in the order of segregation_law_names() (or settings.candidates)
+  std::vector<PredictionCandidate> laws;  // in the order of segregation_law_names() (or settings.candidates)
   std::vector<std::string> skipped;   // "law: reason"
   std::string candidates_from;        // "fits/candidates", "fits/local_segregation" or "segregation"
 };

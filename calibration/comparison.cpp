@@ -34,7 +34,8 @@ std::vector<std::pair<const char*, double>> scalar_scores(const LawComparison& l
           {"dSI_relative_error_standard_error", law.dSI_error_se}};
 }
 
-Comparison compare_predictions(const BedData& bed, const std::vector<PredictionLaw>& laws, std::size_t fit_records) {
+Comparison compare_predictions(const BedData& bed, const std::vector<PredictionCandidate>& laws,
+                               std::size_t fit_records) {
   Comparison cmp;
   const std::size_t records = bed.records();
   if (laws.empty()) throw RunError("no candidate law to compare");

@@ -76,6 +76,7 @@ struct Comparison {
 // run stops before the last DEM time; InputError for fewer than 2 fit or 1 held-out record.
 // An ensemble of 3 or more realisations also gets the jackknife standard errors of its held-out
 // scores (add_realisation_spread).
-Comparison compare_predictions(const BedData& bed, const std::vector<PredictionLaw>& laws, std::size_t fit_records);
+Comparison compare_predictions(const BedData& bed, const std::vector<PredictionCandidate>& laws,
+                               std::size_t fit_records);
 
 }  // namespace granseg::calibration

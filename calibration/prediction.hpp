@@ -11,9 +11,9 @@
 
 namespace granseg::calibration {
 
-// A segregation law ready to predict: its runnable continuum case (kinematics, diffusion and the
-// law's terms with their values; initial profile and time span are set by predict()).
-struct PredictionLaw {
+// A candidate closure ready to predict: its runnable continuum case (kinematics, diffusion and its
+// segregation law's terms with their values; initial profile and time span are set by predict()).
+struct PredictionCandidate {
   std::string name;
   continuum::ContinuumCase spec;
   double aic = std::numeric_limits<double>::quiet_NaN();  // on the fit window (NaN: unknown)

@@ -12,7 +12,7 @@
 
 namespace granseg::calibration {
 
-void add_realisation_spread(const BedData& bed, const std::vector<PredictionLaw>& laws, Comparison& cmp) {
+void add_realisation_spread(const BedData& bed, const std::vector<PredictionCandidate>& laws, Comparison& cmp) {
   const std::size_t members = bed.member_c.size();
   cmp.realisations = std::max<std::size_t>(members, 1);
   if (members < 3) return;

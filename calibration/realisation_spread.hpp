@@ -25,6 +25,6 @@ namespace granseg::calibration {
 // dSI_dem_se, dSI_model_se and dSI_error_se. `laws` are the laws of cmp.laws, in that order.
 // Fewer members leave the errors NaN (unknown). RunError when a law's leave-one-out forecast
 // stops before the last DEM time.
-void add_realisation_spread(const BedData& bed, const std::vector<PredictionLaw>& laws, Comparison& cmp);
+void add_realisation_spread(const BedData& bed, const std::vector<PredictionCandidate>& laws, Comparison& cmp);
 
 }  // namespace granseg::calibration

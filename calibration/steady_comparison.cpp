@@ -77,7 +77,7 @@ ProfileFeatures profile_features(const std::vector<double>& z, const std::vector
   return f;
 }
 
-BandParameters band_parameters(const Json& closure, const PredictionLaw& law) {
+BandParameters band_parameters(const Json& closure, const PredictionCandidate& law) {
   BandParameters out;
   const Json* fit = fit_of(closure, law.name);
   const SegregationLaw* seg = nullptr;
@@ -186,7 +186,7 @@ SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, c
   out.dem_SI = continuum::segregation_index(grid, out.dem_c.data()).SI;
   out.dem_SI_error = a.value_error;
   out.dem_features = profile_features(out.z, out.dem_c, H);
-  for (const PredictionLaw& law : predictions.laws) {
+  for (const PredictionCandidate& law : predictions.laws) {
     SteadyLawComparison lc;
     lc.name = law.name;
     continuum::ContinuumCase spec = law.spec;

@@ -72,7 +72,7 @@ struct BandParameters {
   std::vector<continuum::ClosurePerturbation> perturbations;
   std::vector<std::string> skipped;
 };
-BandParameters band_parameters(const Json& closure, const PredictionLaw& law);
+BandParameters band_parameters(const Json& closure, const PredictionCandidate& law);
 
 // Every law of `predictions` in steady mode against `dem` (InputError when the DEM is not
 // steady: the message says so, with the trend and profile tests' values).

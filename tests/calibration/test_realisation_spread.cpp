@@ -22,7 +22,7 @@ constexpr double H = 25.0;
 
 // A shear band over a 25 d bed on 25 cells of width 1 whose centres are the DEM bins, so that
 // the comparison's interpolation onto the cells is the identity.
-PredictionLaw shear_law() {
+PredictionCandidate shear_law() {
   continuum::ContinuumCase spec;
   spec.H = H;
   spec.R = 1.5;
