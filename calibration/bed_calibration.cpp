@@ -2,8 +2,10 @@
 
 #include "calibration/closure_file.hpp"
 #include "calibration/inverse_fit.hpp"
+#include "calibration/jackknife.hpp"
 #include "calibration/segregation_laws.hpp"
 #include "common/errors.hpp"
+#include "common/linear_interpolation.hpp"
 #include "continuum/model.hpp"
 #include "continuum/terms.hpp"
 
@@ -96,8 +98,8 @@ std::size_t fit_window_records(const std::vector<double>& times, double fit_frac
   return std::clamp<std::size_t>(n, 2, records - 1);
 }
 
-std::vector<PredictionLaw> prediction_laws(const Calibration& cal) {
-  std::vector<PredictionLaw> laws;
+std::vector<PredictionCandidate> prediction_laws(const Calibration& cal) {
+  std::vector<PredictionCandidate> laws;
   for (const auto& cand : cal.candidates) laws.push_back({cand.name, cand.spec, cand.fit.aic});
   return laws;
 }
@@ -416,7 +418,7 @@ Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolv
       {"diffusion_shear_rate", cal.diffusion.shear_rate.to_json()},
       {"diffusion_temperature", cal.diffusion.temperature.to_json()},
       {"candidates", candidates},
-      {"local_regressions", local},
+      {"local_segregation", local},
       {"continuum", continuum_block(best->spec)}};
   content.data_hash = bed.data_hash;
   content.settings = resolved_settings;

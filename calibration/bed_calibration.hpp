@@ -7,7 +7,7 @@
 // (inverse_fit.hpp, the laws of segregation_laws.hpp). The preferred law has the smallest AIC
 // among the identifiable inverse fits. This is what `granseg run` and `granseg calibrate` on a
 // granseg HDF5 file share; closure_json() turns it into the closure file.
-#include "calibration/comparison.hpp"
+#include "calibration/prediction.hpp"
 #include "calibration/dem_profiles.hpp"
 #include "calibration/inverse_fit.hpp"
 #include "calibration/kinematics_fit.hpp"
@@ -84,7 +84,7 @@ void add_realisation_errors(const continuum::ContinuumCase& base, const BedData&
                             const BedCalibrationSettings& settings, Calibration& cal);
 
 // The candidates as the comparison runs them.
-std::vector<PredictionLaw> prediction_laws(const Calibration& cal);
+std::vector<PredictionCandidate> prediction_laws(const Calibration& cal);
 
 // The closure file (closure_file.hpp) of the preferred law; every candidate (with the values its
 // prediction runs with), the local regressions, the fit window, the bed and the preferred law's

@@ -59,7 +59,7 @@ struct BedData {
   std::vector<std::uint64_t> seeds;
   // Each realisation's own C_L [times][z] on this z grid, in the order of `seeds` (empty for one
   // file): the comparison's scores get their scatter over realisations from them (jackknife,
-  // add_realisation_spread in calibration/comparison.hpp).
+  // add_realisation_spread in calibration/realisation_spread.hpp).
   std::vector<std::vector<double>> member_c;
   std::size_t records() const { return times.size(); }
   std::size_t bins() const { return z.size(); }
@@ -93,9 +93,6 @@ BedData load_bed_data(const std::string& dem_path, const BedScene& scene, double
 // Time average of field rows [first, last) of a [records][bins] array.
 std::vector<double> time_average(const std::vector<double>& field, std::size_t bins, std::size_t first,
                                  std::size_t last);
-
-// Linear interpolation in a table with increasing zs; the end values beyond its ends.
-double interpolate_clamped(const std::vector<double>& zs, const std::vector<double>& vs, double z);
 
 // The DEM's C_L at record k at the given heights (continuum coordinates), clamped to [0, 1].
 std::vector<double> bed_profile_on_cells(const BedData& bed, std::size_t record, const std::vector<double>& centres);

@@ -14,7 +14,9 @@ namespace granseg::calibration {
 
 namespace {
 
-// Linear interpolation of (x, y) at u, held constant beyond the ends.
+// Linear interpolation of (x, y) at u, held constant beyond the ends. Not common/
+// linear_interpolation.hpp: this one rounds y0 + s (y1 - y0) with s = (u - x0) / (x1 - x0), and
+// the fitted closure values depend on those bits.
 double interpolate(const std::vector<double>& x, const double* y, double u) {
   if (u <= x.front()) return y[0];
   if (u >= x.back()) return y[x.size() - 1];
@@ -255,56 +257,6 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
   out.rms = std::isfinite(fit.rss) ? std::sqrt(fit.rss / static_cast<double>(n)) : fit.rss;
   out.fit = std::move(fit);
   return out;
-}
-
-double segregation_index(const std::vector<double>& z, const double* c, double H) {
-  double mL = 0, zL = 0, mS = 0, zS = 0;
-  for (std::size_t b = 0; b < z.size(); ++b) {
-    mL += c[b];
-    zL += z[b] * c[b];
-    mS += 1.0 - c[b];
-    zS += z[b] * (1.0 - c[b]);
-  }
-  if (!(mL > 0) || !(mS > 0)) return 0.0;
-  return 2.0 * (zL / mL - zS / mS) / H;
-}
-
-HeldOutScore score_held_out(const ObservedProfiles& data, const std::vector<double>& predicted, std::size_t split,
-                            double H) {
-  const std::size_t bins = data.bins(), records = data.records();
-  if (predicted.size() != data.c.size())
-    throw InputError("held-out score: the prediction must cover every observed record");
-  if (split < 1 || split >= records)
-    throw InputError("held-out score: split record " + std::to_string(split) + " outside [1, " +
-                     std::to_string(records - 1) + "]");
-  HeldOutScore s;
-  s.split = split;
-  s.rms_per_record.assign(records, 0.0);
-  double model2 = 0, persist2 = 0, count = 0;
-  const double* last_fit = data.row(split - 1);
-  for (std::size_t k = 0; k < records; ++k) {
-    double e2 = 0;
-    for (std::size_t b = 0; b < bins; ++b) {
-      const double obs = data.c[k * bins + b];
-      const double err = predicted[k * bins + b] - obs;
-      e2 += err * err;
-      if (k >= split) {
-        model2 += err * err;
-        persist2 += (last_fit[b] - obs) * (last_fit[b] - obs);
-        count += 1;
-      }
-    }
-    s.rms_per_record[k] = std::sqrt(e2 / static_cast<double>(bins));
-  }
-  s.rms_model = std::sqrt(model2 / count);
-  s.rms_persistence = std::sqrt(persist2 / count);
-  s.skill = s.rms_persistence > 0 ? 1.0 - s.rms_model / s.rms_persistence : (s.rms_model > 0 ? -1.0 : 1.0);
-  const auto si_obs = [&](std::size_t k) { return segregation_index(data.z, data.row(k), H); };
-  const auto si_pred = [&](std::size_t k) { return segregation_index(data.z, predicted.data() + k * bins, H); };
-  s.dSI_observed = si_obs(records - 1) - si_obs(split - 1);
-  s.dSI_model = si_pred(records - 1) - si_pred(split - 1);
-  s.dSI_relative_error = std::abs(s.dSI_model - s.dSI_observed) / std::max(std::abs(s.dSI_observed), 1e-12);
-  return s;
 }
 
 }  // namespace granseg::calibration
