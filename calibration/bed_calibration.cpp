@@ -1,6 +1,7 @@
 #include "calibration/bed_calibration.hpp"
 
 #include "calibration/closure_file.hpp"
+#include "calibration/default_diffusivity.hpp"
 #include "calibration/inverse_fit.hpp"
 #include "calibration/segregation_laws.hpp"
 #include "common/errors.hpp"
@@ -187,7 +188,7 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
     cal.diffusion_coefficient = cal.diffusion.shear_rate.value("A");
   } else {
     cal.diffusion_law = "shear_rate";
-    cal.diffusion_coefficient = 0.042;  // Utter & Behringer; stated in the report
+    cal.diffusion_coefficient = default_shear_rate_diffusivity();  // Utter & Behringer; stated in the report
     cal.diffusion_from_default = true;
   }
   for (const auto* law : {&cal.diffusion.shear_rate, &cal.diffusion.temperature}) {
@@ -388,8 +389,10 @@ Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolv
     }
     content.diffusion.identifiable = false;
     content.diffusion.reason = bed.diffusion.z.empty()
-                                   ? "no displacement sums written within the fit window; the run used the published A = 0.042"
-                                   : "the MSD fits were not identifiable; the run used the published A = 0.042";
+                                   ? "no displacement sums written within the fit window; the run used the published " +
+                                         default_shear_rate_diffusivity_text()
+                                   : "the MSD fits were not identifiable; the run used the published " +
+                                         default_shear_rate_diffusivity_text();
   }
   const auto& k = best->spec.kinematics;
   const auto table = [](const continuum::Table& t) { return Table1D{t.z, t.value}; };
