@@ -10,13 +10,13 @@
 //  - LAMMPS dumps: coarse-grain the frames (calibration/frame_calibration.hpp); --types says which
 //    atom types are small, large and wall.
 #include "app/commands.hpp"
-#include "app/run_pipeline.hpp"
 #include "calibration/bed_calibration.hpp"
 #include "calibration/bed_ensemble.hpp"
 #include "calibration/closure_file.hpp"
 #include "calibration/dem_profiles.hpp"
 #include "calibration/frame_calibration.hpp"
 #include "calibration/lammps_dump_reader.hpp"
+#include "calibration/report_settings.hpp"
 #include "calibration/segregation_laws.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
@@ -72,9 +72,9 @@ void calibrate_granseg_files(const CalibrateOptions& o, const std::vector<std::s
     report = stored.resolved["report"];
   }
   Json resolved_report;
-  pipeline::RunSettings settings;
+  calibration::ReportSettings settings;
   try {
-    settings = pipeline::read_report_block(report, "/report", resolved_report);
+    settings = calibration::read_report_settings(report, resolved_report);
   } catch (const InputError& e) {
     throw InputError(origin + ": " + e.what());
   }

@@ -15,8 +15,8 @@
 // Prints one table line per law to stdout (--per-time adds RMS(t) for every DEM output time) and
 // writes comparison.h5 atomically (stamped with the case, its seed and provenance; the inputs
 // under /comparison/sources).
+#include "app/cli_paths.hpp"
 #include "app/commands.hpp"
-#include "app/run_pipeline.hpp"
 #include "calibration/bed_calibration.hpp"
 #include "calibration/bed_ensemble.hpp"
 #include "calibration/closure_file.hpp"
@@ -24,11 +24,14 @@
 #include "calibration/comparison.hpp"
 #include "calibration/dem_profiles.hpp"
 #include "calibration/dem_steady_state.hpp"
+#include "calibration/report_settings.hpp"
 #include "calibration/steady_comparison.hpp"
 #include "common/atomic_output.hpp"
 #include "common/h5file.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
+#include "dem/output_config.hpp"
+#include "dem/scene_config.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -80,15 +83,6 @@ void check_case_scene(CaseDocument& doc, const StoredDemCase& stored, const std:
   };
   mismatch("/dem/mixture/size_ratio", "R", scene.mixture.size_ratio, stored.scene.mixture.size_ratio);
   mismatch("/dem/walls/velocity", "U", scene.walls.velocity, stored.scene.walls.velocity);
-}
-
-fs::path checked_output(const std::string& requested) {
-  const fs::path target(requested);
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder))
-    throw InputError("-o " + target.string() + ": folder " + folder.string() + " does not exist");
-  if (fs::is_directory(target)) throw InputError("-o " + target.string() + ": is a folder");
-  return target;
 }
 
 void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredictions& preds,
@@ -171,10 +165,8 @@ void print_steady_table(const SteadyComparison& s, const std::string& preferred)
 void run_compare(const CompareOptions& o) {
   CaseDocument doc = CaseDocument::load(o.case_path);
   Json resolved_report;
-  const pipeline::RunSettings settings =
-      doc.has_block("report") ? pipeline::parse_run_settings(doc.block("report"))
-                              : pipeline::read_report_block(Json::object(), "/report", resolved_report);
-  const fs::path target = checked_output(o.output);
+  const ReportSettings settings = read_report_settings(doc, resolved_report);
+  const fs::path target = checked_output_file(o.output, "comparison.h5");
   const Json closure = read_closure_file(o.closure_path);
   std::vector<StoredDemCase> stored;
   for (const auto& path : o.dem_paths) {
@@ -182,7 +174,7 @@ void run_compare(const CompareOptions& o) {
     check_case_scene(doc, stored.back(), path);
   }
   Json resolved = doc.resolved();
-  if (!doc.has_block("report")) resolved["report"] = resolved_report;
+  resolved["report"] = resolved_report;
 
   const BedCalibrationSettings& cs = settings.calibration;
   const BedData bed =

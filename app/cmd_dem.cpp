@@ -7,6 +7,7 @@
 // run (the checkpoint carries the records so far; dem/dem_run.hpp).
 // Sub-commands of `dem` (export-lammps) live in their own files: their entry comes after "dem"
 // in main.cpp's command_table and attaches to parent.get_subcommand("dem").
+#include "app/cli_paths.hpp"
 #include "app/commands.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
@@ -35,15 +36,6 @@ struct DemOptions {
   bool list_fields = false;
 };
 
-// The folder must exist before a possibly long run starts, not only when the file is written.
-fs::path checked_output_path(const std::string& requested, const std::string& case_name) {
-  const fs::path target = requested.empty() ? fs::path(case_name + ".dem.h5") : fs::path(requested);
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder))
-    throw InputError("-o " + target.string() + ": folder " + folder.string() + " does not exist");
-  return target;
-}
-
 void list_fields() {
   std::cout << "Coarse-grained fields (dem/output/profiles/fields):\n";
   for (const auto& info : dem::cg_field_table()) {
@@ -70,7 +62,7 @@ void run_dem(const DemOptions& options) {
   if (options.threads >= 0) request.scene.threads = options.threads;
   request.resolved_case = doc.resolved();
   request.seed = doc.seed();
-  request.target = checked_output_path(options.output, doc.name());
+  request.target = checked_output_file(options.output, doc.name() + ".dem.h5");
   request.resume = options.resume;
   request.log = &std::cerr;
   request.stop = &interrupt_flag();

@@ -1,5 +1,6 @@
 // `granseg solve CASE.json`: one continuum run (transient or steady, as the case says) written
 // to one HDF5 file, optionally plotted. A thin layer over continuum/: read, solve, write, report.
+#include "app/cli_paths.hpp"
 #include "app/commands.hpp"
 #include "calibration/closure_case.hpp"
 #include "common/case_document.hpp"
@@ -34,27 +35,10 @@ struct SolveOptions {
   bool plot = false;
 };
 
-std::string shell_quote(const std::string& text) {
-  std::string quoted = "'";
-  for (char ch : text) quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return quoted + "'";
-}
-
 fs::path executable_folder() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   return ec ? fs::path() : self.parent_path();
-}
-
-// The source tree that built this executable, read from the build folder's CMakeCache.txt; the
-// plot script lives there, not next to the binary.
-fs::path source_tree_of_build() {
-  std::ifstream cache(executable_folder() / "CMakeCache.txt");
-  const std::string key = "CMAKE_HOME_DIRECTORY:INTERNAL=";
-  for (std::string line; std::getline(cache, line);) {
-    if (line.rfind(key, 0) == 0) return fs::path(line.substr(key.size()));
-  }
-  return {};
 }
 
 fs::path find_plot_script() {
@@ -74,20 +58,6 @@ void run_plot_script(const fs::path& output) {
   if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     throw RunError("--plot: '" + command + "' failed (the HDF5 output " + output.string() + " is complete)");
   }
-}
-
-// The folder must exist before a possibly long run starts, not only when the file is written.
-fs::path checked_output_path(const std::string& requested, const std::string& case_name) {
-  const fs::path target = requested.empty() ? fs::path(case_name + ".h5") : fs::path(requested);
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder)) {
-    throw InputError("-o " + target.string() + ": output folder '" + folder.string() + "' does not exist");
-  }
-  if (fs::is_directory(target)) {
-    throw InputError("-o " + target.string() + ": is a folder; give a file name such as " +
-                     (target / (case_name + ".h5")).string());
-  }
-  return target;
 }
 
 std::string format_seconds(double seconds) {
@@ -128,7 +98,7 @@ void run_solve(const SolveOptions& options) {
   Json closure;
   CaseDocument doc = calibration::load_case_with_closure(options.case_path, options.closure, closure);
   const continuum::ContinuumCase spec = continuum::parse_continuum_case(doc.block("continuum"));
-  const fs::path output = checked_output_path(options.output, doc.name());
+  const fs::path output = checked_output_file(options.output, doc.name() + ".h5");
   const continuum::ContinuumResult result = continuum::solve(spec);
   Json resolved = doc.resolved();
   if (!options.closure.empty()) resolved["closure"] = calibration::closure_provenance(closure, options.closure);

@@ -2,6 +2,7 @@
 // numeric keys varied, combined as a grid or a list, run in parallel by continuum::run_sweep and
 // written to one HDF5 table. This file turns the --set texts into (pointer, values) pairs and
 // checks them against the base case, so a typo is reported before any run starts.
+#include "app/cli_paths.hpp"
 #include "app/commands.hpp"
 #include "calibration/closure_case.hpp"
 #include "common/case_document.hpp"
@@ -37,16 +38,6 @@ struct SweepOptions {
   int threads = 0;
 };
 
-fs::path checked_output_path(const std::string& requested, const std::string& case_name) {
-  const fs::path target = requested.empty() ? fs::path(case_name + "_sweep.h5") : fs::path(requested);
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder)) {
-    throw InputError("-o " + target.string() + ": output folder '" + folder.string() + "' does not exist");
-  }
-  if (fs::is_directory(target)) throw InputError("-o " + target.string() + ": is a folder; give a file name");
-  return target;
-}
-
 void print_summary(const continuum::SweepResult& result, int threads, double wall, const fs::path& output) {
   const auto [lo, hi] = std::minmax_element(result.final_SI.begin(), result.final_SI.end());
   std::ostringstream line;
@@ -71,7 +62,7 @@ void run_sweep_command(const SweepOptions& options) {
   spec.combine = options.list ? continuum::SweepSpec::Combine::list : continuum::SweepSpec::Combine::grid;
   spec.keep_profiles = options.profiles;
   spec.threads = options.threads;
-  const fs::path output = checked_output_path(options.output, doc.name());
+  const fs::path output = checked_output_file(options.output, doc.name() + "_sweep.h5");
   continuum::SweepResult result = continuum::run_sweep(spec);
   if (!options.closure.empty())
     result.resolved_base["closure"] = calibration::closure_provenance(closure, options.closure);

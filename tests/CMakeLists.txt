@@ -11,3 +11,10 @@ foreach(lib common continuum dem calibration)
     gtest_discover_tests(test_${lib} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endif()
 endforeach()
+
+# app/ is an executable; its one helper (app/cli_paths.cpp) is compiled into its own test program.
+file(GLOB app_test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+add_executable(test_app ${app_test_srcs} ${CMAKE_SOURCE_DIR}/app/cli_paths.cpp)
+target_link_libraries(test_app PRIVATE granseg_common GTest::gtest_main)
+target_compile_definitions(test_app PRIVATE GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(test_app DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,22 +1,13 @@
-// The last stage of `granseg run`: report.md (fitted parameters with errors and units, the
-// comparison per candidate law, the bottom-peak verdict, stage wall times) and summary.json (the
-// same numbers for scripts such as bench/pipeline/accuracy.sh). Also the case's `report` block.
-#include "app/run_pipeline.hpp"
-#include "common/errors.hpp"
+#include "calibration/run_report.hpp"
+
+#include "calibration/default_diffusivity.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-namespace granseg::app::pipeline {
-
-using calibration::BedData;
-using calibration::Calibration;
-using calibration::Comparison;
-using calibration::drift_entries;
-using calibration::KinematicDrift;
-using calibration::LawComparison;
+namespace granseg::calibration {
 
 namespace {
 
@@ -27,7 +18,7 @@ std::string num(double v, int digits = 4) {
   return buf;
 }
 
-void parameter_rows(std::ostringstream& md, const std::string& what, const calibration::FitResult& fit) {
+void parameter_rows(std::ostringstream& md, const std::string& what, const FitResult& fit) {
   for (const auto& p : fit.parameters)
     md << "| " << what << " | " << p.name << " | " << num(p.value) << " | " << num(p.standard_error)
        << (std::isfinite(p.realisation_error) ? " (over realisations: " + num(p.realisation_error) + ")" : std::string())
@@ -63,22 +54,6 @@ std::string realisations_text(const BedData& bed) {
 
 }  // namespace
 
-RunSettings parse_run_settings(const JsonReader& report) {
-  RunSettings s;
-  s.calibration = calibration::parse_bed_calibration_settings(report);
-  s.plots = report.boolean("plots", true);
-  s.python = report.string("python", "/usr/bin/python3");
-  s.plot_script = report.string("plot_script", "");
-  s.realisations = report.integer("realisations", 1, 1, 100);
-  report.finish();
-  return s;
-}
-
-RunSettings read_report_block(const Json& report_block, const std::string& pointer, Json& resolved) {
-  resolved = Json::object();
-  return parse_run_settings(JsonReader(report_block, pointer, resolved));
-}
-
 namespace {
 
 // The headline: the DEM's steady state and every law's steady prediction against it.
@@ -93,7 +68,7 @@ void steady_section(std::ostringstream& md, const SteadyReport& steady, const st
     md << "No steady comparison: " << steady.not_compared << "\n\n";
     return;
   }
-  const calibration::SteadyComparison& s = *steady.comparison;
+  const SteadyComparison& s = *steady.comparison;
   md << "Every law's steady profile (continuum steady mode, the DEM's steady mass of large grains), with a "
         "2-sigma band from the closure's parameter covariance pushed through the steady profile's parameter "
         "derivatives, against the DEM's steady profile (mean over the window, batch-mean errors"
@@ -120,9 +95,134 @@ Json steady_json(const SteadyReport& steady) {
               {"trend", a.trend},
               {"trend_error", a.trend_error},
               {"profile_chi2", a.profile_chi2}};
-  if (steady.comparison) out["comparison"] = calibration::steady_comparison_json(*steady.comparison);
+  if (steady.comparison) out["comparison"] = steady_comparison_json(*steady.comparison);
   else out["not_compared"] = steady.not_compared;
   return out;
+}
+
+}  // namespace
+
+namespace {
+
+// What each stage did, for the wall-time table.
+std::string stage_description(const std::string& stage, const DemStageReport& dem, const BedData& bed,
+                              const Calibration& cal) {
+  if (stage == "dem")
+    return realisations_text(bed) + std::to_string(dem.flowing) + " flowing grains, settled in " + num(dem.settle.time) +
+           " time units, sheared to t = " + num(dem.end_time) + " (dx = " + num(dem.end_time * bed.U) + " d_S), " +
+           num(static_cast<double>(dem.particle_steps)) + " particle-steps on " + std::to_string(dem.threads) +
+           " thread(s)";
+  if (stage == "calibrate")
+    return "kinematics, diffusion (MSD), local regressions, inverse fit of " + std::to_string(cal.candidates.size()) +
+           " candidate laws on the fit window";
+  if (stage == "continuum") return "free run of the preferred law from the DEM's first profile over the DEM's time span";
+  if (stage == "compare") return "free runs and held-out forecasts of every candidate";
+  if (stage == "plots") return "scripts/plot_report.py";
+  return "";
+}
+
+void stages_section(std::ostringstream& md, const DemStageReport& dem, const BedData& bed, const Calibration& cal,
+                    const std::vector<StageTime>& times) {
+  md << "## Stages and wall time\n\n| stage | wall time [s] | what |\n|---|---|---|\n";
+  for (const auto& t : times)
+    md << "| " << t.stage << " | " << num(t.seconds, 3) << " | " << stage_description(t.stage, dem, bed, cal) << " |\n";
+}
+
+void data_section(std::ostringstream& md, const BedData& bed, const Calibration& cal) {
+  md << "\n## Data\n\n";
+  if (bed.seeds.size() > 1)
+    md << "The mean of " << bed.seeds.size() << " DEM realisations of this case (`dem.h5`, `dem_2.h5`, ...; seeds "
+       << seeds_text(bed) << "), record by record on the first one's bed grid; the diffusion from their pooled "
+       << "displacement sums. ";
+  md << "Bed: H = " << num(bed.H) << " d_S (DEM z = " << num(bed.z_offset)
+     << " is z = 0 here), R = " << num(bed.R) << ", U = " << num(bed.U) << ". " << bed.records()
+     << " DEM profile records from t = " << num(bed.times.front()) << " to " << num(bed.times.back())
+     << ". Fit window: records 0.." << cal.fit_records - 1 << " (t <= " << num(cal.fit_end_time)
+     << ", dx <= " << num(cal.fit_end_time * bed.U) << "); held-out window: the " << bed.records() - cal.fit_records
+     << " later records. Data hash " << bed.data_hash << ".\n\n";
+}
+
+// Where the diffusion coefficient every candidate uses came from.
+std::string diffusion_source(const BedData& bed, const Calibration& cal) {
+  if (!cal.diffusion_from_default) return " (MSD fit)";
+  const std::string published = "published " + default_shear_rate_diffusivity_text() + " used)";
+  return bed.diffusion.z.empty() ? " (no displacement sums written within the fit window: " + published
+                                 : " (the MSD fits were not identifiable: " + published;
+}
+
+void parameters_section(std::ostringstream& md, const BedData& bed, const Calibration& cal) {
+  md << "## Fitted parameters\n\nStandard errors from the Jacobian (J^T J)^-1 s^2; the residuals of "
+        "profiles are correlated, so they are lower bounds. With 3 or more realisations the inverse fits' "
+        "parameters also carry the delete-one jackknife error over the realisations (each refitted on the "
+        "mean of the others), an honest measure of how far another ensemble's fit would land.\n\n";
+  md << "| fit | parameter | value | std. error | unit | identifiable |\n|---|---|---|---|---|---|\n";
+  parameter_rows(md, "v_x exponential", cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor
+                                                                       : cal.kinematics.velocity);
+  parameter_rows(md, "T = a gdot^n", cal.kinematics.temperature_law);
+  parameter_rows(md, "diffusion D = A gdot dbar^2", cal.diffusion.shear_rate);
+  parameter_rows(md, "diffusion D = B dbar sqrt(T)", cal.diffusion.temperature);
+  for (const auto& law : cal.laws)
+    if (law.name.rfind(local_segregation_prefix, 0) == 0) parameter_rows(md, "local " + law.title, law.fit);
+  for (const auto& cand : cal.candidates) parameter_rows(md, "inverse " + cand.name + ": " + cand.terms, cand.fit);
+  md << "\nDiffusion used in every candidate: " << cal.diffusion_law << " law, coefficient "
+     << num(cal.diffusion_coefficient) << diffusion_source(bed, cal)
+     << ". Preferred segregation law (smallest AIC on the fit window among the identifiable inverse fits): **"
+     << cal.preferred << "**.\n\n";
+}
+
+void jackknife_table(std::ostringstream& md, const Comparison& cmp) {
+  if (!std::isfinite(cmp.laws.front().dSI_dem_se)) return;
+  md << "\nThe DEM data are the mean of " << cmp.realisations
+     << " realisations. Standard errors over them (delete-one jackknife: every score recomputed on the mean "
+        "of the other realisations, closure held fixed): the DEM's dSI is "
+     << num(cmp.laws.front().dSI_dem) << " +- " << num(cmp.laws.front().dSI_dem_se) << ".\n\n"
+     << "| law | skill | +- | dSI model | +- | dSI rel. err | +- |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& law : cmp.laws)
+    md << "| " << law.name << " | " << num(law.skill, 3) << " | " << num(law.skill_se, 3) << " | "
+       << num(law.dSI_model) << " | " << num(law.dSI_model_se) << " | " << num(law.dSI_error, 3) << " | "
+       << num(law.dSI_error_se, 3) << " |\n";
+}
+
+void transient_section(std::ostringstream& md, const Comparison& cmp) {
+  md << "## Transient comparison per candidate law (secondary: held-out window)\n\nRMS of C_L(z) on the continuum cells. Free run: from the DEM's first "
+        "profile over the whole run. Held-out forecast: from the DEM's profile at the end of the fit window. "
+        "Persistence: the DEM's profile at the end of the fit window, kept. Skill = 1 - RMS_model / "
+        "RMS_persistence. dSI: change of SI over the held-out window from the least-squares line "
+        "through SI(t) from the fit-window end on, for DEM and forecast alike; "
+        "the last-minus-first differences of single snapshots are in summary.json (dSI_*_endpoints).\n\n";
+  md << "Noise floor: fitting every cell's DEM C_L with its own straight line in time over the held-out records "
+        "leaves an RMS of " << num(cmp.noise_floor_rms) << ", so no smooth forecast scores a skill above about "
+     << num(cmp.skill_ceiling, 3) << " against this persistence (a diagnostic; it uses the held-out data).\n\n";
+  const std::string drift = describe_drift(cmp.drift);
+  if (!drift.empty())
+    md << "Kinematic drift: the DEM's mean profiles over the held-out records differ from the fit window's, "
+          "on which every closure's kinematics rest, by (relative RMS over the bed) " << drift << ".\n\n";
+  md << "| law | AIC (fit) | RMS last | SI RMS | SI max err | held-out RMS | persistence RMS | skill | skill (free run) | "
+        "dSI DEM | dSI model | dSI rel. err | bottom peak |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& law : cmp.laws)
+    md << "| " << law.name << " | " << num(law.aic) << " | " << num(law.rms_last) << " | " << num(law.si_rms) << " | "
+       << num(law.si_max) << " | " << num(law.heldout_rms) << " | " << num(law.persistence_rms) << " | "
+       << num(law.skill, 3) << " | " << num(law.skill_free, 3) << " | " << num(law.dSI_dem) << " | "
+       << num(law.dSI_model) << " | " << num(law.dSI_error, 3) << " | " << (law.bottom_peak ? "yes" : "no") << " |\n";
+  jackknife_table(md, cmp);
+}
+
+void bottom_peak_section(std::ostringstream& md, const Calibration& cal, const Comparison& cmp) {
+  const std::string rise = num(bottom_peak_rise);
+  md << "\n## Large-particle peak near the bottom\n\nThe DEM's last profile "
+     << (cmp.dem_bottom_peak ? "has" : "does not have")
+     << " a large-particle peak in the lowest quarter of the bed (a local maximum standing " << rise
+     << " above the minimum between it and mid-height, with C_L rising again by " << rise << " above that minimum).";
+  for (const auto& law : cmp.laws)
+    if (law.name == kinematic_law_name) {
+      md << " The kinematic inverse term " << (law.bottom_peak ? "reproduces" : "does not reproduce")
+         << " such a peak in its prediction";
+      for (const auto& cand : cal.candidates)
+        if (cand.name == kinematic_law_name && cand.fit.size() == 2)
+          md << " (fitted kappa = " << num(cand.fit.value(kinematic_law_kappa)) << " +- "
+             << num(cand.fit.error(kinematic_law_kappa)) << ")";
+      md << (law.bottom_peak == cmp.dem_bottom_peak ? ", in agreement with the DEM." : ", unlike the DEM.");
+    }
 }
 
 }  // namespace
@@ -137,104 +237,11 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
         "`comparison.h5` (every candidate on the continuum cells at the DEM output times), `summary.json`, "
         "and the plots below.\n\n";
   steady_section(md, steady, cal.preferred);
-
-  md << "## Stages and wall time\n\n| stage | wall time [s] | what |\n|---|---|---|\n";
-  for (const auto& t : times) {
-    std::string what;
-    if (t.stage == "dem")
-      what = realisations_text(bed) + std::to_string(dem.flowing) + " flowing grains, settled in " + num(dem.settle.time) +
-             " time units, sheared to t = " + num(dem.end_time) + " (dx = " + num(dem.end_time * bed.U) + " d_S), " +
-             num(static_cast<double>(dem.particle_steps)) + " particle-steps on " + std::to_string(dem.threads) +
-             " thread(s)";
-    else if (t.stage == "calibrate")
-      what = "kinematics, diffusion (MSD), local regressions, inverse fit of " +
-             std::to_string(cal.candidates.size()) + " candidate laws on the fit window";
-    else if (t.stage == "continuum")
-      what = "free run of the preferred law from the DEM's first profile over the DEM's time span";
-    else if (t.stage == "compare")
-      what = "free runs and held-out forecasts of every candidate";
-    else if (t.stage == "plots")
-      what = "scripts/plot_report.py";
-    md << "| " << t.stage << " | " << num(t.seconds, 3) << " | " << what << " |\n";
-  }
-
-  md << "\n## Data\n\n";
-  if (bed.seeds.size() > 1)
-    md << "The mean of " << bed.seeds.size() << " DEM realisations of this case (`dem.h5`, `dem_2.h5`, ...; seeds "
-       << seeds_text(bed) << "), record by record on the first one's bed grid; the diffusion from their pooled "
-       << "displacement sums. ";
-  md << "Bed: H = " << num(bed.H) << " d_S (DEM z = " << num(bed.z_offset)
-     << " is z = 0 here), R = " << num(bed.R) << ", U = " << num(bed.U) << ". " << bed.records()
-     << " DEM profile records from t = " << num(bed.times.front()) << " to " << num(bed.times.back())
-     << ". Fit window: records 0.." << cal.fit_records - 1 << " (t <= " << num(cal.fit_end_time)
-     << ", dx <= " << num(cal.fit_end_time * bed.U) << "); held-out window: the " << bed.records() - cal.fit_records
-     << " later records. Data hash " << bed.data_hash << ".\n\n";
-
-  md << "## Fitted parameters\n\nStandard errors from the Jacobian (J^T J)^-1 s^2; the residuals of "
-        "profiles are correlated, so they are lower bounds. With 3 or more realisations the inverse fits' "
-        "parameters also carry the delete-one jackknife error over the realisations (each refitted on the "
-        "mean of the others), an honest measure of how far another ensemble's fit would land.\n\n";
-  md << "| fit | parameter | value | std. error | unit | identifiable |\n|---|---|---|---|---|---|\n";
-  parameter_rows(md, "v_x exponential", cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor
-                                                                       : cal.kinematics.velocity);
-  parameter_rows(md, "T = a gdot^n", cal.kinematics.temperature_law);
-  parameter_rows(md, "diffusion D = A gdot dbar^2", cal.diffusion.shear_rate);
-  parameter_rows(md, "diffusion D = B dbar sqrt(T)", cal.diffusion.temperature);
-  for (const auto& law : cal.laws)
-    if (law.name.rfind("omega_L", 0) == 0) parameter_rows(md, "local " + law.title, law.fit);
-  for (const auto& cand : cal.candidates) parameter_rows(md, "inverse " + cand.name + ": " + cand.terms, cand.fit);
-  md << "\nDiffusion used in every candidate: " << cal.diffusion_law << " law, coefficient "
-     << num(cal.diffusion_coefficient)
-     << (!cal.diffusion_from_default ? " (MSD fit)"
-         : bed.diffusion.z.empty() ? " (no displacement sums written within the fit window: published A = 0.042 used)"
-                                   : " (the MSD fits were not identifiable: published A = 0.042 used)")
-     << ". Preferred segregation law (smallest AIC on the fit window among the identifiable inverse fits): **" << cal.preferred << "**.\n\n";
-
-  md << "## Transient comparison per candidate law (secondary: held-out window)\n\nRMS of C_L(z) on the continuum cells. Free run: from the DEM's first "
-        "profile over the whole run. Held-out forecast: from the DEM's profile at the end of the fit window. "
-        "Persistence: the DEM's profile at the end of the fit window, kept. Skill = 1 - RMS_model / "
-        "RMS_persistence. dSI: change of SI over the held-out window from the least-squares line "
-        "through SI(t) from the fit-window end on, for DEM and forecast alike; "
-        "the last-minus-first differences of single snapshots are in summary.json (dSI_*_endpoints).\n\n";
-  md << "Noise floor: fitting every cell's DEM C_L with its own straight line in time over the held-out records "
-        "leaves an RMS of " << num(cmp.noise_floor_rms) << ", so no smooth forecast scores a skill above about "
-     << num(cmp.skill_ceiling, 3) << " against this persistence (a diagnostic; it uses the held-out data).\n\n";
-  const std::string drift = calibration::describe_drift(cmp.drift);
-  if (!drift.empty())
-    md << "Kinematic drift: the DEM's mean profiles over the held-out records differ from the fit window's, "
-          "on which every closure's kinematics rest, by (relative RMS over the bed) " << drift << ".\n\n";
-  md << "| law | AIC (fit) | RMS last | SI RMS | SI max err | held-out RMS | persistence RMS | skill | skill (free run) | "
-        "dSI DEM | dSI model | dSI rel. err | bottom peak |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& law : cmp.laws)
-    md << "| " << law.name << " | " << num(law.aic) << " | " << num(law.rms_last) << " | " << num(law.si_rms) << " | "
-       << num(law.si_max) << " | " << num(law.heldout_rms) << " | " << num(law.persistence_rms) << " | "
-       << num(law.skill, 3) << " | " << num(law.skill_free, 3) << " | " << num(law.dSI_dem) << " | "
-       << num(law.dSI_model) << " | " << num(law.dSI_error, 3) << " | " << (law.bottom_peak ? "yes" : "no") << " |\n";
-
-  if (std::isfinite(cmp.laws.front().dSI_dem_se)) {
-    md << "\nThe DEM data are the mean of " << cmp.realisations
-       << " realisations. Standard errors over them (delete-one jackknife: every score recomputed on the mean "
-          "of the other realisations, closure held fixed): the DEM's dSI is "
-       << num(cmp.laws.front().dSI_dem) << " +- " << num(cmp.laws.front().dSI_dem_se) << ".\n\n"
-       << "| law | skill | +- | dSI model | +- | dSI rel. err | +- |\n|---|---|---|---|---|---|---|\n";
-    for (const auto& law : cmp.laws)
-      md << "| " << law.name << " | " << num(law.skill, 3) << " | " << num(law.skill_se, 3) << " | "
-         << num(law.dSI_model) << " | " << num(law.dSI_model_se) << " | " << num(law.dSI_error, 3) << " | "
-         << num(law.dSI_error_se, 3) << " |\n";
-  }
-  md << "\n## Large-particle peak near the bottom\n\nThe DEM's last profile "
-     << (cmp.dem_bottom_peak ? "has" : "does not have")
-     << " a large-particle peak in the lowest quarter of the bed (a local maximum standing 0.05 above the "
-        "minimum between it and mid-height, with C_L rising again by 0.05 above that minimum).";
-  for (const auto& law : cmp.laws)
-    if (law.name == "kinematic") {
-      md << " The kinematic inverse term " << (law.bottom_peak ? "reproduces" : "does not reproduce")
-         << " such a peak in its prediction";
-      for (const auto& cand : cal.candidates)
-        if (cand.name == "kinematic" && cand.fit.size() == 2)
-          md << " (fitted kappa = " << num(cand.fit.value("kappa")) << " +- " << num(cand.fit.error("kappa")) << ")";
-      md << (law.bottom_peak == cmp.dem_bottom_peak ? ", in agreement with the DEM." : ", unlike the DEM.");
-    }
+  stages_section(md, dem, bed, cal, times);
+  data_section(md, bed, cal);
+  parameters_section(md, bed, cal);
+  transient_section(md, cmp);
+  bottom_peak_section(md, cal, cmp);
   md << "\n\n## Plots\n\n";
   for (const auto& p : plots) md << "![" << p << "](" << p << ")\n\n";
   if (plots.empty()) md << "Plots were switched off (report/plots = false).\n";
@@ -271,4 +278,4 @@ Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& 
   return out;
 }
 
-}  // namespace granseg::app::pipeline
+}  // namespace granseg::calibration

@@ -1,13 +1,13 @@
-// Stage 1 of `granseg run`: the DEM, through the DEM library's own run loop (the one behind
-// `granseg dem`), with the profile fields the calibration reads switched on whatever the case's
-// field list says. An interrupt stops the loop at its next chunk; the stage then fails, so the
-// report folder (DEM output and checkpoint included) is removed as a whole.
+// Stage 1 of the pipeline (calibration/pipeline.hpp): the DEM, through the DEM library's own run
+// loop (the one behind `granseg dem`), with the profile fields the calibration reads switched on
+// whatever the case's field list says. An interrupt stops the loop at its next chunk; the stage
+// then fails, so the report folder (DEM output and checkpoint included) is removed as a whole.
 // A `granseg run` killed outright (kill -9, a crash) leaves its temporary report folder behind
 // (".REPORT.partial-PID-N"). The next run of the same report takes over the DEM checkpoints in
 // it: a realisation whose checkpoint continues the same physics resumes from it (its output
 // then holds the whole run, bit-identical to an uninterrupted one at the same thread count),
-// and the folders are removed once the new report is in place (cmd_run.cpp).
-#include "app/run_pipeline.hpp"
+// and the folders are removed once the new report is in place (calibration/pipeline.cpp).
+#include "calibration/dem_stage.hpp"
 #include "common/errors.hpp"
 #include "common/interrupt.hpp"
 #include "dem/dem_run.hpp"
@@ -19,7 +19,7 @@
 #include <filesystem>
 #include <iostream>
 
-namespace granseg::app::pipeline {
+namespace granseg::calibration {
 
 namespace {
 
@@ -97,4 +97,4 @@ DemStageReport run_dem_stage(const dem::SceneConfig& scene, dem::DemOutputConfig
   return report;
 }
 
-}  // namespace granseg::app::pipeline
+}  // namespace granseg::calibration
