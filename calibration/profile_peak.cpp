@@ -12,7 +12,7 @@ bool has_bottom_peak(const std::vector<double>& z, const std::vector<double>& c,
   while (mid < z.size() && z[mid] <= 0.5 * H) ++mid;
   while (low < z.size() && z[low] <= 0.25 * H) ++low;
   if (low < 2 || mid <= low || mid >= z.size()) return false;
-  const double rise = 0.05;
+  const double rise = bottom_peak_rise;
   for (std::size_t k = 0; k < low; ++k) {
     if (!((k == 0 || c[k] >= c[k - 1]) && c[k] >= c[k + 1])) continue;
     const auto valley =
