@@ -1,6 +1,7 @@
 #include "dem/contact_registry.hpp"
 
 #include "common/errors.hpp"
+#include "common/name_lookup.hpp"
 #include "common/json_input.hpp"
 
 namespace granseg::dem {
@@ -21,16 +22,7 @@ std::vector<std::string> tangential_sub_model_names() {
 }
 
 const TangentialSubModel& find_tangential_sub_model(const std::string& name, const std::string& pointer) {
-  for (const auto& model : tangential_sub_models())
-    if (name == model.name) return model;
-  const auto names = tangential_sub_model_names();
-  std::string message = pointer + ": unknown contact sub-model \"" + name + "\"";
-  const std::string hint = closest_name(name, names);
-  if (!hint.empty()) message += ", did you mean \"" + hint + "\"?";
-  message += " (known:";
-  for (const auto& n : names) message += " " + n;
-  message += ")";
-  throw InputError(message);
+  return find_named(tangential_sub_models(), name, "contact sub-model", pointer);
 }
 
 void require_fixed_contact_law(const std::string& key, const std::string& fixed_name, const std::string& name,
