@@ -48,12 +48,13 @@ struct CalibrateOptions {
 void print_summary(std::size_t what, const std::string& unit, const std::string& output, const Json& closure) {
   const auto law = [&](const char* block) {
     const Json& b = closure[block];
-    return b["law"].get<std::string>() + (b["quality"]["identifiable"].get<bool>()
-                                               ? std::string()
-                                               : " (not identifiable: " + b["quality"]["reason"].get<std::string>() + ")");
+    return b["law"].get<std::string>() +
+           (b["quality"]["identifiable"].get<bool>()
+                ? std::string()
+                : " (not identifiable: " + b["quality"]["reason"].get<std::string>() + ")");
   };
-  std::cout << "calibrate: " << what << " " << unit << " -> " << output << "\n  segregation law "
-            << law("segregation") << "\n  diffusion law " << law("diffusion") << "\n";
+  std::cout << "calibrate: " << what << " " << unit << " -> " << output << "\n  segregation law " << law("segregation")
+            << "\n  diffusion law " << law("diffusion") << "\n";
 }
 
 void calibrate_granseg_files(const CalibrateOptions& o, const std::vector<std::string>& paths) {
@@ -88,8 +89,8 @@ void calibrate_granseg_files(const CalibrateOptions& o, const std::vector<std::s
   if (paths.size() > 1) closure["settings"]["data_seeds"] = bed.seeds;
   calibration::write_closure_file(o.output, closure);
   if (paths.size() > 1)
-    print_summary(paths.size(), "realisations (mean of " + std::to_string(bed.records()) + " profile records)", o.output,
-                  closure);
+    print_summary(paths.size(), "realisations (mean of " + std::to_string(bed.records()) + " profile records)",
+                  o.output, closure);
   else
     print_summary(bed.records(), "profile records", o.output, closure);
 }
@@ -127,7 +128,8 @@ void run_calibrate(const CalibrateOptions& o) {
     std::cout << calibration::list_segregation_laws();
     return;
   }
-  if (o.data.empty()) throw InputError("calibrate: no DEM data given (a granseg DEM .h5 file, or LAMMPS dump files or patterns)");
+  if (o.data.empty())
+    throw InputError("calibrate: no DEM data given (a granseg DEM .h5 file, or LAMMPS dump files or patterns)");
   const std::vector<std::string> paths = calibration::expand_dump_paths(o.data);
   std::vector<std::string> granseg_files;
   for (const auto& p : paths)
@@ -154,18 +156,21 @@ void run_calibrate(const CalibrateOptions& o) {
 
 void add_calibrate_command(CLI::App& parent) {
   auto options = std::make_shared<CalibrateOptions>();
-  CLI::App* cmd = parent.add_subcommand("calibrate", "Fit closures (kinematics, diffusion, segregation laws) from DEM data");
+  CLI::App* cmd =
+      parent.add_subcommand("calibrate", "Fit closures (kinematics, diffusion, segregation laws) from DEM data");
   cmd->add_option("data", options->data,
                   "granseg DEM outputs (.h5, recognised by content; several: realisations of one case, fitted "
                   "on their mean), or LAMMPS dump files or patterns "
                   "(dump custom: id type radius x y z vx vy vz)");
   cmd->add_option("-o,--output", options->output, "Closure file to write (JSON)");
-  cmd->add_option("--case", options->case_path,
-                  "granseg DEM file only: take the report settings from this case (default: the case stored in the file)");
+  cmd->add_option(
+      "--case", options->case_path,
+      "granseg DEM file only: take the report settings from this case (default: the case stored in the file)");
   std::vector<CLI::Option*> dump_only = {
       cmd->add_option("--types", options->types, "LAMMPS: atom types per role, e.g. small=1,large=2,wall=3"),
       cmd->add_option("--R", options->R, "LAMMPS: size ratio d_L/d_S"),
-      cmd->add_option("--timestep", options->timestep, "LAMMPS: time of one timestep (when the dump has no ITEM: TIME)"),
+      cmd->add_option("--timestep", options->timestep,
+                      "LAMMPS: time of one timestep (when the dump has no ITEM: TIME)"),
       cmd->add_option("--wall-velocity", options->wall_velocity, "LAMMPS: bottom wall speed U"),
       cmd->add_option("--bin-width", options->bin_width, "LAMMPS: coarse-graining bin width")};
   cmd->add_flag("--list-laws", options->list_laws, "List the candidate segregation laws and exit");

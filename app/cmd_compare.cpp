@@ -28,9 +28,9 @@
 #include "calibration/report_settings.hpp"
 #include "calibration/steady_comparison.hpp"
 #include "common/atomic_output.hpp"
-#include "common/h5file.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
+#include "common/h5file.hpp"
 #include "dem/output_config.hpp"
 #include "dem/scene_config.hpp"
 
@@ -61,8 +61,10 @@ struct CompareOptions {
 
 std::string cell(double v, int width, int digits = 4) {
   char buf[64];
-  if (!std::isfinite(v)) std::snprintf(buf, sizeof buf, "%*s", width, "n/a");
-  else std::snprintf(buf, sizeof buf, "%*.*g", width, digits, v);
+  if (!std::isfinite(v))
+    std::snprintf(buf, sizeof buf, "%*s", width, "n/a");
+  else
+    std::snprintf(buf, sizeof buf, "%*.*g", width, digits, v);
   return buf;
 }
 
@@ -89,13 +91,14 @@ void check_case_scene(CaseDocument& doc, const StoredDemCase& stored, const std:
 void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredictions& preds,
                  const std::string& closure_path, bool per_time) {
   const std::size_t records = bed.records();
-  std::cout << "granseg compare: " << bed.source << " (" << records << " records, t = " << format_number(bed.times.front(), 4)
-            << " .. " << format_number(bed.times.back(), 4) << ", bed H = " << format_number(bed.H, 4) << " d_S) vs "
-            << closure_path << " (laws from " << preds.candidates_from << ", preferred " << preds.preferred << ")\n";
+  std::cout << "granseg compare: " << bed.source << " (" << records
+            << " records, t = " << format_number(bed.times.front(), 4) << " .. " << format_number(bed.times.back(), 4)
+            << ", bed H = " << format_number(bed.H, 4) << " d_S) vs " << closure_path << " (laws from "
+            << preds.candidates_from << ", preferred " << preds.preferred << ")\n";
   std::cout << "fit window: records 0.." << cmp.fit_records - 1 << " (t <= " << format_number(cmp.fit_end_time, 4)
             << "); held out: " << records - cmp.fit_records << " records; persistence RMS "
-            << format_number(cmp.laws.front().persistence_rms, 4) << "; DEM bottom peak: "
-            << (cmp.dem_bottom_peak ? "yes" : "no") << "\n";
+            << format_number(cmp.laws.front().persistence_rms, 4)
+            << "; DEM bottom peak: " << (cmp.dem_bottom_peak ? "yes" : "no") << "\n";
   std::cout << "noise floor (per-cell straight lines through the held-out DEM records): RMS "
             << format_number(cmp.noise_floor_rms, 4) << ", skill ceiling " << format_number(cmp.skill_ceiling, 3)
             << "; dSI from least-squares lines through SI(t) (DEM endpoints: "
@@ -103,7 +106,8 @@ void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredict
   const std::string drift = describe_drift(cmp.drift);
   if (!drift.empty())
     std::cout << "kinematic drift (held-out against fit-window mean profiles, relative RMS; the closures use the "
-                 "fit window's): " << drift << "\n";
+                 "fit window's): "
+              << drift << "\n";
   std::size_t w = 6;
   for (const auto& law : cmp.laws) w = std::max(w, law.name.size() + 3);
   std::cout << padded("law", w) << "  RMS last   RMS all    SI RMS    SI max  held-out     skill skill-free"
@@ -123,7 +127,8 @@ void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredict
     std::cout << "\nstandard errors over the " << cmp.realisations
               << " realisations (delete-one jackknife, closure held fixed): DEM dSI "
               << format_number(cmp.laws.front().dSI_dem, 4) << " +- " << format_number(cmp.laws.front().dSI_dem_se, 4)
-              << "\n" << padded("law", w) << "     skill        +-  dSI model        +-   dSI err        +-\n";
+              << "\n"
+              << padded("law", w) << "     skill        +-  dSI model        +-   dSI err        +-\n";
     for (const auto& law : cmp.laws)
       std::cout << padded(law.name + (law.name == preds.preferred ? " *" : ""), w) << cell(law.skill, 10, 3)
                 << cell(law.skill_se, 10, 3) << cell(law.dSI_model, 11) << cell(law.dSI_model_se, 10)
@@ -132,7 +137,9 @@ void print_table(const BedData& bed, const Comparison& cmp, const ClosurePredict
   if (!per_time) return;
   std::cout << "\nRMS of C_L(z) per DEM output time (free runs from the DEM's first profile):\n"
             << "         t        dx    SI DEM";
-  const auto width = [](const LawComparison& law) { return static_cast<int>(std::max<std::size_t>(11, law.name.size() + 1)); };
+  const auto width = [](const LawComparison& law) {
+    return static_cast<int>(std::max<std::size_t>(11, law.name.size() + 1));
+  };
   for (const auto& law : cmp.laws)
     std::cout << std::string(static_cast<std::size_t>(width(law)) - law.name.size(), ' ') << law.name;
   std::cout << "\n";

@@ -72,8 +72,9 @@ void run_dem(const DemOptions& options) {
   std::cerr << "granseg dem: " << report.particle_steps << " particle-steps in " << report.wall_seconds << " s on "
             << report.threads << " thread(s)\n";
   if (report.interrupted)
-    throw RunError("interrupted by " + interrupt_signal_name() + " at step " + std::to_string(report.end_step) + "; the output up to there is in " +
-                   request.target.string() + "; continue with --resume " + report.checkpoint);
+    throw RunError("interrupted by " + interrupt_signal_name() + " at step " + std::to_string(report.end_step) +
+                   "; the output up to there is in " + request.target.string() + "; continue with --resume " +
+                   report.checkpoint);
 }
 
 }  // namespace

@@ -75,16 +75,15 @@ void print_summary(const std::string& name, const continuum::ContinuumCase& spec
                    const continuum::ContinuumResult& result, double wall, const fs::path& output) {
   std::ostringstream line;
   line.precision(6);
-  line << "solve " << name << ": " << (result.steady ? "steady" : "transient") << ", " << result.cells()
-       << " cells";
+  line << "solve " << name << ": " << (result.steady ? "steady" : "transient") << ", " << result.cells() << " cells";
   if (!result.steady) {
     line << ", t_end " << spec.time.t_end;
     if (result.stopped_early) line << " (stopped early at t = " << result.stop_time << ")";
   }
-  line << "\n  final SI " << result.SI.back() << ", COM_L " << result.COM_L.back() << ", COM_S "
-       << result.COM_S.back() << "\n  " << result.stats.steps << " steps, " << result.stats.rhs_evaluations
-       << " rhs evaluations, solver " << format_seconds(result.stats.wall_seconds) << ", total "
-       << format_seconds(wall) << "\n  wrote " << output.string() << "\n";
+  line << "\n  final SI " << result.SI.back() << ", COM_L " << result.COM_L.back() << ", COM_S " << result.COM_S.back()
+       << "\n  " << result.stats.steps << " steps, " << result.stats.rhs_evaluations << " rhs evaluations, solver "
+       << format_seconds(result.stats.wall_seconds) << ", total " << format_seconds(wall) << "\n  wrote "
+       << output.string() << "\n";
   std::cout << line.str();
 }
 

@@ -44,8 +44,8 @@ void print_summary(const continuum::SweepResult& result, int threads, double wal
   line.precision(6);
   line << "sweep: " << result.points() << " " << (result.steady ? "steady" : "transient") << " points over "
        << result.pointers.size() << " parameter(s) on " << (threads > 0 ? std::to_string(threads) : "all")
-       << " thread(s) in " << wall << " s\n  final SI in [" << *lo << ", " << *hi << "]\n  wrote "
-       << output.string() << "\n";
+       << " thread(s) in " << wall << " s\n  final SI in [" << *lo << ", " << *hi << "]\n  wrote " << output.string()
+       << "\n";
   std::cout << line.str();
 }
 
@@ -57,7 +57,8 @@ void run_sweep_command(const SweepOptions& options) {
   continuum::parse_continuum_case(doc.block("continuum"));
   continuum::SweepSpec spec;
   spec.base_case = doc.source();
-  for (const auto& set : options.sets) spec.parameters.push_back(continuum::parse_sweep_set(set, spec.base_case, doc.resolved()));
+  for (const auto& set : options.sets)
+    spec.parameters.push_back(continuum::parse_sweep_set(set, spec.base_case, doc.resolved()));
   continuum::check_sweep_combination(spec.parameters, options.list);
   spec.combine = options.list ? continuum::SweepSpec::Combine::list : continuum::SweepSpec::Combine::grid;
   spec.keep_profiles = options.profiles;
@@ -79,23 +80,23 @@ void add_sweep_command(CLI::App& parent) {
       "sweep",
       "Run the continuum block of a case for many values of numeric keys, in parallel; writes one HDF5 table "
       "(/sweep/parameters/{names,values}, /sweep/{final_SI,t95,stop_time,steps}, /sweep/profiles with --profiles)");
-  cmd->footer(
-      "--set POINTER=VALUES names a numeric key of the case by JSON pointer and the values it takes.\n" +
-      std::string(continuum::sweep_value_syntax) +
-      ".\nExamples:\n"
-      "  --set /continuum/segregation/0/S=0.05:0.2:16     16 values 0.05, 0.06, ..., 0.2\n"
-      "  --set /continuum/diffusion/A=log:1e-3:1e-1:9      9 values, 3 per decade\n"
-      "  --set /continuum/R=1.5,2                           the two values listed\n"
-      "Without --list the points are the grid of all combinations (the first --set varies slowest); with\n"
-      "--list the i-th values of every --set form point i (all --set must have the same count). A key\n"
-      "not written in the case but filled in by a default (e.g. /continuum/diffusion/A) may be set too.\n"
-      "A steady case (\"mode\": \"steady\") sweeps without time stepping; t95 is then 0.");
+  cmd->footer("--set POINTER=VALUES names a numeric key of the case by JSON pointer and the values it takes.\n" +
+              std::string(continuum::sweep_value_syntax) +
+              ".\nExamples:\n"
+              "  --set /continuum/segregation/0/S=0.05:0.2:16     16 values 0.05, 0.06, ..., 0.2\n"
+              "  --set /continuum/diffusion/A=log:1e-3:1e-1:9      9 values, 3 per decade\n"
+              "  --set /continuum/R=1.5,2                           the two values listed\n"
+              "Without --list the points are the grid of all combinations (the first --set varies slowest); with\n"
+              "--list the i-th values of every --set form point i (all --set must have the same count). A key\n"
+              "not written in the case but filled in by a default (e.g. /continuum/diffusion/A) may be set too.\n"
+              "A steady case (\"mode\": \"steady\") sweeps without time stepping; t95 is then 0.");
   cmd->add_option("case", options->case_path, "base case file (JSON, schema 1)")->required();
   cmd->add_option("--set", options->sets, "POINTER=VALUES (repeatable; syntax below)")
       ->required()
       ->allow_extra_args(false);
-  cmd->add_option("--closure", options->closure,
-                  "closure file (JSON): sweep the case with its fitted law, diffusion, kinematics and mixture (as solve)");
+  cmd->add_option(
+      "--closure", options->closure,
+      "closure file (JSON): sweep the case with its fitted law, diffusion, kinematics and mixture (as solve)");
   cmd->add_flag("--list", options->list, "zip the --set values into points instead of taking the grid");
   cmd->add_flag("--profiles", options->profiles, "also store every point's final profile c(z)");
   cmd->add_option("-o,--output", options->output,

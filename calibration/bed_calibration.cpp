@@ -139,22 +139,30 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
   const auto omega_mean = time_average(bed.omega_L, nb, 0, cal.fit_records);
 
   {
-    const FitResult& chosen =
-        cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor : cal.kinematics.velocity;
+    const FitResult& chosen = cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor : cal.kinematics.velocity;
     LawFit v{"velocity", chosen.model, "z  [d_S]", "v_x / U", false, bed.z, {}, {}, chosen};
     const bool floor = cal.kinematics.floor_preferred;
     for (std::size_t k = 0; k < nb; ++k) {
       v.y.push_back(kp.vx[k] / bed.U);
       double m = 0.0;
       if (v.fit.size() >= 2 && v.fit.identifiable)
-        m = v.fit.value("v_slip") * std::exp(-bed.z[k] / v.fit.value("lambda")) + (floor ? v.fit.value("v_floor") : 0.0);
+        m = v.fit.value("v_slip") * std::exp(-bed.z[k] / v.fit.value("lambda")) +
+            (floor ? v.fit.value("v_floor") : 0.0);
       v.model.push_back(m / bed.U);
     }
     cal.laws.push_back(v);
-    LawFit t{"temperature_law", cal.kinematics.temperature_law.model, "shear rate gdot", "T  [g d_S]", true,
-             gdot, kp.T, {}, cal.kinematics.temperature_law};
+    LawFit t{"temperature_law",
+             cal.kinematics.temperature_law.model,
+             "shear rate gdot",
+             "T  [g d_S]",
+             true,
+             gdot,
+             kp.T,
+             {},
+             cal.kinematics.temperature_law};
     for (double g : gdot)
-      t.model.push_back(t.fit.identifiable && t.fit.size() == 2 ? t.fit.value("a") * std::pow(g, t.fit.value("n")) : 0.0);
+      t.model.push_back(t.fit.identifiable && t.fit.size() == 2 ? t.fit.value("a") * std::pow(g, t.fit.value("n"))
+                                                                : 0.0);
     cal.laws.push_back(t);
   }
 
@@ -192,8 +200,15 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
   for (const auto* law : {&cal.diffusion.shear_rate, &cal.diffusion.temperature}) {
     if (dp.z.empty()) break;
     const bool shear = law == &cal.diffusion.shear_rate;
-    LawFit d{shear ? "diffusion_shear_rate" : "diffusion_temperature", law->model, "z  [d_S]", "D  [d_S sqrt(g d_S)]",
-             false, {}, {}, {}, *law};
+    LawFit d{shear ? "diffusion_shear_rate" : "diffusion_temperature",
+             law->model,
+             "z  [d_S]",
+             "D  [d_S sqrt(g d_S)]",
+             false,
+             {},
+             {},
+             {},
+             *law};
     for (std::size_t b = 0; b < dp.z.size(); ++b) {
       if (!dp.identifiable[b]) continue;
       d.x.push_back(dp.z[b]);
@@ -212,10 +227,10 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
     x_temp.push_back(std::sqrt(std::max(kp.T[k], 0.0)) * (1 - c_mean[k]));
     y_omega.push_back(omega_mean[k]);
   }
-  cal.laws.push_back(proportional_law("omega_L_shear_rate", "omega_L = S gdot (1 - c)", "gdot (1 - c)", x_shear,
-                                      y_omega, "S", "d_S"));
-  cal.laws.push_back(proportional_law("omega_L_temperature", "omega_L = S_T sqrt(T) (1 - c)", "sqrt(T) (1 - c)",
-                                      x_temp, y_omega, "S_T", "1"));
+  cal.laws.push_back(
+      proportional_law("omega_L_shear_rate", "omega_L = S gdot (1 - c)", "gdot (1 - c)", x_shear, y_omega, "S", "d_S"));
+  cal.laws.push_back(proportional_law("omega_L_temperature", "omega_L = S_T sqrt(T) (1 - c)", "sqrt(T) (1 - c)", x_temp,
+                                      y_omega, "S_T", "1"));
   const auto local = [&](const std::string& name) {
     for (const auto& l : cal.laws)
       if (l.name == name && l.fit.size() == 1) return l.fit.parameters[0].value;
@@ -268,8 +283,9 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
       if (p == "S_T" && ST0 != 0.0) start[k] = ST0;
     }
     const InverseFit inverse = fit_inverse(base, observed, law, candidate_fit_settings(cal, settings, start));
-    const bool usable = inverse.values.size() == start.size() &&
-                        std::all_of(inverse.values.begin(), inverse.values.end(), [](double v) { return std::isfinite(v); });
+    const bool usable =
+        inverse.values.size() == start.size() &&
+        std::all_of(inverse.values.begin(), inverse.values.end(), [](double v) { return std::isfinite(v); });
     const std::vector<double> values = usable ? inverse.values : start;
     Candidate cand{name, inverse.fit, law.continuum_case(base, values), values, law.help};
     if (!usable) {
@@ -346,7 +362,8 @@ Json continuum_block(const continuum::ContinuumCase& spec) {
     segregation.push_back(t);
   }
   const auto& d_info = continuum::find_diffusion_term(spec.diffusion.name, "/continuum/diffusion");
-  Json diffusion = {{"term", spec.diffusion.name}, {std::string(d_info.parameters[0].name), spec.diffusion.parameters[0]}};
+  Json diffusion = {{"term", spec.diffusion.name},
+                    {std::string(d_info.parameters[0].name), spec.diffusion.parameters[0]}};
   Json kinematics = Json::object();
   if (spec.kinematics.shear_rate) kinematics["shear_rate"] = table_json(spec.kinematics.shear_rate->table);
   if (spec.kinematics.temperature) kinematics["temperature"] = table_json(spec.kinematics.temperature->table);
@@ -386,11 +403,11 @@ Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolv
       content.diffusion.covariance = {std::numeric_limits<double>::quiet_NaN()};
     }
     content.diffusion.identifiable = false;
-    content.diffusion.reason = bed.diffusion.z.empty()
-                                   ? "no displacement sums written within the fit window; the run used the published " +
-                                         default_shear_rate_diffusivity_text()
-                                   : "the MSD fits were not identifiable; the run used the published " +
-                                         default_shear_rate_diffusivity_text();
+    content.diffusion.reason =
+        bed.diffusion.z.empty()
+            ? "no displacement sums written within the fit window; the run used the published " +
+                  default_shear_rate_diffusivity_text()
+            : "the MSD fits were not identifiable; the run used the published " + default_shear_rate_diffusivity_text();
   }
   const auto& k = best->spec.kinematics;
   const auto table = [](const continuum::Table& t) { return Table1D{t.z, t.value}; };

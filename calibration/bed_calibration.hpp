@@ -7,11 +7,11 @@
 // (inverse_fit.hpp, the laws of segregation_laws.hpp). The preferred law has the smallest AIC
 // among the identifiable inverse fits. This is what `granseg run` and `granseg calibrate` on a
 // granseg HDF5 file share; closure_json() turns it into the closure file.
-#include "calibration/prediction.hpp"
 #include "calibration/dem_profiles.hpp"
 #include "calibration/inverse_fit.hpp"
 #include "calibration/kinematics_fit.hpp"
 #include "calibration/least_squares.hpp"
+#include "calibration/prediction.hpp"
 #include "common/h5file.hpp"
 #include "common/json_input.hpp"
 #include "continuum/case.hpp"
@@ -23,10 +23,10 @@ namespace granseg::calibration {
 
 // The calibration and comparison keys of a case's "report" block (all have defaults).
 struct BedCalibrationSettings {
-  double fit_fraction = 0.5;     // the fit window is the first fraction of the DEM's shear time
-  long cells = 100;              // continuum cells over the bed
+  double fit_fraction = 0.5;  // the fit window is the first fraction of the DEM's shear time
+  long cells = 100;           // continuum cells over the bed
   double rtol = 1e-6, atol = 1e-10;
-  double bed_threshold = 0.5;    // bed edges: where the mean solid fraction crosses this share of its peak
+  double bed_threshold = 0.5;           // bed edges: where the mean solid fraction crosses this share of its peak
   std::vector<std::string> candidates;  // subset of segregation_law_names(), default all
   // The inverse fit's Jacobian: "sensitivities" (CVODES forward sensitivities) or
   // "finite_differences" (central differences of whole runs).
@@ -37,7 +37,7 @@ BedCalibrationSettings parse_bed_calibration_settings(const JsonReader& report);
 
 // One law fitted to data, with the data, for the report and its plot.
 struct LawFit {
-  std::string name;       // e.g. "velocity", "omega_L_shear_rate"
+  std::string name;  // e.g. "velocity", "omega_L_shear_rate"
   std::string title;
   std::string x_label, y_label;
   bool log_x = false;
@@ -47,23 +47,23 @@ struct LawFit {
 
 struct Candidate {
   std::string name;
-  FitResult fit;                       // inverse fit on the fit window
-  continuum::ContinuumCase spec;       // with the fitted parameters (time span: the whole run)
-  std::vector<double> values;          // the parameter values spec runs with (the start values when the fit failed)
-  std::string terms;                   // human-readable law
+  FitResult fit;                  // inverse fit on the fit window
+  continuum::ContinuumCase spec;  // with the fitted parameters (time span: the whole run)
+  std::vector<double> values;     // the parameter values spec runs with (the start values when the fit failed)
+  std::string terms;              // human-readable law
 };
 
 struct Calibration {
-  std::size_t fit_records = 0;         // DEM records 0..fit_records-1 form the fit window
+  std::size_t fit_records = 0;  // DEM records 0..fit_records-1 form the fit window
   double fit_end_time = 0.0;
   KinematicsFit kinematics;
   DiffusionLawFits diffusion;
-  std::string diffusion_law;           // the law used in every candidate
+  std::string diffusion_law;  // the law used in every candidate
   double diffusion_coefficient = 0.0;
-  bool diffusion_from_default = false; // the MSD fit was not identifiable; the published A is used
-  std::vector<LawFit> laws;            // local fits with their data
+  bool diffusion_from_default = false;  // the MSD fit was not identifiable; the published A is used
+  std::vector<LawFit> laws;             // local fits with their data
   std::vector<Candidate> candidates;
-  std::string preferred;               // smallest AIC on the fit window
+  std::string preferred;  // smallest AIC on the fit window
 };
 
 // The number of records [0, n) of the fit window: those up to the first fit_fraction of the

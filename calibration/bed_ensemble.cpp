@@ -51,8 +51,8 @@ std::size_t common_records(const std::vector<std::string>& paths, const std::vec
   for (std::size_t m = 1; m < members.size(); ++m)
     for (std::size_t k = 0; k < common; ++k)
       if (!close_relative(members[m].times[k], members.front().times[k], 1e-9))
-        throw InputError(paths[m] + ": /observables/profiles/phi/time[" + std::to_string(k) + "] = " +
-                         format_number(members[m].times[k]) + ", but " + paths.front() + " has " +
+        throw InputError(paths[m] + ": /observables/profiles/phi/time[" + std::to_string(k) +
+                         "] = " + format_number(members[m].times[k]) + ", but " + paths.front() + " has " +
                          format_number(members.front().times[k]) +
                          ": the realisations of an ensemble must write their profiles at the same times");
   if (common < 3)

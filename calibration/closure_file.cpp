@@ -76,8 +76,9 @@ void validate_fit_block(const JsonReader& r, const std::vector<std::string>& nam
     for (std::size_t m = 0; square && m < cov[k].size(); ++m)
       square = cov[k][m].is_number() || (optional_values && cov[k][m].is_null());
   }
-  if (!square) r.fail("covariance", "a " + std::to_string(names.size()) + " x " + std::to_string(names.size()) +
-                                        " array of numbers", cov);
+  if (!square)
+    r.fail("covariance",
+           "a " + std::to_string(names.size()) + " x " + std::to_string(names.size()) + " array of numbers", cov);
   const JsonReader q = r.object("quality");
   q.integer("n", 0, std::numeric_limits<long>::max());
   for (const char* key : {"rss", "r_squared", "aic"})
@@ -92,8 +93,7 @@ void validate_table(const JsonReader& kin, const char* key, Range range) {
   if (!t) return;
   const auto z = t->increasing("z", 2);
   const auto v = t->numbers("value", range, 2);
-  if (v.size() != z.size())
-    t->fail("value", "as many values as z (" + std::to_string(z.size()) + ")", t->raw("value"));
+  if (v.size() != z.size()) t->fail("value", "as many values as z (" + std::to_string(z.size()) + ")", t->raw("value"));
   t->finish();
 }
 
@@ -191,9 +191,8 @@ Json closure_continuum_terms(const Json& closure, const std::string& origin) {
   const auto values_of = [&](const char* block, const std::vector<std::string>& names) {
     const Json& b = closure[block];
     if (!b["quality"]["identifiable"].get<bool>())
-      throw InputError(origin + ": /" + block + ": the " + b["law"].get<std::string>() +
-                       " fit is not identifiable (" + b["quality"]["reason"].get<std::string>() +
-                       "); it cannot drive a continuum run");
+      throw InputError(origin + ": /" + block + ": the " + b["law"].get<std::string>() + " fit is not identifiable (" +
+                       b["quality"]["reason"].get<std::string>() + "); it cannot drive a continuum run");
     std::vector<double> v;
     for (const auto& n : names) v.push_back(b["parameters"][n]["value"].get<double>());
     return v;

@@ -26,12 +26,12 @@ struct ClosureContent {
   double d_S = 1.0, R = 1.5, H = 25.0;
   std::string segregation_law;  // a name from segregation_laws()
   FitResult segregation;
-  std::string diffusion_law;    // "shear_rate" or "temperature"
+  std::string diffusion_law;  // "shear_rate" or "temperature"
   FitResult diffusion;
   Table1D shear_rate, temperature, pressure, solid_fraction;  // empty tables are left out
-  Json fits = Json::object();   // supporting fits (free-form)
-  std::string data_hash;        // hash_text() of the data the fits came from
-  Json settings = Json::object();  // resolved calibration settings
+  Json fits = Json::object();                                 // supporting fits (free-form)
+  std::string data_hash;                                      // hash_text() of the data the fits came from
+  Json settings = Json::object();                             // resolved calibration settings
 };
 
 // The closure document, with provenance. RunError if a value that goes into it is not finite

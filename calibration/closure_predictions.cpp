@@ -12,7 +12,9 @@ namespace granseg::calibration {
 
 namespace {
 
-bool differs(double a, double b, double relative) { return std::abs(a - b) > relative * std::max(std::abs(a), std::abs(b)); }
+bool differs(double a, double b, double relative) {
+  return std::abs(a - b) > relative * std::max(std::abs(a), std::abs(b));
+}
 
 void check_mixture(const Json& closure, const std::string& origin, const BedData& bed) {
   const Json& mixture = closure["mixture"];
@@ -24,16 +26,16 @@ void check_mixture(const Json& closure, const std::string& origin, const BedData
     throw InputError(origin + ": /mixture/d_S: the closure was fitted for d_S = " + format_number(d_S) + ", but " +
                      bed.source + " has d_S = " + format_number(bed.d_S));
   if (std::abs(H - bed.H) > closure_height_tolerance * bed.H)
-    throw InputError(origin + ": /mixture/H: the closure was fitted for a bed of H = " + format_number(H) + " d_S, but " +
-                     bed.source + " holds a bed of H = " + format_number(bed.H) + " d_S (more than " +
+    throw InputError(origin + ": /mixture/H: the closure was fitted for a bed of H = " + format_number(H) +
+                     " d_S, but " + bed.source + " holds a bed of H = " + format_number(bed.H) + " d_S (more than " +
                      format_number(100 * closure_height_tolerance) + " % apart: another scene?)");
   const Json& fits = closure["fits"];
   if (fits.is_object() && fits.contains("bed") && fits["bed"].is_object() && fits["bed"].contains("U") &&
       fits["bed"]["U"].is_number()) {
     const double U = fits["bed"]["U"].get<double>();
     if (differs(U, bed.U, 1e-9))
-      throw InputError(origin + ": /fits/bed/U: the closure was fitted at wall speed U = " + format_number(U) + ", but " +
-                       bed.source + " was sheared at U = " + format_number(bed.U));
+      throw InputError(origin + ": /fits/bed/U: the closure was fitted at wall speed U = " + format_number(U) +
+                       ", but " + bed.source + " was sheared at U = " + format_number(bed.U));
   }
 }
 
@@ -138,8 +140,7 @@ ClosurePredictions predictions_from_closure(const Json& closure, const std::stri
     }
     const SegregationLaw& law = find_segregation_law(name, pointer);
     std::string reason;
-    const std::vector<double> values =
-        stored_values(entries[name], law, origin + ": " + pointer + "/" + name, reason);
+    const std::vector<double> values = stored_values(entries[name], law, origin + ": " + pointer + "/" + name, reason);
     if (values.empty()) {
       out.skipped.push_back(name + ": " + reason);
       continue;

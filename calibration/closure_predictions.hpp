@@ -17,8 +17,8 @@
 // wall speed U other than the DEM's (when the closure records it), or for a bed height more
 // than 10 % off the DEM's.
 #include "calibration/bed_calibration.hpp"
-#include "calibration/prediction.hpp"
 #include "calibration/dem_profiles.hpp"
+#include "calibration/prediction.hpp"
 #include "common/json_input.hpp"
 
 #include <string>
@@ -31,10 +31,10 @@ namespace granseg::calibration {
 constexpr double closure_height_tolerance = 0.1;
 
 struct ClosurePredictions {
-  std::string preferred;              // the closure's segregation law
+  std::string preferred;                  // the closure's segregation law
   std::vector<PredictionCandidate> laws;  // in the order of segregation_law_names() (or settings.candidates)
-  std::vector<std::string> skipped;   // "law: reason"
-  std::string candidates_from;        // "fits/candidates", "fits/local_segregation" or "segregation"
+  std::vector<std::string> skipped;       // "law: reason"
+  std::string candidates_from;            // "fits/candidates", "fits/local_segregation" or "segregation"
 };
 
 // `closure` must already be validated (read_closure_file); `origin` names it in messages.

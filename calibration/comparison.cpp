@@ -59,7 +59,8 @@ Comparison compare_predictions(const BedData& bed, const std::vector<PredictionC
       has_bottom_peak(cmp.z, std::vector<double>(dem_row(records - 1), dem_row(records - 1) + n), laws.front().spec.H);
 
   // The floor over the held-out records only (the fit-end record is where every forecast starts).
-  cmp.noise_floor_rms = records - from >= 3 ? straight_line_residual_rms(bed.times, cmp.dem_c, n, from + 1, records - 1) : 0.0;
+  cmp.noise_floor_rms =
+      records - from >= 3 ? straight_line_residual_rms(bed.times, cmp.dem_c, n, from + 1, records - 1) : 0.0;
   const double held = static_cast<double>(records - 1 - from);
   const HeldOutTarget target = held_out_target(grid, bed.times, cmp.dem_c, from);
 

@@ -31,18 +31,18 @@ namespace granseg::calibration {
 
 struct LawComparison {
   std::string name;
-  std::vector<double> rms;             // C_L(z) RMS at every DEM record (free run from the start)
-  std::vector<double> SI;              // predicted SI at every DEM record
-  std::vector<double> c;               // predicted profiles [records][cells]
+  std::vector<double> rms;  // C_L(z) RMS at every DEM record (free run from the start)
+  std::vector<double> SI;   // predicted SI at every DEM record
+  std::vector<double> c;    // predicted profiles [records][cells]
   double rms_last = 0.0;
-  double si_rms = 0.0, si_max = 0.0;   // SI(t) error over all records
-  double heldout_rms = 0.0;            // forecast from the DEM state at the end of the fit window
-  double heldout_rms_free = 0.0;       // the free run over the same records
+  double si_rms = 0.0, si_max = 0.0;  // SI(t) error over all records
+  double heldout_rms = 0.0;           // forecast from the DEM state at the end of the fit window
+  double heldout_rms_free = 0.0;      // the free run over the same records
   double persistence_rms = 0.0;
   double skill = 0.0, skill_free = 0.0;
-  double dSI_dem = 0.0, dSI_model = 0.0, dSI_error = 0.0;  // change over the held-out window (trends)
+  double dSI_dem = 0.0, dSI_model = 0.0, dSI_error = 0.0;     // change over the held-out window (trends)
   double dSI_dem_endpoints = 0.0, dSI_model_endpoints = 0.0;  // last minus first record
-  bool bottom_peak = false;            // the predicted final profile has a large peak near the bottom
+  bool bottom_peak = false;  // the predicted final profile has a large peak near the bottom
   double aic = 0.0;
   // Jackknife standard errors over the realisations of an ensemble (add_realisation_spread in
   // calibration/realisation_spread.hpp); NaN, and so not written, for one DEM file or fewer than 3
@@ -59,15 +59,15 @@ struct LawComparison {
 std::vector<std::pair<const char*, double>> scalar_scores(const LawComparison& law);
 
 struct Comparison {
-  std::size_t fit_records = 0;         // DEM records [0, fit_records) form the fit window
+  std::size_t fit_records = 0;  // DEM records [0, fit_records) form the fit window
   double fit_end_time = 0.0;
-  std::vector<double> z;               // continuum cell centres
-  std::vector<double> dem_c;           // [records][cells]
+  std::vector<double> z;      // continuum cell centres
+  std::vector<double> dem_c;  // [records][cells]
   std::vector<double> dem_SI;
   bool dem_bottom_peak = false;
-  double noise_floor_rms = 0.0;        // held-out RMS of the per-cell straight lines (see above)
-  double skill_ceiling = 0.0;          // 1 - noise_floor_rms / persistence RMS
-  std::size_t realisations = 1;        // DEM realisations averaged (bed.member_c; 1 for one file)
+  double noise_floor_rms = 0.0;  // held-out RMS of the per-cell straight lines (see above)
+  double skill_ceiling = 0.0;    // 1 - noise_floor_rms / persistence RMS
+  std::size_t realisations = 1;  // DEM realisations averaged (bed.member_c; 1 for one file)
   KinematicDrift drift;
   std::vector<LawComparison> laws;
 };

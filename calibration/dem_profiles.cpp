@@ -236,8 +236,10 @@ BedData load_bed_profiles(const std::string& dem_path, const BedScene& scene, do
     throw InputError(dem_path + ": /observables/profiles/phi: the bed is thinner than 4 d_S; nothing to compare");
   std::size_t first = 0, count = 0;
   for (std::size_t k = 0; k < phi.bins(); ++k) {
-    if (phi.coordinate[k] < z_lo) first = k + 1;
-    else if (phi.coordinate[k] <= z_hi) ++count;
+    if (phi.coordinate[k] < z_lo)
+      first = k + 1;
+    else if (phi.coordinate[k] <= z_hi)
+      ++count;
   }
   bed.z_offset = z_lo;
   bed.H = z_hi - z_lo;

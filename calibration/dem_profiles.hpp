@@ -35,9 +35,9 @@ StoredDemCase read_stored_dem_case(const std::string& dem_path);
 
 // What the bed needs to know of the scene.
 struct BedScene {
-  double R = 1.5;    // d_L / d_S
+  double R = 1.5;  // d_L / d_S
   double d_S = 1.0;
-  double U = 2.0;    // bottom wall speed
+  double U = 2.0;  // bottom wall speed
 };
 BedScene bed_scene(const dem::SceneConfig& scene);
 
@@ -71,10 +71,10 @@ struct BedData {
 // The file's view of dem::DisplacementSums (bin centres and lag times, as written, instead of the
 // tracker's grid and lags in samples), summed over records.
 struct StoredDisplacementSums {
-  std::vector<double> z;         // displacement bin centres, DEM coordinates
+  std::vector<double> z;  // displacement bin centres, DEM coordinates
   std::vector<double> lag_time;
   std::vector<double> count, sum_dz, sum_dz2;
-  std::size_t records = 0;       // sum records added; 0: none (no sums, or none by fit_end_time)
+  std::size_t records = 0;  // sum records added; 0: none (no sums, or none by fit_end_time)
   bool empty() const { return records == 0; }
 };
 StoredDisplacementSums read_displacement_sums(const std::string& dem_path, double fit_end_time);

@@ -64,8 +64,7 @@ std::string abandoned_checkpoint(const std::filesystem::path& target, const Json
 }  // namespace
 
 DemStageReport run_dem_stage(const dem::SceneConfig& scene, dem::DemOutputConfig output, const Json& resolved_case,
-                             std::uint64_t seed, const std::filesystem::path& target,
-                             const std::atomic<bool>* stop) {
+                             std::uint64_t seed, const std::filesystem::path& target, const std::atomic<bool>* stop) {
   if (output.profiles.interval <= 0.0) output.profiles.interval = 2.5;
   output.profiles.fields |= calibration_fields();
   dem::DemRunRequest request;

@@ -15,8 +15,8 @@ namespace {
 
 // The bed's [times][z] fields that get a steady profile, by name.
 std::vector<std::pair<const char*, const std::vector<double>*>> bed_fields(const BedData& bed) {
-  return {{"c", &bed.c},   {"vx", &bed.vx}, {"shear_rate", &bed.shear_rate}, {"T", &bed.T},
-          {"phi", &bed.phi}, {"p", &bed.p},   {"I", &bed.I}};
+  return {{"c", &bed.c}, {"vx", &bed.vx}, {"shear_rate", &bed.shear_rate}, {"T", &bed.T}, {"phi", &bed.phi},
+          {"p", &bed.p}, {"I", &bed.I}};
 }
 
 }  // namespace

@@ -30,7 +30,7 @@ struct DemSteadyState {
   SteadyAssessment assessment;  // of SI(dx); x in shear displacement (d)
   std::vector<double> dx, SI;   // the series judged, one value per record
   double H = 0.0;
-  std::vector<double> z;        // bed bin centres (continuum coordinates)
+  std::vector<double> z;  // bed bin centres (continuum coordinates)
   std::vector<SteadyField> fields;
   std::size_t realisations = 1;
   std::string errors = "batch_means";  // or "realisations"

@@ -28,7 +28,8 @@ void check_settings(const std::vector<dem::Frame>& frames, const DiffusionSettin
   if (s.bins < 1) throw InputError("diffusion: need at least 1 bin");
   if (s.lags.empty()) throw InputError("diffusion: no lag given");
   if (s.intercept && s.lags.size() < 3)
-    throw InputError("diffusion: fitting var = 2 D tau + b needs at least 3 lags, got " + std::to_string(s.lags.size()));
+    throw InputError("diffusion: fitting var = 2 D tau + b needs at least 3 lags, got " +
+                     std::to_string(s.lags.size()));
   for (std::size_t k = 0; k < s.lags.size(); ++k) {
     if (s.lags[k] < 1 || s.lags[k] >= frames.size())
       throw InputError("diffusion: lag " + std::to_string(s.lags[k]) + " frames is outside [1, " +
@@ -81,7 +82,8 @@ PooledWindow pool(const std::vector<Moments>& m, std::size_t cell, std::size_t c
     return w;
   }
   const double dof = std::max(1.0, w.count - (s.count > 1) - (L.count > 1));
-  w.variance = ((s.count > 1 ? (s.count - 1) * s.variance() : 0.0) + (L.count > 1 ? (L.count - 1) * L.variance() : 0.0)) / dof;
+  w.variance =
+      ((s.count > 1 ? (s.count - 1) * s.variance() : 0.0) + (L.count > 1 ? (L.count - 1) * L.variance() : 0.0)) / dof;
   return w;
 }
 
@@ -233,15 +235,19 @@ DiffusionLawFits fit_diffusion_laws(const DiffusionProfile& profile, const std::
     x_temp[k] = T.empty() ? 0.0 : dbar[k] * std::sqrt(std::max(T[k], 0.0));
   }
   out.shear_rate = fit_proportional(profile, x_shear, "A", "1", "D = A gdot dbar^2");
-  if (!T.empty()) out.temperature = fit_proportional(profile, x_temp, "B", "1", "D = B dbar sqrt(T)");
+  if (!T.empty())
+    out.temperature = fit_proportional(profile, x_temp, "B", "1", "D = B dbar sqrt(T)");
   else {
     out.temperature.model = "D = B dbar sqrt(T)";
     out.temperature.reason = "no temperature profile";
   }
   const bool a = out.shear_rate.identifiable, b = out.temperature.identifiable;
-  if (a && b) out.preferred = out.shear_rate.aic <= out.temperature.aic ? "shear_rate" : "temperature";
-  else if (a) out.preferred = "shear_rate";
-  else if (b) out.preferred = "temperature";
+  if (a && b)
+    out.preferred = out.shear_rate.aic <= out.temperature.aic ? "shear_rate" : "temperature";
+  else if (a)
+    out.preferred = "shear_rate";
+  else if (b)
+    out.preferred = "temperature";
   return out;
 }
 

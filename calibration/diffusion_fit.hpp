@@ -18,19 +18,19 @@ struct DiffusionSettings {
   std::size_t bins = 10;
   std::vector<std::size_t> lags{1, 2, 3, 4};  // in frames; at least 3 with the intercept
   bool intercept = true;
-  std::size_t min_samples = 30;              // per bin and lag, else the bin is not identifiable
-  std::size_t max_origins = 0;               // window starts used per lag (0 = all)
+  std::size_t min_samples = 30;  // per bin and lag, else the bin is not identifiable
+  std::size_t max_origins = 0;   // window starts used per lag (0 = all)
   // true: each species' displacements about their own mean (the drift); false: the raw mean
   // square, which exceeds 2 D tau by (v tau)^2 where the species drift (for tests and checks).
   bool remove_drift = true;
 };
 
 struct DiffusionProfile {
-  std::vector<double> z;             // bin centres
-  std::vector<FitResult> fits;       // per bin: D (and b)
-  std::vector<double> D;             // per bin (0 where not identifiable)
+  std::vector<double> z;        // bin centres
+  std::vector<FitResult> fits;  // per bin: D (and b)
+  std::vector<double> D;        // per bin (0 where not identifiable)
   std::vector<double> D_error;
-  std::vector<double> drift_L;       // mean vertical velocity of large / small over the windows
+  std::vector<double> drift_L;  // mean vertical velocity of large / small over the windows
   std::vector<double> drift_S;
   std::vector<bool> identifiable;
   std::vector<std::size_t> samples;  // displacements used per bin (all lags)
@@ -41,9 +41,9 @@ struct DiffusionProfile {
 DiffusionProfile measure_diffusion(const std::vector<dem::Frame>& frames, const DiffusionSettings& settings);
 
 struct DiffusionLawFits {
-  FitResult shear_rate;    // D = A gdot dbar^2
-  FitResult temperature;   // D = B dbar sqrt(T)
-  std::string preferred;   // "shear_rate" or "temperature" by AIC; empty when neither is identifiable
+  FitResult shear_rate;   // D = A gdot dbar^2
+  FitResult temperature;  // D = B dbar sqrt(T)
+  std::string preferred;  // "shear_rate" or "temperature" by AIC; empty when neither is identifiable
 };
 
 // gdot, T and dbar at the profile's bin centres (T may be empty: no temperature law).

@@ -37,8 +37,8 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
   dem::CgSettings cg;
   cg.width = s.kernel_width;
   dem::CgFieldSet fields;
-  for (CgField f : {CgField::c, CgField::phi, CgField::rho, CgField::vx, CgField::T, CgField::omega_L,
-                    CgField::omega_S})
+  for (CgField f :
+       {CgField::c, CgField::phi, CgField::rho, CgField::vx, CgField::T, CgField::omega_L, CgField::omega_S})
     fields.set(static_cast<std::size_t>(f));
 
   const std::size_t nb = grid.bins, nf = frames.size();
@@ -115,7 +115,8 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
     }
   }
   std::vector<double> gdot(nb);
-  for (std::size_t b = 0; b < nb; ++b) gdot[b] = interpolate(out.kinematics.shear_rate.z, out.kinematics.shear_rate.value, out.z[b]);
+  for (std::size_t b = 0; b < nb; ++b)
+    gdot[b] = interpolate(out.kinematics.shear_rate.z, out.kinematics.shear_rate.value, out.z[b]);
   const std::vector<double> dgdot = smoothed_derivative(out.z, gdot, 2);
 
   std::vector<SegregationSample> samples;
@@ -180,10 +181,18 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
              {"diffusion_temperature", out.diffusion_laws.temperature.to_json()},
              {"local_segregation", laws}};
   cl.data_hash = hash_text(data.str());
-  cl.settings = {{"R", s.R},           {"d_S", s.d_S},         {"bin_width", s.bin_width},
-                 {"kernel_width", s.kernel_width}, {"diffusion_bins", s.diffusion_bins}, {"lags", s.lags},
-                 {"density", s.density}, {"gravity", s.gravity}, {"c_margin", s.c_margin},
-                 {"frames", nf},       {"z_bottom", z_lo},     {"z_top", z_hi}};
+  cl.settings = {{"R", s.R},
+                 {"d_S", s.d_S},
+                 {"bin_width", s.bin_width},
+                 {"kernel_width", s.kernel_width},
+                 {"diffusion_bins", s.diffusion_bins},
+                 {"lags", s.lags},
+                 {"density", s.density},
+                 {"gravity", s.gravity},
+                 {"c_margin", s.c_margin},
+                 {"frames", nf},
+                 {"z_bottom", z_lo},
+                 {"z_top", z_hi}};
   return out;
 }
 

@@ -15,10 +15,10 @@
 namespace granseg::calibration {
 
 struct FrameCalibrationSettings {
-  double R = 1.5;                 // d_L / d_S
+  double R = 1.5;  // d_L / d_S
   double d_S = 1.0;
-  double bin_width = 0.5;         // coarse-graining bins
-  double kernel_width = 2.0;      // Lucy support radius (seed paper: 2 d)
+  double bin_width = 0.5;     // coarse-graining bins
+  double kernel_width = 2.0;  // Lucy support radius (seed paper: 2 d)
   std::size_t diffusion_bins = 8;
   std::vector<std::size_t> lags{1, 2, 3, 4};
   double density = 6.0 / 3.141592653589793;  // material density (m(d=1) = 1)
@@ -33,8 +33,8 @@ struct FrameCalibration {
   DiffusionProfile diffusion;
   DiffusionLawFits diffusion_laws;
   std::vector<LocalLawFit> local_laws;
-  std::vector<double> z;      // bin centres, z = 0 at the bottom wall
-  std::vector<double> c_mean; // time-averaged C_L(z)
+  std::vector<double> z;       // bin centres, z = 0 at the bottom wall
+  std::vector<double> c_mean;  // time-averaged C_L(z)
 };
 
 // InputError for fewer than 2 frames, frames without flowing particles, or a cell with no height.

@@ -68,9 +68,12 @@ std::vector<double> predict_with(continuum::TransientSolver& solver, const conti
 
 double to_natural(ParameterDomain d, double theta) {
   switch (d) {
-    case ParameterDomain::positive: return std::exp(theta);
-    case ParameterDomain::unit_interval: return 1.0 / (1.0 + std::exp(-theta));
-    case ParameterDomain::any: break;
+    case ParameterDomain::positive:
+      return std::exp(theta);
+    case ParameterDomain::unit_interval:
+      return 1.0 / (1.0 + std::exp(-theta));
+    case ParameterDomain::any:
+      break;
   }
   return theta;
 }
@@ -78,21 +81,26 @@ double to_natural(ParameterDomain d, double theta) {
 double natural_derivative(ParameterDomain d, double theta) {
   const double v = to_natural(d, theta);
   switch (d) {
-    case ParameterDomain::positive: return v;
-    case ParameterDomain::unit_interval: return v * (1.0 - v);
-    case ParameterDomain::any: break;
+    case ParameterDomain::positive:
+      return v;
+    case ParameterDomain::unit_interval:
+      return v * (1.0 - v);
+    case ParameterDomain::any:
+      break;
   }
   return 1.0;
 }
 
 double to_theta(ParameterDomain d, double v) {
   switch (d) {
-    case ParameterDomain::positive: return std::log(std::max(v, 1e-12));
+    case ParameterDomain::positive:
+      return std::log(std::max(v, 1e-12));
     case ParameterDomain::unit_interval: {
       const double u = std::clamp(v, 1e-6, 1.0 - 1e-6);
       return std::log(u / (1.0 - u));
     }
-    case ParameterDomain::any: break;
+    case ParameterDomain::any:
+      break;
   }
   return v;
 }
@@ -114,13 +122,15 @@ std::optional<continuum::ClosurePerturbation> perturbation_in_theta(const contin
   std::vector<double> up = v, down = v;
   up[k] += h;
   down[k] -= h;
-  return continuum::ClosurePerturbation{law.continuum_case(base, up), law.continuum_case(base, down), 2.0 * h / dv_dtheta};
+  return continuum::ClosurePerturbation{law.continuum_case(base, up), law.continuum_case(base, down),
+                                        2.0 * h / dv_dtheta};
 }
 
 }  // namespace
 
 void check_observed(const ObservedProfiles& data, double H) {
-  if (data.records() < 2) throw InputError("observed C_L(z,t): need at least 2 records, got " + std::to_string(data.records()));
+  if (data.records() < 2)
+    throw InputError("observed C_L(z,t): need at least 2 records, got " + std::to_string(data.records()));
   if (data.bins() < 2) throw InputError("observed C_L(z,t): need at least 2 bins, got " + std::to_string(data.bins()));
   if (data.c.size() != data.records() * data.bins())
     throw InputError("observed C_L(z,t): " + std::to_string(data.c.size()) + " values for " +
@@ -136,7 +146,8 @@ void check_observed(const ObservedProfiles& data, double H) {
   for (std::size_t i = 0; i < data.c.size(); ++i)
     if (!(data.c[i] >= 0.0 && data.c[i] <= 1.0))
       throw InputError("observed C_L(z,t): value " + std::to_string(data.c[i]) + " at record " +
-                       std::to_string(i / data.bins()) + ", bin " + std::to_string(i % data.bins()) + " outside [0, 1]");
+                       std::to_string(i / data.bins()) + ", bin " + std::to_string(i % data.bins()) +
+                       " outside [0, 1]");
 }
 
 std::vector<double> predict_observed(const continuum::ContinuumCase& spec, const ObservedProfiles& data,
@@ -231,7 +242,8 @@ InverseFit fit_inverse(const continuum::ContinuumCase& base, const ObservedProfi
   double mean = 0.0;
   for (std::size_t i = 0; i < n; ++i) mean += data.c[bins + i] / static_cast<double>(n);
   options.total_sum_of_squares = 0.0;
-  for (std::size_t i = 0; i < n; ++i) options.total_sum_of_squares += (data.c[bins + i] - mean) * (data.c[bins + i] - mean);
+  for (std::size_t i = 0; i < n; ++i)
+    options.total_sum_of_squares += (data.c[bins + i] - mean) * (data.c[bins + i] - mean);
   // Relative errors are judged in the natural variables below, not in ln or logit.
   FitOptions judge = options;
   options.max_relative_error = std::numeric_limits<double>::infinity();

@@ -2,9 +2,9 @@
 // The global inverse fit: the closure parameters for which the continuum c(z,t), run with the
 // fitted kinematics from the DEM's own initial profile, best matches the DEM's C_L(z,t) in least
 // squares (GSL Levenberg-Marquardt; the Jacobian from CVODES forward sensitivities, or central
-// differences of whole runs on request; standard errors from (J^T J)^-1 s^2). Parameters with a domain are fitted in a transformed variable (ln for
-// positive ones, logit for those in (0,1)) so that no trial step leaves the continuum's valid
-// range; values and errors are reported in the natural variable (delta method).
+// differences of whole runs on request; standard errors from (J^T J)^-1 s^2). Parameters with a domain are fitted in a
+// transformed variable (ln for positive ones, logit for those in (0,1)) so that no trial step leaves the continuum's
+// valid range; values and errors are reported in the natural variable (delta method).
 //
 // The fits are compared on a held-out window by calibration/held_out.hpp.
 #include "calibration/least_squares.hpp"
@@ -41,8 +41,8 @@ struct InverseFitSettings {
   // (integrated with the run, to its tolerances) or central differences of whole runs.
   enum class Gradients { sensitivities, finite_differences };
   Gradients gradients = Gradients::sensitivities;
-  std::size_t fit_records = 0;  // records [0, fit_records) form the fit window (0 = all)
-  NonlinearOptions solver;      // LM settings
+  std::size_t fit_records = 0;               // records [0, fit_records) form the fit window (0 = all)
+  NonlinearOptions solver;                   // LM settings
   std::optional<std::vector<double>> start;  // natural variables; default: law_start
 };
 

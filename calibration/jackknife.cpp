@@ -20,7 +20,8 @@ double jackknife_standard_error(const std::vector<double>& leave_one_out) {
 
 std::vector<double> leave_one_out_c(const BedData& bed, std::size_t j) {
   const std::size_t members = bed.member_c.size();
-  if (members < 2 || j >= members) throw RunError("leave_one_out_c: no realisation " + std::to_string(j) + " to leave out");
+  if (members < 2 || j >= members)
+    throw RunError("leave_one_out_c: no realisation " + std::to_string(j) + " to leave out");
   std::vector<double> c(bed.member_c.front().size(), 0.0);
   for (std::size_t v = 0; v < c.size(); ++v) {
     double sum = 0.0;

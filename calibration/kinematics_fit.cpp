@@ -156,7 +156,8 @@ KinematicsFit fit_kinematics(const KinematicProfiles& profiles, const Kinematics
 
   if (!profiles.T.empty()) {
     out.temperature = {z, profiles.T};
-    out.temperature_law = fit_temperature_power_law(out.shear_rate_measured.value, profiles.T, settings.power_law_cutoff);
+    out.temperature_law =
+        fit_temperature_power_law(out.shear_rate_measured.value, profiles.T, settings.power_law_cutoff);
   }
   if (!profiles.p.empty()) out.pressure = {z, profiles.p};
   if (!profiles.phi.empty()) out.solid_fraction = {z, profiles.phi};

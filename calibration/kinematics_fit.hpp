@@ -48,12 +48,12 @@ struct Table1D {
 };
 
 struct KinematicsFit {
-  FitResult velocity;           // v_slip, lambda (exponential)
-  FitResult velocity_floor;     // v_slip, lambda, v_floor (exponential + constant)
-  bool floor_preferred = false; // by AIC
-  Table1D shear_rate;           // smoothed |dv_x/dz|, floored (see settings)
-  Table1D shear_rate_measured;  // the local-regression slope before flooring
-  FitResult temperature_law;    // a, n in T = a gdot^n
+  FitResult velocity;            // v_slip, lambda (exponential)
+  FitResult velocity_floor;      // v_slip, lambda, v_floor (exponential + constant)
+  bool floor_preferred = false;  // by AIC
+  Table1D shear_rate;            // smoothed |dv_x/dz|, floored (see settings)
+  Table1D shear_rate_measured;   // the local-regression slope before flooring
+  FitResult temperature_law;     // a, n in T = a gdot^n
   Table1D temperature;
   Table1D pressure;
   Table1D solid_fraction;
@@ -69,7 +69,6 @@ FitResult fit_exponential_velocity(const std::vector<double>& z, const std::vect
 std::vector<double> smoothed_derivative(const std::vector<double>& z, const std::vector<double>& f,
                                         std::size_t half_width);
 // ln T = ln a + n ln gdot over the bins where T > 0 and gdot > cutoff * max(gdot).
-FitResult fit_temperature_power_law(const std::vector<double>& gdot, const std::vector<double>& T,
-                                    double cutoff = 0.0);
+FitResult fit_temperature_power_law(const std::vector<double>& gdot, const std::vector<double>& T, double cutoff = 0.0);
 
 }  // namespace granseg::calibration

@@ -2,12 +2,12 @@
 
 #include "common/errors.hpp"
 
+#include <glob.h>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <glob.h>
 #include <numeric>
 #include <sstream>
 
@@ -161,8 +161,7 @@ class DumpParser {
     const long item_line = line_no_;
     for (const auto& f : flags)
       if (f == "xy" || f == "xz" || f == "yz")
-        fail(item_line, "triclinic box (tilt factors \"" + f +
-                            "\") is not supported: the shear cell is orthogonal");
+        fail(item_line, "triclinic box (tilt factors \"" + f + "\") is not supported: the shear cell is orthogonal");
     if (!flags.empty() && flags.size() != 3)
       fail(item_line, "expected three boundary flags (e.g. \"pp ff fm\"), got \"" + item + "\"");
     if (!flags.empty() && flags[0] != "pp")
@@ -213,17 +212,28 @@ class DumpParser {
         if (slot >= 0) fail(line_no_, "column \"" + name + "\" given twice (or with an alternative form)");
         slot = col;
       };
-      if (name == "id") set(c.id);
-      else if (name == "type") set(c.type);
-      else if (name == "radius") set(c.size);
-      else if (name == "diameter") { set(c.size); c.size_is_diameter = true; }
-      else if (name == "mass") set(c.mass);
+      if (name == "id")
+        set(c.id);
+      else if (name == "type")
+        set(c.type);
+      else if (name == "radius")
+        set(c.size);
+      else if (name == "diameter") {
+        set(c.size);
+        c.size_is_diameter = true;
+      } else if (name == "mass")
+        set(c.mass);
       for (int a = 0; a < 3; ++a) {
         const std::string ax(1, axes[a]);
-        if (name == ax || name == ax + "u") set(c.pos[a]);
-        else if (name == ax + "s" || name == ax + "su") { set(c.pos[a]); c.scaled[a] = true; }
-        else if (name == "v" + ax) set(c.vel[a]);
-        else if (name == "omega" + ax) set(c.omega[a]);
+        if (name == ax || name == ax + "u")
+          set(c.pos[a]);
+        else if (name == ax + "s" || name == ax + "su") {
+          set(c.pos[a]);
+          c.scaled[a] = true;
+        } else if (name == "v" + ax)
+          set(c.vel[a]);
+        else if (name == "omega" + ax)
+          set(c.omega[a]);
       }
     }
     const auto need = [&](int slot, const std::string& what) {
@@ -263,8 +273,8 @@ class DumpParser {
     static const char* axes = "xyz";
     for (std::size_t i = 0; i < n; ++i) {
       if (!read_line())
-        fail(line_no_, "file ends after " + std::to_string(i) + " of " + std::to_string(n) +
-                           " atom lines (truncated step)");
+        fail(line_no_,
+             "file ends after " + std::to_string(i) + " of " + std::to_string(n) + " atom lines (truncated step)");
       const auto words = split_words(line_);
       if (!words.empty() && words[0] == "ITEM:")
         fail(line_no_, "found \"" + trim(line_) + "\" after " + std::to_string(i) + " atom lines, but line " +
@@ -314,8 +324,13 @@ class DumpParser {
     std::size_t n_lo = 0, n_hi = 0;
     for (std::size_t i = 0; i < f.size(); ++i) {
       if (f.species[i] != dem::Species::wall) continue;
-      if (f.z[i] < mid) { lo += f.z[i]; ++n_lo; }
-      else { hi += f.z[i]; ++n_hi; }
+      if (f.z[i] < mid) {
+        lo += f.z[i];
+        ++n_lo;
+      } else {
+        hi += f.z[i];
+        ++n_hi;
+      }
     }
     if (n_lo > 0) f.cell.z_bottom = lo / static_cast<double>(n_lo);
     if (n_hi > 0) f.cell.z_top = hi / static_cast<double>(n_hi);
@@ -382,7 +397,8 @@ TypeMap TypeMap::from_json(const JsonReader& reader) {
     const Json& value = reader.raw(role);
     const Json list = value.is_array() ? value : Json::array({value});
     for (const auto& t : list) {
-      if (!t.is_number_integer() || t.get<long>() < 1) reader.fail(role, "an integer atom type >= 1 or a list of them", value);
+      if (!t.is_number_integer() || t.get<long>() < 1)
+        reader.fail(role, "an integer atom type >= 1 or a list of them", value);
       add_type(map, t.get<long>(), role_of(role, reader.pointer_of(role)), reader.pointer_of(role));
     }
   }
@@ -404,7 +420,8 @@ std::vector<dem::Frame> read_lammps_dumps(const std::vector<std::string>& paths,
   std::vector<Tagged> all;
   for (const auto& path : paths)
     for (auto& f : read_lammps_dump(path, options)) all.push_back({std::move(f), path});
-  std::stable_sort(all.begin(), all.end(), [](const Tagged& a, const Tagged& b) { return a.frame.step < b.frame.step; });
+  std::stable_sort(all.begin(), all.end(),
+                   [](const Tagged& a, const Tagged& b) { return a.frame.step < b.frame.step; });
   const double tol = options.box_tolerance;
   const auto& first = all.front();
   for (std::size_t k = 1; k < all.size(); ++k) {
@@ -413,11 +430,13 @@ std::vector<dem::Frame> read_lammps_dumps(const std::vector<std::string>& paths,
       throw InputError(f.origin + ": timestep " + std::to_string(f.frame.step) + " also appears in " +
                        all[k - 1].origin);
     const auto differs = [&](double a, double b) { return std::abs(a - b) > tol * std::max(1.0, std::abs(b)); };
-    if (differs(f.frame.cell.length_x, first.frame.cell.length_x) || differs(f.frame.cell.width, first.frame.cell.width))
+    if (differs(f.frame.cell.length_x, first.frame.cell.length_x) ||
+        differs(f.frame.cell.width, first.frame.cell.width))
       throw InputError(f.origin + ": timestep " + std::to_string(f.frame.step) + ": box " +
                        std::to_string(f.frame.cell.length_x) + " x " + std::to_string(f.frame.cell.width) +
                        " does not match the box of timestep " + std::to_string(first.frame.step) + " (" +
-                       std::to_string(first.frame.cell.length_x) + " x " + std::to_string(first.frame.cell.width) + ")");
+                       std::to_string(first.frame.cell.length_x) + " x " + std::to_string(first.frame.cell.width) +
+                       ")");
     if (f.frame.id != first.frame.id)
       throw InputError(f.origin + ": timestep " + std::to_string(f.frame.step) + " holds " +
                        std::to_string(f.frame.size()) + " atoms with other ids than timestep " +

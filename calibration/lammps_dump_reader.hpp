@@ -42,8 +42,7 @@ struct DumpReadOptions {
 
 // Reads every timestep of every file, frames ordered by timestep, particles ordered by id.
 // The same timestep in two places, or files with different atom sets, is an error.
-std::vector<dem::Frame> read_lammps_dumps(const std::vector<std::string>& paths,
-                                          const DumpReadOptions& options);
+std::vector<dem::Frame> read_lammps_dumps(const std::vector<std::string>& paths, const DumpReadOptions& options);
 std::vector<dem::Frame> read_lammps_dump(const std::string& path, const DumpReadOptions& options);
 
 // Expands shell-style patterns ("run/dump.*.txt") into the existing files they match, sorted;

@@ -2,9 +2,9 @@
 
 #include "common/errors.hpp"
 
-#include <Eigen/Dense>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_multifit_nlinear.h>
+#include <Eigen/Dense>
 
 #include <cmath>
 #include <limits>
@@ -45,8 +45,10 @@ void fill_covariance(FitResult& fit, const Matrix& J, double& reciprocal_conditi
     for (std::size_t b = 0; b < p; ++b) {
       double sum = 0.0;
       for (Eigen::Index k = 0; k < s.size(); ++k)
-        if (s(k) > smax * 1e-14) sum += V(a, k) * V(b, k) / (s(k) * s(k));
-        else sum = std::numeric_limits<double>::infinity();
+        if (s(k) > smax * 1e-14)
+          sum += V(a, k) * V(b, k) / (s(k) * s(k));
+        else
+          sum = std::numeric_limits<double>::infinity();
       fit.covariance[a * p + b] = sum * s2;
     }
   for (std::size_t a = 0; a < p; ++a) fit.parameters[a].standard_error = std::sqrt(fit.covariance[a * p + a]);
@@ -141,8 +143,12 @@ nlohmann::json FitResult::to_json() const {
           {"parameter_order", names},
           {"covariance", cov},
           {"quality",
-           {{"n", n}, {"rss", finite_or_null(rss)}, {"r_squared", finite_or_null(r_squared)},
-            {"aic", finite_or_null(aic)}, {"identifiable", identifiable}, {"reason", reason}}}};
+           {{"n", n},
+            {"rss", finite_or_null(rss)},
+            {"r_squared", finite_or_null(r_squared)},
+            {"aic", finite_or_null(aic)},
+            {"identifiable", identifiable},
+            {"reason", reason}}}};
 }
 
 double akaike(double rss, std::size_t n, std::size_t p) {
@@ -339,7 +345,8 @@ FitResult nonlinear_fit(const ResidualFunction& residual, const ResidualJacobian
         fit.identifiable = false;
         fit.reason = "not converged: the optimum lies " + format(std::abs(step(k)) / se) +
                      " standard errors away along " + fit.parameters[k].name +
-                     (call.failure.empty() ? std::string() : " (model evaluation failed at trial parameters: " + call.failure + ")");
+                     (call.failure.empty() ? std::string()
+                                           : " (model evaluation failed at trial parameters: " + call.failure + ")");
         return fit;
       }
     }

@@ -25,15 +25,15 @@ struct FittedParameter {
 };
 
 struct FitResult {
-  std::string model;                      // e.g. "v_x = v_slip exp(-z/lambda)"
+  std::string model;  // e.g. "v_x = v_slip exp(-z/lambda)"
   std::vector<FittedParameter> parameters;
-  std::vector<double> covariance;         // [p][p] row-major
-  std::size_t n = 0;                      // data points
-  double rss = 0.0;                       // weighted residual sum of squares
+  std::vector<double> covariance;  // [p][p] row-major
+  std::size_t n = 0;               // data points
+  double rss = 0.0;                // weighted residual sum of squares
   double r_squared = 0.0;
-  double aic = 0.0;                       // n ln(rss/n) + 2p
+  double aic = 0.0;  // n ln(rss/n) + 2p
   bool identifiable = false;
-  std::string reason;                     // why not identifiable (empty when it is)
+  std::string reason;  // why not identifiable (empty when it is)
 
   std::size_t size() const { return parameters.size(); }
   const FittedParameter& operator[](const std::string& name) const;

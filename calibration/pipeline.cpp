@@ -3,8 +3,8 @@
 #include "calibration/bed_ensemble.hpp"
 #include "calibration/closure_file.hpp"
 #include "calibration/closure_predictions.hpp"
-#include "calibration/dem_steady_state.hpp"
 #include "calibration/comparison_output.hpp"
+#include "calibration/dem_steady_state.hpp"
 #include "calibration/steady_comparison.hpp"
 #include "common/atomic_output.hpp"
 #include "common/errors.hpp"
@@ -75,8 +75,9 @@ SteadyReport steady_report(const PipelineCase& pc, const std::vector<std::string
     steady.comparison =
         compare_steady(steady.dem, bed, closure, predictions_from_closure(closure, closure_file_name, bed, cs));
   else
-    steady.not_compared = "the DEM run has not reached steady state (run it longer, or with dem/run/until_steady; "
-                          "docs/steady_state.md).";
+    steady.not_compared =
+        "the DEM run has not reached steady state (run it longer, or with dem/run/until_steady; "
+        "docs/steady_state.md).";
   return steady;
 }
 
@@ -89,8 +90,8 @@ void compare_stage(const PipelineCase& pc, const fs::path& folder, const std::ve
   Json names = Json::array(), seeds = Json::array();
   for (const auto& r : dem_files) names.push_back(r.file), seeds.push_back(r.seed);
   const long realisations = pc.settings.realisations;
-  const Json sources = realisations > 1 ? Json{{"dem", names}, {"dem_seed", seeds}, {"dem_realisations", realisations}}
-                                        : Json::object();
+  const Json sources =
+      realisations > 1 ? Json{{"dem", names}, {"dem_seed", seeds}, {"dem_realisations", realisations}} : Json::object();
   write_comparison_h5(comparison_path, a.bed, a.cmp, a.cal.preferred, pc.resolved, pc.seed, sources);
   a.steady = steady_report(pc, paths_in(folder, dem_files), a.bed, a.closure);
   H5File file = H5File::open_write(comparison_path);

@@ -18,7 +18,8 @@ void add_realisation_spread(const BedData& bed, const std::vector<PredictionCand
   if (members < 3) return;
   const std::size_t records = bed.records(), nb = bed.bins(), from = cmp.fit_records - 1;
   for (const auto& m : bed.member_c)
-    if (m.size() != records * nb) throw RunError(bed.source + ": a realisation's C_L does not match the ensemble's records");
+    if (m.size() != records * nb)
+      throw RunError(bed.source + ": a realisation's C_L does not match the ensemble's records");
   const continuum::Grid grid = continuum::make_grid(laws.front().spec.grid, laws.front().spec.H);
   const std::size_t n = grid.size();
 

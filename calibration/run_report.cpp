@@ -21,8 +21,10 @@ std::string num(double v, int digits = 4) {
 void parameter_rows(std::ostringstream& md, const std::string& what, const FitResult& fit) {
   for (const auto& p : fit.parameters)
     md << "| " << what << " | " << p.name << " | " << num(p.value) << " | " << num(p.standard_error)
-       << (std::isfinite(p.realisation_error) ? " (over realisations: " + num(p.realisation_error) + ")" : std::string())
-       << " | " << (p.unit.empty() ? "-" : p.unit) << " | " << (fit.identifiable ? "yes" : "no: " + fit.reason) << " |\n";
+       << (std::isfinite(p.realisation_error) ? " (over realisations: " + num(p.realisation_error) + ")"
+                                              : std::string())
+       << " | " << (p.unit.empty() ? "-" : p.unit) << " | " << (fit.identifiable ? "yes" : "no: " + fit.reason)
+       << " |\n";
   if (fit.parameters.empty())
     md << "| " << what << " | - | - | - | - | " << (fit.reason.empty() ? "not fitted" : fit.reason) << " |\n";
 }
@@ -60,8 +62,8 @@ namespace {
 void steady_section(std::ostringstream& md, const SteadyReport& steady, const std::string& preferred) {
   const SteadyAssessment& a = steady.dem.assessment;
   md << "## Steady state\n\n";
-  md << "The DEM's steady state, judged from its own SI(dx) series (docs/steady_state.md): **"
-     << describe_steady(a) << "**";
+  md << "The DEM's steady state, judged from its own SI(dx) series (docs/steady_state.md): **" << describe_steady(a)
+     << "**";
   if (a.dx95_found) md << "; dx_95 = " << num(a.dx95) << " +- " << num(a.dx95_error, 2) << " d_S";
   md << ".\n\n";
   if (!steady.comparison) {
@@ -74,17 +76,18 @@ void steady_section(std::ostringstream& md, const SteadyReport& steady, const st
         "derivatives, against the DEM's steady profile (mean over the window, batch-mean errors"
      << (s.dem.realisations > 1 ? ", " + std::to_string(s.dem.realisations) + " realisations" : std::string()) << "). "
      << "DEM: SI = " << num(s.dem_SI) << " +- " << num(s.dem_SI_error, 2) << ", bottom minimum "
-     << num(s.dem_features.bottom_min, 3) << ", peak " << num(s.dem_features.peak, 3) << " at z = "
-     << num(s.dem_features.peak_z, 3) << " d_S.\n\n";
+     << num(s.dem_features.bottom_min, 3) << ", peak " << num(s.dem_features.peak, 3)
+     << " at z = " << num(s.dem_features.peak_z, 3) << " d_S.\n\n";
   md << "| law | steady RMS | SI | SI band | SI error | band coverage | band half-width | bottom min | peak | "
-        "peak z | dx_95 (DEM " << (a.dx95_found ? num(a.dx95) : std::string("n/a")) << ") |\n"
+        "peak z | dx_95 (DEM "
+     << (a.dx95_found ? num(a.dx95) : std::string("n/a")) << ") |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& law : s.laws)
     md << "| " << law.name << (law.name == preferred ? " (preferred)" : "") << " | " << num(law.rms, 3) << " | "
        << num(law.SI, 3) << " | +-" << num(law.SI_band, 2) << " | " << num(100.0 * law.SI_error, 3) << " % | "
        << num(100.0 * law.coverage, 3) << " % | " << num(law.band_mean_half_width, 2) << " | "
-       << num(law.features.bottom_min, 3) << " | " << num(law.features.peak, 3) << " | "
-       << num(law.features.peak_z, 3) << " | " << num(law.dx95) << " |\n";
+       << num(law.features.bottom_min, 3) << " | " << num(law.features.peak, 3) << " | " << num(law.features.peak_z, 3)
+       << " | " << num(law.dx95) << " |\n";
   md << "\n";
 }
 
@@ -95,8 +98,10 @@ Json steady_json(const SteadyReport& steady) {
               {"trend", a.trend},
               {"trend_error", a.trend_error},
               {"profile_chi2", a.profile_chi2}};
-  if (steady.comparison) out["comparison"] = steady_comparison_json(*steady.comparison);
-  else out["not_compared"] = steady.not_compared;
+  if (steady.comparison)
+    out["comparison"] = steady_comparison_json(*steady.comparison);
+  else
+    out["not_compared"] = steady.not_compared;
   return out;
 }
 
@@ -108,14 +113,15 @@ namespace {
 std::string stage_description(const std::string& stage, const DemStageReport& dem, const BedData& bed,
                               const Calibration& cal) {
   if (stage == "dem")
-    return realisations_text(bed) + std::to_string(dem.flowing) + " flowing grains, settled in " + num(dem.settle.time) +
-           " time units, sheared to t = " + num(dem.end_time) + " (dx = " + num(dem.end_time * bed.U) + " d_S), " +
-           num(static_cast<double>(dem.particle_steps)) + " particle-steps on " + std::to_string(dem.threads) +
-           " thread(s)";
+    return realisations_text(bed) + std::to_string(dem.flowing) + " flowing grains, settled in " +
+           num(dem.settle.time) + " time units, sheared to t = " + num(dem.end_time) +
+           " (dx = " + num(dem.end_time * bed.U) + " d_S), " + num(static_cast<double>(dem.particle_steps)) +
+           " particle-steps on " + std::to_string(dem.threads) + " thread(s)";
   if (stage == "calibrate")
     return "kinematics, diffusion (MSD), local regressions, inverse fit of " + std::to_string(cal.candidates.size()) +
            " candidate laws on the fit window";
-  if (stage == "continuum") return "free run of the preferred law from the DEM's first profile over the DEM's time span";
+  if (stage == "continuum")
+    return "free run of the preferred law from the DEM's first profile over the DEM's time span";
   if (stage == "compare") return "free runs and held-out forecasts of every candidate";
   if (stage == "plots") return "scripts/plot_report.py";
   return "";
@@ -134,12 +140,11 @@ void data_section(std::ostringstream& md, const BedData& bed, const Calibration&
     md << "The mean of " << bed.seeds.size() << " DEM realisations of this case (`dem.h5`, `dem_2.h5`, ...; seeds "
        << seeds_text(bed) << "), record by record on the first one's bed grid; the diffusion from their pooled "
        << "displacement sums. ";
-  md << "Bed: H = " << num(bed.H) << " d_S (DEM z = " << num(bed.z_offset)
-     << " is z = 0 here), R = " << num(bed.R) << ", U = " << num(bed.U) << ". " << bed.records()
-     << " DEM profile records from t = " << num(bed.times.front()) << " to " << num(bed.times.back())
-     << ". Fit window: records 0.." << cal.fit_records - 1 << " (t <= " << num(cal.fit_end_time)
-     << ", dx <= " << num(cal.fit_end_time * bed.U) << "); held-out window: the " << bed.records() - cal.fit_records
-     << " later records. Data hash " << bed.data_hash << ".\n\n";
+  md << "Bed: H = " << num(bed.H) << " d_S (DEM z = " << num(bed.z_offset) << " is z = 0 here), R = " << num(bed.R)
+     << ", U = " << num(bed.U) << ". " << bed.records() << " DEM profile records from t = " << num(bed.times.front())
+     << " to " << num(bed.times.back()) << ". Fit window: records 0.." << cal.fit_records - 1
+     << " (t <= " << num(cal.fit_end_time) << ", dx <= " << num(cal.fit_end_time * bed.U) << "); held-out window: the "
+     << bed.records() - cal.fit_records << " later records. Data hash " << bed.data_hash << ".\n\n";
 }
 
 // Where the diffusion coefficient every candidate uses came from.
@@ -156,8 +161,8 @@ void parameters_section(std::ostringstream& md, const BedData& bed, const Calibr
         "parameters also carry the delete-one jackknife error over the realisations (each refitted on the "
         "mean of the others), an honest measure of how far another ensemble's fit would land.\n\n";
   md << "| fit | parameter | value | std. error | unit | identifiable |\n|---|---|---|---|---|---|\n";
-  parameter_rows(md, "v_x exponential", cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor
-                                                                       : cal.kinematics.velocity);
+  parameter_rows(md, "v_x exponential",
+                 cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor : cal.kinematics.velocity);
   parameter_rows(md, "T = a gdot^n", cal.kinematics.temperature_law);
   parameter_rows(md, "diffusion D = A gdot dbar^2", cal.diffusion.shear_rate);
   parameter_rows(md, "diffusion D = B dbar sqrt(T)", cal.diffusion.temperature);
@@ -178,26 +183,30 @@ void jackknife_table(std::ostringstream& md, const Comparison& cmp) {
      << num(cmp.laws.front().dSI_dem) << " +- " << num(cmp.laws.front().dSI_dem_se) << ".\n\n"
      << "| law | skill | +- | dSI model | +- | dSI rel. err | +- |\n|---|---|---|---|---|---|---|\n";
   for (const auto& law : cmp.laws)
-    md << "| " << law.name << " | " << num(law.skill, 3) << " | " << num(law.skill_se, 3) << " | "
-       << num(law.dSI_model) << " | " << num(law.dSI_model_se) << " | " << num(law.dSI_error, 3) << " | "
-       << num(law.dSI_error_se, 3) << " |\n";
+    md << "| " << law.name << " | " << num(law.skill, 3) << " | " << num(law.skill_se, 3) << " | " << num(law.dSI_model)
+       << " | " << num(law.dSI_model_se) << " | " << num(law.dSI_error, 3) << " | " << num(law.dSI_error_se, 3)
+       << " |\n";
 }
 
 void transient_section(std::ostringstream& md, const Comparison& cmp) {
-  md << "## Transient comparison per candidate law (secondary: held-out window)\n\nRMS of C_L(z) on the continuum cells. Free run: from the DEM's first "
+  md << "## Transient comparison per candidate law (secondary: held-out window)\n\nRMS of C_L(z) on the continuum "
+        "cells. Free run: from the DEM's first "
         "profile over the whole run. Held-out forecast: from the DEM's profile at the end of the fit window. "
         "Persistence: the DEM's profile at the end of the fit window, kept. Skill = 1 - RMS_model / "
         "RMS_persistence. dSI: change of SI over the held-out window from the least-squares line "
         "through SI(t) from the fit-window end on, for DEM and forecast alike; "
         "the last-minus-first differences of single snapshots are in summary.json (dSI_*_endpoints).\n\n";
   md << "Noise floor: fitting every cell's DEM C_L with its own straight line in time over the held-out records "
-        "leaves an RMS of " << num(cmp.noise_floor_rms) << ", so no smooth forecast scores a skill above about "
-     << num(cmp.skill_ceiling, 3) << " against this persistence (a diagnostic; it uses the held-out data).\n\n";
+        "leaves an RMS of "
+     << num(cmp.noise_floor_rms) << ", so no smooth forecast scores a skill above about " << num(cmp.skill_ceiling, 3)
+     << " against this persistence (a diagnostic; it uses the held-out data).\n\n";
   const std::string drift = describe_drift(cmp.drift);
   if (!drift.empty())
     md << "Kinematic drift: the DEM's mean profiles over the held-out records differ from the fit window's, "
-          "on which every closure's kinematics rest, by (relative RMS over the bed) " << drift << ".\n\n";
-  md << "| law | AIC (fit) | RMS last | SI RMS | SI max err | held-out RMS | persistence RMS | skill | skill (free run) | "
+          "on which every closure's kinematics rest, by (relative RMS over the bed) "
+       << drift << ".\n\n";
+  md << "| law | AIC (fit) | RMS last | SI RMS | SI max err | held-out RMS | persistence RMS | skill | skill (free "
+        "run) | "
         "dSI DEM | dSI model | dSI rel. err | bottom peak |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& law : cmp.laws)
     md << "| " << law.name << " | " << num(law.aic) << " | " << num(law.rms_last) << " | " << num(law.si_rms) << " | "
@@ -258,22 +267,26 @@ Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& 
     for (const auto& cand : cal.candidates)
       if (cand.name == law.name) laws[law.name]["fit"] = cand.fit.to_json();
   }
-  Json out = {{"stage_seconds", stages},
-          {"bed", {{"H", bed.H}, {"records", bed.records()}, {"t_start", bed.times.front()}, {"t_end", bed.times.back()}}},
-          {"fit_records", cal.fit_records},
-          {"fit_end_time", cal.fit_end_time},
-          {"preferred", cal.preferred},
-          {"dem_bottom_peak", cmp.dem_bottom_peak},
-          {"heldout_noise_floor_rms", cmp.noise_floor_rms},
-          {"skill_ceiling", cmp.skill_ceiling},
-          {"kinematic_drift", drift_json(cmp.drift)},
-          {"diffusion", {{"law", cal.diffusion_law}, {"coefficient", cal.diffusion_coefficient},
-                         {"from_default", cal.diffusion_from_default}}},
-          {"kinematics", {{"velocity", cal.kinematics.velocity.to_json()},
-                          {"temperature_law", cal.kinematics.temperature_law.to_json()}}},
-          {"laws", laws},
-          {"realisations", std::max<std::size_t>(1, bed.seeds.size())},
-          {"steady", steady_json(steady)}};
+  Json out = {
+      {"stage_seconds", stages},
+      {"bed", {{"H", bed.H}, {"records", bed.records()}, {"t_start", bed.times.front()}, {"t_end", bed.times.back()}}},
+      {"fit_records", cal.fit_records},
+      {"fit_end_time", cal.fit_end_time},
+      {"preferred", cal.preferred},
+      {"dem_bottom_peak", cmp.dem_bottom_peak},
+      {"heldout_noise_floor_rms", cmp.noise_floor_rms},
+      {"skill_ceiling", cmp.skill_ceiling},
+      {"kinematic_drift", drift_json(cmp.drift)},
+      {"diffusion",
+       {{"law", cal.diffusion_law},
+        {"coefficient", cal.diffusion_coefficient},
+        {"from_default", cal.diffusion_from_default}}},
+      {"kinematics",
+       {{"velocity", cal.kinematics.velocity.to_json()},
+        {"temperature_law", cal.kinematics.temperature_law.to_json()}}},
+      {"laws", laws},
+      {"realisations", std::max<std::size_t>(1, bed.seeds.size())},
+      {"steady", steady_json(steady)}};
   if (bed.seeds.size() > 1) out["dem_seeds"] = bed.seeds;
   return out;
 }

@@ -29,8 +29,11 @@ const std::vector<CandidateRow>& candidate_rows() {
       {"temperature_asymmetric", "q = S_T sqrt(T) (1 - alpha c)", {"temperature"}, true},
       {"shear_rate_temperature",
        "q = S gdot + S_T sqrt(T); S_T < 0 sends large grains down where the flow is slow but agitated",
-       {"shear_rate", "temperature"}, false},
-      {"kinematic", "q = S (gdot + kappa l_p dgdot/dz) (Jing et al. 2021; inverse near the bottom)", {"kinematic"},
+       {"shear_rate", "temperature"},
+       false},
+      {"kinematic",
+       "q = S (gdot + kappa l_p dgdot/dz) (Jing et al. 2021; inverse near the bottom)",
+       {"kinematic"},
        false},
       {"kinematic_asymmetric", "q = S (gdot + kappa l_p dgdot/dz) (1 - alpha c)", {"kinematic"}, true},
   };
@@ -154,8 +157,8 @@ Json law_continuum_terms(const SegregationLaw& law, const std::vector<double>& v
   return {{"segregation", seg}, {"factors", factors}};
 }
 
-FitResult fit_local_segregation(const std::vector<SegregationSample>& samples, const SegregationLaw& law,
-                                double d_S, double R) {
+FitResult fit_local_segregation(const std::vector<SegregationSample>& samples, const SegregationLaw& law, double d_S,
+                                double R) {
   std::vector<std::string> names, units;
   for (const auto& p : law.parameters) {
     names.emplace_back(p.name);

@@ -24,7 +24,7 @@ namespace granseg::calibration {
 // The local state at one coarse-grained sample (z, t): the concentration and what the
 // continuum's terms read at that height.
 struct LocalState {
-  double c = 0.0;                       // large-particle concentration
+  double c = 0.0;                         // large-particle concentration
   continuum::PointKinematics kinematics;  // gdot, dgdot/dz, T, p, phi, pressure head
 };
 
@@ -55,7 +55,8 @@ struct SegregationLaw {
   double q(const double* values, const LocalState& s) const;
   // `base` with this law's terms and asymmetry factor (other fields kept); std::invalid_argument
   // on a wrong number of values.
-  continuum::ContinuumCase continuum_case(const continuum::ContinuumCase& base, const std::vector<double>& values) const;
+  continuum::ContinuumCase continuum_case(const continuum::ContinuumCase& base,
+                                          const std::vector<double>& values) const;
 };
 
 const std::vector<SegregationLaw>& segregation_laws();
@@ -84,8 +85,8 @@ struct LocalLawFit {
 };
 
 // One law on the samples (the law's unused fields may be zero).
-FitResult fit_local_segregation(const std::vector<SegregationSample>& samples, const SegregationLaw& law,
-                                double d_S, double R);
+FitResult fit_local_segregation(const std::vector<SegregationSample>& samples, const SegregationLaw& law, double d_S,
+                                double R);
 // Every law in `names` (all laws when empty), with delta AIC; laws needing T are skipped (with a
 // reason) when every sample has T = 0.
 std::vector<LocalLawFit> fit_local_laws(const std::vector<SegregationSample>& samples, double d_S, double R,

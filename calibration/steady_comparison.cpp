@@ -15,7 +15,7 @@ namespace {
 
 double finite_number(const Json& j, const char* key) {
   return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>()
-                                                                 : std::numeric_limits<double>::quiet_NaN();
+                                                                : std::numeric_limits<double>::quiet_NaN();
 }
 
 // The fit of `law` in the closure: an inverse-fit candidate, a local regression, or the
@@ -128,7 +128,8 @@ BandParameters band_parameters(const Json& closure, const PredictionCandidate& l
     for (std::size_t a = 0; a < n; ++a)
       for (std::size_t b = 0; b < n; ++b) {
         const double va = fit_covariance(a, a), vb = fit_covariance(b, b);
-        const double correlation = a == b ? 1.0 : (va > 0.0 && vb > 0.0 ? fit_covariance(a, b) / std::sqrt(va * vb) : 0.0);
+        const double correlation =
+            a == b ? 1.0 : (va > 0.0 && vb > 0.0 ? fit_covariance(a, b) / std::sqrt(va * vb) : 0.0);
         out.covariance[a * n + b] = correlation * sd[a] * sd[b];
       }
   } else {
@@ -169,11 +170,13 @@ SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, c
   if (predictions.laws.empty()) throw InputError("steady comparison: the closure holds no runnable law");
   if (dem.fields.empty())
     throw InputError(bed.source + ": the steady window (dx = " + format_number(a.window_start, 4) + " .. " +
-                     format_number(a.window_end, 4) + ") holds too few profile records to average; write profiles "
+                     format_number(a.window_end, 4) +
+                     ") holds too few profile records to average; write profiles "
                      "more often (dem/output/profiles/interval)");
   SteadyComparison out;
   out.dem = dem;
-  const continuum::Grid grid = continuum::make_grid(predictions.laws.front().spec.grid, predictions.laws.front().spec.H);
+  const continuum::Grid grid =
+      continuum::make_grid(predictions.laws.front().spec.grid, predictions.laws.front().spec.H);
   out.z = grid.centres;
   const SteadyField& c = dem.field("c");
   double mass = 0.0;
@@ -213,8 +216,7 @@ SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, c
       for (std::size_t q = 0; q < k; ++q) {
         const double cov = band.covariance[p * k + q];
         si_var += dsi[p] * cov * dsi[q];
-        for (std::size_t i = 0; i < n; ++i)
-          lc.band[i] += r.sensitivities[p * n + i] * cov * r.sensitivities[q * n + i];
+        for (std::size_t i = 0; i < n; ++i) lc.band[i] += r.sensitivities[p * n + i] * cov * r.sensitivities[q * n + i];
       }
     for (double& b : lc.band) b = 2.0 * std::sqrt(std::max(b, 0.0));
     lc.SI_band = 2.0 * std::sqrt(std::max(si_var, 0.0));
@@ -293,11 +295,17 @@ void write_steady_comparison(H5File& file, const SteadyComparison& cmp) {
     file.write(l + "band", law.band);
     file.write(l + "dx", law.dx);
     file.write(l + "SI_series", law.SI_series);
-    for (const auto& [name, value] : std::vector<std::pair<const char*, double>>{
-             {"SI", law.SI}, {"SI_band", law.SI_band}, {"rms", law.rms}, {"SI_error", law.SI_error},
-             {"coverage", law.coverage}, {"band_mean_half_width", law.band_mean_half_width},
-             {"bottom_min", law.features.bottom_min}, {"peak", law.features.peak}, {"peak_z", law.features.peak_z},
-             {"dx95", law.dx95}})
+    for (const auto& [name, value] :
+         std::vector<std::pair<const char*, double>>{{"SI", law.SI},
+                                                     {"SI_band", law.SI_band},
+                                                     {"rms", law.rms},
+                                                     {"SI_error", law.SI_error},
+                                                     {"coverage", law.coverage},
+                                                     {"band_mean_half_width", law.band_mean_half_width},
+                                                     {"bottom_min", law.features.bottom_min},
+                                                     {"peak", law.features.peak},
+                                                     {"peak_z", law.features.peak_z},
+                                                     {"dx95", law.dx95}})
       if (std::isfinite(value)) file.write_scalar(l + name, value);
     std::string params;
     for (const auto& p : law.band_parameters) params += (params.empty() ? "" : "; ") + p;

@@ -45,9 +45,9 @@ ProfileFeatures profile_features(const std::vector<double>& z, const std::vector
 
 struct SteadyLawComparison {
   std::string name;
-  std::vector<double> c, band;       // predicted steady C_L and 2-sigma half-width per cell
+  std::vector<double> c, band;  // predicted steady C_L and 2-sigma half-width per cell
   double SI = 0.0, SI_band = 0.0;
-  std::vector<double> dx, SI_series; // the transient from the DEM's first profile, on the DEM's records
+  std::vector<double> dx, SI_series;  // the transient from the DEM's first profile, on the DEM's records
   double dx95 = std::numeric_limits<double>::quiet_NaN();
   double rms = 0.0, SI_error = 0.0, coverage = 0.0, band_mean_half_width = 0.0;
   ProfileFeatures features;
@@ -56,9 +56,9 @@ struct SteadyLawComparison {
 
 struct SteadyComparison {
   DemSteadyState dem;
-  std::vector<double> z;                     // continuum cells
-  std::vector<double> dem_c, dem_c_error;    // DEM steady C_L and its standard error on the cells
-  double dem_SI = 0.0, dem_SI_error = 0.0;   // of dem_c on the cells, error from the SI series
+  std::vector<double> z;                    // continuum cells
+  std::vector<double> dem_c, dem_c_error;   // DEM steady C_L and its standard error on the cells
+  double dem_SI = 0.0, dem_SI_error = 0.0;  // of dem_c on the cells, error from the SI series
   ProfileFeatures dem_features;
   std::vector<SteadyLawComparison> laws;
 };

@@ -35,8 +35,8 @@ Line fit_line(const std::vector<double>& t, std::size_t first, std::size_t last,
 
 double trend_change(const std::vector<double>& t, const std::vector<double>& y) {
   if (t.size() < 2 || t.size() != y.size())
-    throw InputError("trend: need at least 2 points with one value each, got " + std::to_string(t.size()) + " times and " +
-                     std::to_string(y.size()) + " values");
+    throw InputError("trend: need at least 2 points with one value each, got " + std::to_string(t.size()) +
+                     " times and " + std::to_string(y.size()) + " values");
   const Line line = fit_line(t, 0, t.size() - 1, [&](std::size_t k) { return y[k]; });
   if (!(line.stt > 0)) throw InputError("trend: all times are equal");
   return line.slope * (t.back() - t.front());

@@ -18,8 +18,8 @@ AtomicOutput::AtomicOutput(fs::path target, bool is_directory)
   if (!fs::is_directory(parent)) {
     throw InputError(target_.string() + ": output folder '" + parent.string() + "' does not exist");
   }
-  temporary_ = parent / ("." + target_.filename().string() + ".partial-" +
-                         std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  temporary_ = parent / ("." + target_.filename().string() + ".partial-" + std::to_string(::getpid()) + "-" +
+                         std::to_string(counter++));
   if (is_directory_) {
     std::error_code ec;
     fs::remove_all(temporary_, ec);

@@ -128,8 +128,8 @@ bool H5File::exists(const std::string& object) const {
 void H5File::create_group(const std::string& group) {
   if (group.empty() || group == "/" || exists(group)) return;
   ensure_parent(group);
-  Handle g(check(H5Gcreate2(id_, group.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create group " + group,
-                 path_));
+  Handle g(
+      check(H5Gcreate2(id_, group.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create group " + group, path_));
 }
 
 void H5File::ensure_parent(const std::string& name) {
@@ -193,7 +193,8 @@ void H5File::append_raw(const std::string& name, hid_t type, const void* data, s
   }
   Handle set(check(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), "open " + name, path_));
   Handle old_space(H5Dget_space(set.get()));
-  if (H5Sget_simple_extent_ndims(old_space.get()) != rank) throw RunError(path_ + ": " + name + ": frame shape changed");
+  if (H5Sget_simple_extent_ndims(old_space.get()) != rank)
+    throw RunError(path_ + ": " + name + ": frame shape changed");
   std::vector<hsize_t> current(rank);
   H5Sget_simple_extent_dims(old_space.get(), current.data(), nullptr);
   for (int i = 1; i < rank; ++i) {
@@ -208,8 +209,8 @@ void H5File::append_raw(const std::string& name, hid_t type, const void* data, s
   count[0] = 1;
   H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
   Handle memory_space(H5Screate_simple(rank, count.data(), nullptr));
-  check_status(H5Dwrite(set.get(), type, memory_space.get(), file_space.get(), H5P_DEFAULT, data),
-               "append to " + name, path_);
+  check_status(H5Dwrite(set.get(), type, memory_space.get(), file_space.get(), H5P_DEFAULT, data), "append to " + name,
+               path_);
 }
 
 void H5File::append(const std::string& name, const std::vector<double>& frame, std::vector<std::size_t> frame_dims) {
@@ -232,8 +233,8 @@ void H5File::set_attribute(const std::string& object, const std::string& attr, c
   H5Tset_size(type.get(), H5T_VARIABLE);
   H5Tset_cset(type.get(), H5T_CSET_UTF8);
   Handle space(H5Screate(H5S_SCALAR));
-  Handle a(check(H5Acreate_by_name(id_, object.c_str(), attr.c_str(), type.get(), space.get(), H5P_DEFAULT,
-                                   H5P_DEFAULT, H5P_DEFAULT),
+  Handle a(check(H5Acreate_by_name(id_, object.c_str(), attr.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                                   H5P_DEFAULT),
                  "create attribute " + attr, path_));
   const char* text = value.c_str();
   check_status(H5Awrite(a.get(), type.get(), &text), "write attribute " + attr, path_);
@@ -245,8 +246,8 @@ void H5File::set_attribute(const std::string& object, const std::string& attr, d
     H5Adelete_by_name(id_, object.c_str(), attr.c_str(), H5P_DEFAULT);
   }
   Handle space(H5Screate(H5S_SCALAR));
-  Handle a(check(H5Acreate_by_name(id_, object.c_str(), attr.c_str(), H5T_NATIVE_DOUBLE, space.get(),
-                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  Handle a(check(H5Acreate_by_name(id_, object.c_str(), attr.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT,
+                                   H5P_DEFAULT, H5P_DEFAULT),
                  "create attribute " + attr, path_));
   check_status(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &value), "write attribute " + attr, path_);
 }
@@ -292,7 +293,8 @@ std::size_t H5File::checked_element_count(const std::string& name, const std::ve
   // a dimension) is rejected before anything is allocated for it.
   std::size_t n = 1;
   for (auto v : dims)
-    if (__builtin_mul_overflow(n, v, &n)) throw InputError(path_ + ": " + name + ": shape too large (damaged HDF5 file?)");
+    if (__builtin_mul_overflow(n, v, &n))
+      throw InputError(path_ + ": " + name + ": shape too large (damaged HDF5 file?)");
   std::size_t bytes = 0;
   if (__builtin_mul_overflow(n, element_size, &bytes))
     throw InputError(path_ + ": " + name + ": shape too large (damaged HDF5 file?)");

@@ -26,8 +26,7 @@ class H5File {
 
   // Writes a whole dataset; `dims` defaults to 1D of data.size(). Row-major for 2D and 3D.
   void write(const std::string& name, const std::vector<double>& data, std::vector<std::size_t> dims = {});
-  void write(const std::string& name, const std::vector<std::int64_t>& data,
-             std::vector<std::size_t> dims = {});
+  void write(const std::string& name, const std::vector<std::int64_t>& data, std::vector<std::size_t> dims = {});
   void write_scalar(const std::string& name, double value);
   void write_scalar(const std::string& name, std::int64_t value);
   void write_string(const std::string& name, const std::string& value);

@@ -18,7 +18,8 @@ extern "C" void on_signal(int signal) {
   requested.store(true);
 }
 
-struct sigaction previous_int {}, previous_term {};
+struct sigaction previous_int {
+}, previous_term{};
 
 }  // namespace
 

@@ -28,8 +28,8 @@ std::string Range::describe() const {
   if (lo_inf && hi_inf) return "a finite number";
   if (hi_inf) return std::string("a number ") + (lo_open ? "> " : ">= ") + format_number(lo);
   if (lo_inf) return std::string("a number ") + (hi_open ? "< " : "<= ") + format_number(hi);
-  return std::string("a number in ") + (lo_open ? "(" : "[") + format_number(lo) + ", " +
-         format_number(hi) + (hi_open ? ")" : "]");
+  return std::string("a number in ") + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
+         (hi_open ? ")" : "]");
 }
 
 std::string describe_value(const Json& value) {
@@ -39,7 +39,9 @@ std::string describe_value(const Json& value) {
 }
 
 JsonReader::JsonReader(const Json& source, std::string pointer, Json& resolved)
-    : source_(&source), pointer_(std::move(pointer)), resolved_(&resolved),
+    : source_(&source),
+      pointer_(std::move(pointer)),
+      resolved_(&resolved),
       used_(std::make_shared<std::set<std::string>>()) {
   if (!source.is_object()) {
     throw InputError((pointer_.empty() ? std::string("/") : pointer_) + ": expected an object, got " +
@@ -85,10 +87,9 @@ double JsonReader::number(const std::string& key, double fallback, Range range) 
 
 long JsonReader::integer(const std::string& key, long lo, long hi) const {
   const Json& value = require(key);
-  const std::string expected =
-      "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-  if (!value.is_number_integer() && !(value.is_number_float() && std::floor(value.get<double>()) ==
-                                                                     value.get<double>())) {
+  const std::string expected = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (!value.is_number_integer() &&
+      !(value.is_number_float() && std::floor(value.get<double>()) == value.get<double>())) {
     fail(key, expected, value);
   }
   const double v = value.get<double>();
@@ -153,8 +154,7 @@ std::string JsonReader::choice(const std::string& key, const std::vector<std::st
   return name;
 }
 
-std::vector<double> JsonReader::numbers(const std::string& key, Range range,
-                                        std::size_t min_size) const {
+std::vector<double> JsonReader::numbers(const std::string& key, Range range, std::size_t min_size) const {
   const Json& value = require(key);
   const std::string expected = "an array of at least " + std::to_string(min_size) + " numbers";
   if (!value.is_array() || value.size() < min_size) fail(key, expected, value);
@@ -163,8 +163,8 @@ std::vector<double> JsonReader::numbers(const std::string& key, Range range,
   for (std::size_t i = 0; i < value.size(); ++i) {
     const Json& item = value[i];
     if (!item.is_number() || !range.contains(item.get<double>())) {
-      throw InputError(pointer_of(key) + "/" + std::to_string(i) + ": expected " + range.describe() +
-                       ", got " + describe_value(item));
+      throw InputError(pointer_of(key) + "/" + std::to_string(i) + ": expected " + range.describe() + ", got " +
+                       describe_value(item));
     }
     out.push_back(item.get<double>());
   }
@@ -176,9 +176,8 @@ std::vector<double> JsonReader::increasing(const std::string& key, std::size_t m
   std::vector<double> out = numbers(key, Range::any(), min_size);
   for (std::size_t i = 1; i < out.size(); ++i) {
     if (!(out[i] > out[i - 1])) {
-      throw InputError(pointer_of(key) + "/" + std::to_string(i) +
-                       ": values must strictly increase, got " + format_number(out[i]) +
-                       " after " + format_number(out[i - 1]));
+      throw InputError(pointer_of(key) + "/" + std::to_string(i) + ": values must strictly increase, got " +
+                       format_number(out[i]) + " after " + format_number(out[i - 1]));
     }
   }
   return out;
@@ -253,8 +252,8 @@ Json read_json_file(const std::string& path) {
         ++column;
       }
     }
-    throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                     ": invalid JSON (" + e.what() + ")");
+    throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": invalid JSON (" + e.what() +
+                     ")");
   } catch (const nlohmann::json::out_of_range& e) {
     // A number literal beyond double range (1e999): the parser reports no position.
     throw InputError(path + ": invalid JSON (" + e.what() + ")");

@@ -57,8 +57,7 @@ class JsonReader {
   std::string choice(const std::string& key, const std::vector<std::string>& choices,
                      std::optional<std::string> fallback = std::nullopt) const;
   // An array of numbers (at least min_size), each in range.
-  std::vector<double> numbers(const std::string& key, Range range = Range::any(),
-                              std::size_t min_size = 1) const;
+  std::vector<double> numbers(const std::string& key, Range range = Range::any(), std::size_t min_size = 1) const;
   // An array of numbers that must strictly increase (table abscissae).
   std::vector<double> increasing(const std::string& key, std::size_t min_size = 2) const;
 

@@ -21,8 +21,7 @@ std::string unknown_name_message(const std::string& where, const std::string& wh
 
 // The row of `table` whose `name` member equals `name`, else throw_unknown_name.
 template <class Table>
-const auto& find_named(const Table& table, const std::string& name, const std::string& what,
-                       const std::string& where) {
+const auto& find_named(const Table& table, const std::string& name, const std::string& what, const std::string& where) {
   for (const auto& row : table)
     if (name == row.name) return row;
   std::vector<std::string> known;

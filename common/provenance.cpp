@@ -2,10 +2,10 @@
 
 #include "git_stamp.hpp"
 
-#include <Eigen/Core>
 #include <gsl/gsl_version.h>
 #include <hdf5.h>
 #include <omp.h>
+#include <Eigen/Core>
 
 #include <chrono>
 #include <cstdio>
@@ -16,9 +16,7 @@ namespace granseg {
 
 std::string program_version() { return GRANSEG_VERSION; }
 
-std::string git_commit() {
-  return std::string(GRANSEG_GIT_COMMIT) + (GRANSEG_GIT_DIRTY ? "-dirty" : "");
-}
+std::string git_commit() { return std::string(GRANSEG_GIT_COMMIT) + (GRANSEG_GIT_DIRTY ? "-dirty" : ""); }
 
 namespace {
 
@@ -50,12 +48,8 @@ nlohmann::json provenance_json() {
                             std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
                             std::to_string(NLOHMANN_JSON_VERSION_PATCH)},
       {"openmp", std::to_string(_OPENMP)}};
-  return {{"program", "granseg"},
-          {"version", program_version()},
-          {"git_commit", git_commit()},
-          {"compiler", GRANSEG_COMPILER},
-          {"libraries", libraries},
-          {"omp_max_threads", omp_get_max_threads()},
+  return {{"program", "granseg"},         {"version", program_version()}, {"git_commit", git_commit()},
+          {"compiler", GRANSEG_COMPILER}, {"libraries", libraries},       {"omp_max_threads", omp_get_max_threads()},
           {"date_utc", utc_now()}};
 }
 

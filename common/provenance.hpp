@@ -8,8 +8,8 @@
 
 namespace granseg {
 
-std::string program_version();   // "0.1.0"
-std::string git_commit();        // "abc123def456" or "abc123def456-dirty"
+std::string program_version();  // "0.1.0"
+std::string git_commit();       // "abc123def456" or "abc123def456-dirty"
 // What `granseg --version` prints: one "name: value" per line.
 std::string version_report();
 // Everything above as a JSON object, plus the UTC date of this call.

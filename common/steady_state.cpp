@@ -46,8 +46,8 @@ LineChange line_change(const std::vector<double>& t, const std::vector<double>& 
 // The first index from which the running mean of `width` samples crosses `level` in the
 // direction of `rising`, interpolated linearly between the two smoothed samples around the
 // crossing (x of the running mean's centre). NaN when it never crosses.
-double first_crossing(const std::vector<double>& x, const std::vector<double>& smooth, std::size_t width,
-                      double level, bool rising) {
+double first_crossing(const std::vector<double>& x, const std::vector<double>& smooth, std::size_t width, double level,
+                      bool rising) {
   const auto reached = [&](double v) { return rising ? v >= level : v <= level; };
   for (std::size_t k = 0; k < smooth.size(); ++k) {
     if (!reached(smooth[k])) continue;
@@ -102,8 +102,8 @@ std::size_t mser5_truncation(const std::vector<double>& y) {
   return best * width;
 }
 
-ProfileMean profile_batch_mean(const std::vector<double>& field, std::size_t bins, std::size_t first,
-                               std::size_t last, std::size_t batches) {
+ProfileMean profile_batch_mean(const std::vector<double>& field, std::size_t bins, std::size_t first, std::size_t last,
+                               std::size_t batches) {
   if (last > field.size() / std::max<std::size_t>(bins, 1) || first >= last)
     throw InputError("profile batch means: records [" + std::to_string(first) + ", " + std::to_string(last) +
                      ") are not inside the field");
@@ -125,8 +125,10 @@ std::string describe_steady(const SteadyAssessment& a, const SteadySettings& set
            std::to_string(std::max(settings.min_samples, 4 * settings.batches)) + " needed";
   return std::string(a.steady ? "steady" : "not steady") + " over dx = " + g(a.window_start) + " .. " +
          g(a.window_end) + ": SI trend " + g(a.trend) + " +- " + g(a.trend_error) +
-         (a.trend_ok ? " (within " : " (beyond ") + g(settings.z) + " standard errors); the window's halves' C_L "
-         "profiles: chi2 per bin " + g(a.profile_chi2) + (a.profiles_ok ? " (agree)" : " (differ)");
+         (a.trend_ok ? " (within " : " (beyond ") + g(settings.z) +
+         " standard errors); the window's halves' C_L "
+         "profiles: chi2 per bin " +
+         g(a.profile_chi2) + (a.profiles_ok ? " (agree)" : " (differ)");
 }
 
 SteadyAssessment assess_steady(const std::vector<double>& x, const std::vector<double>& y,
@@ -170,8 +172,8 @@ SteadyAssessment assess_steady(const std::vector<double>& x, const std::vector<d
   a.trend_ok = std::fabs(a.trend) <= settings.z * a.trend_error || std::fabs(a.trend) <= settings.trend_floor;
 
   // Profiles: the two halves of the window's profile records.
-  a.profile_first = static_cast<std::size_t>(
-      std::lower_bound(profile_x.begin(), profile_x.end(), a.window_start) - profile_x.begin());
+  a.profile_first = static_cast<std::size_t>(std::lower_bound(profile_x.begin(), profile_x.end(), a.window_start) -
+                                             profile_x.begin());
   if (bins > 0) {
     const std::size_t records = profile_x.size() - a.profile_first;
     const std::size_t half_batches = std::max<std::size_t>(2, settings.batches / 2);

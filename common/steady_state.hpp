@@ -31,10 +31,10 @@
 namespace granseg {
 
 struct SteadySettings {
-  std::size_t batches = 10;     // batch means over the steady window (>= 4)
-  double z = 2.0;               // agreement within z standard errors
-  double trend_floor = 1e-12;   // an absolute change below this is no trend (noise-free series)
-  std::size_t min_samples = 40; // fewer samples: never steady (not enough to judge)
+  std::size_t batches = 10;      // batch means over the steady window (>= 4)
+  double z = 2.0;                // agreement within z standard errors
+  double trend_floor = 1e-12;    // an absolute change below this is no trend (noise-free series)
+  std::size_t min_samples = 40;  // fewer samples: never steady (not enough to judge)
   // When finite, the window starts at the first sample at or after this x instead of at the
   // MSER-5 cut (a window judged before, e.g. the DEM file's own /steady/window_start).
   double window_start = std::numeric_limits<double>::quiet_NaN();
@@ -58,8 +58,8 @@ std::size_t mser5_truncation(const std::vector<double>& y);
 struct ProfileMean {
   std::vector<double> mean, standard_error;
 };
-ProfileMean profile_batch_mean(const std::vector<double>& field, std::size_t bins, std::size_t first,
-                               std::size_t last, std::size_t batches);
+ProfileMean profile_batch_mean(const std::vector<double>& field, std::size_t bins, std::size_t first, std::size_t last,
+                               std::size_t batches);
 
 struct SteadyAssessment {
   bool steady = false;
@@ -67,17 +67,17 @@ struct SteadyAssessment {
   // samples per batch); when false every other member is left at its default.
   bool judged = false;
   std::size_t samples = 0;
-  std::size_t first = 0;          // index of the window's first sample in the scalar series
-  double window_start = 0.0;      // x of that sample
-  double window_end = 0.0;        // x of the last sample
-  double value = 0.0;             // steady mean of the series
-  double value_error = 0.0;       // its batch-mean standard error
-  double trend = 0.0;             // change of the batch-mean line over the window
-  double trend_error = 0.0;       // its standard error
+  std::size_t first = 0;      // index of the window's first sample in the scalar series
+  double window_start = 0.0;  // x of that sample
+  double window_end = 0.0;    // x of the last sample
+  double value = 0.0;         // steady mean of the series
+  double value_error = 0.0;   // its batch-mean standard error
+  double trend = 0.0;         // change of the batch-mean line over the window
+  double trend_error = 0.0;   // its standard error
   bool trend_ok = false;
-  double profile_chi2 = 0.0;      // mean of (m2 - m1)^2 / (se1^2 + se2^2) over bins; 0 without profiles
-  bool profiles_ok = true;        // true without profiles
-  double dx95 = 0.0;              // x where 95 % of the change from the start is first reached
+  double profile_chi2 = 0.0;  // mean of (m2 - m1)^2 / (se1^2 + se2^2) over bins; 0 without profiles
+  bool profiles_ok = true;    // true without profiles
+  double dx95 = 0.0;          // x where 95 % of the change from the start is first reached
   double dx95_error = 0.0;
   bool dx95_found = false;
   // The first profile record inside the window (profile_x[k] >= window_start); equals

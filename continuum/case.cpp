@@ -21,8 +21,8 @@ Table read_table(const JsonReader& reader, double H, Range value_range) {
   table.z = reader.increasing("z", 2);
   table.value = reader.numbers("value", value_range, 2);
   if (table.value.size() != table.z.size()) {
-    bad(reader.pointer_of("value"), "expected " + std::to_string(table.z.size()) +
-                                        " values (one per z), got " + std::to_string(table.value.size()));
+    bad(reader.pointer_of("value"), "expected " + std::to_string(table.z.size()) + " values (one per z), got " +
+                                        std::to_string(table.value.size()));
   }
   if (table.z.front() > 0.0 || table.z.back() < H) {
     bad(reader.pointer_of("z"), "the table must cover [0, H] = [0, " + format_number(H) + "], got [" +
@@ -181,7 +181,8 @@ void check_table(const std::string& pointer, const Table& t, double H, Range ran
   }
   for (std::size_t i = 0; i < t.z.size(); ++i) {
     if (!std::isfinite(t.z[i]) || (i > 0 && !(t.z[i] > t.z[i - 1]))) {
-      bad(pointer + "/z/" + std::to_string(i), "values must be finite and strictly increase, got " + format_number(t.z[i]));
+      bad(pointer + "/z/" + std::to_string(i),
+          "values must be finite and strictly increase, got " + format_number(t.z[i]));
     }
     check_range(pointer + "/value/" + std::to_string(i), t.value[i], range);
   }
@@ -196,8 +197,8 @@ std::vector<double> output_times(double t_end, long count, bool log_spacing, dou
   std::vector<double> times(static_cast<std::size_t>(count));
   for (long k = 0; k < count; ++k) {
     const double s = count == 1 ? 1.0 : static_cast<double>(k) / static_cast<double>(count - 1);
-    times[static_cast<std::size_t>(k)] =
-        log_spacing ? (count == 1 ? t_end : first * std::pow(t_end / first, s)) : (count == 1 ? t_end : t_end * (k + 1) / count);
+    times[static_cast<std::size_t>(k)] = log_spacing ? (count == 1 ? t_end : first * std::pow(t_end / first, s))
+                                                     : (count == 1 ? t_end : t_end * (k + 1) / count);
   }
   times.back() = t_end;
   return times;
@@ -247,7 +248,8 @@ ContinuumCase parse_continuum_case(const JsonReader& block) {
   if (auto r = kinematics.optional_object("shear_rate")) spec.kinematics.shear_rate = read_shear_rate(*r, spec.H);
   if (auto r = kinematics.optional_object("temperature")) spec.kinematics.temperature = read_temperature(*r, spec.H);
   if (auto r = kinematics.optional_object("pressure")) spec.kinematics.pressure = read_pressure(*r, spec.H);
-  if (auto r = kinematics.optional_object("solid_fraction")) spec.kinematics.solid_fraction = read_solid_fraction(*r, spec.H);
+  if (auto r = kinematics.optional_object("solid_fraction"))
+    spec.kinematics.solid_fraction = read_solid_fraction(*r, spec.H);
   kinematics.finish();
   require_fields(spec, kinematics.pointer());
 
@@ -261,7 +263,8 @@ ContinuumCase parse_continuum_case(const JsonReader& block) {
   if (spec.initial.kind == InitialSpec::Kind::table) {
     spec.c_mean = DiscreteModel::initial_mean(spec);
     if (!(spec.c_mean > 0.0 && spec.c_mean < 1.0)) {
-      bad(block.pointer() + "/initial/value", "the table's mean concentration must lie in (0, 1), got " + format_number(spec.c_mean));
+      bad(block.pointer() + "/initial/value",
+          "the table's mean concentration must lie in (0, 1), got " + format_number(spec.c_mean));
     }
   }
   check_continuum_case(spec);
@@ -274,14 +277,15 @@ void check_continuum_case(const ContinuumCase& spec) {
   check_range(root + "/R", spec.R, Range::at_least(1.0));
   check_range(root + "/d_S", spec.d_S, Range::positive());
   check_range(root + "/c_mean", spec.c_mean, Range::open(0.0, 1.0));
-  if (spec.grid.cells < 3 || spec.grid.cells > 1000000) bad(root + "/grid/cells", "expected an integer in [3, 1000000], got " + std::to_string(spec.grid.cells));
+  if (spec.grid.cells < 3 || spec.grid.cells > 1000000)
+    bad(root + "/grid/cells", "expected an integer in [3, 1000000], got " + std::to_string(spec.grid.cells));
   check_range(root + "/grid/ratio", spec.grid.ratio, Range::closed(0.5, 2.0));
   if (spec.grid.kind == GridSpec::Kind::stretched) {
-    const double smallest_share = std::pow(std::min(spec.grid.ratio, 1.0 / spec.grid.ratio),
-                                           static_cast<double>(spec.grid.cells));
+    const double smallest_share =
+        std::pow(std::min(spec.grid.ratio, 1.0 / spec.grid.ratio), static_cast<double>(spec.grid.cells));
     if (!(smallest_share > 1e-12)) {
-      bad(root + "/grid/ratio", "cells of ratio " + format_number(spec.grid.ratio) + " over " + std::to_string(spec.grid.cells) +
-                                    " cells span more than 12 decades");
+      bad(root + "/grid/ratio", "cells of ratio " + format_number(spec.grid.ratio) + " over " +
+                                    std::to_string(spec.grid.cells) + " cells span more than 12 decades");
     }
   }
   const auto& init = spec.initial;
@@ -290,11 +294,13 @@ void check_continuum_case(const ContinuumCase& spec) {
     check_range(root + "/initial/below", init.step_below, Range::closed(0.0, 1.0));
     const double above = (spec.c_mean * spec.H - init.step_below * init.step_z) / (spec.H - init.step_z);
     if (!(above >= 0.0 && above <= 1.0)) {
-      bad(root + "/initial/below", "with c_mean = " + format_number(spec.c_mean) + " the concentration above z would be " +
-                                       format_number(above) + ", outside [0, 1]; got below = " + format_number(init.step_below));
+      bad(root + "/initial/below", "with c_mean = " + format_number(spec.c_mean) +
+                                       " the concentration above z would be " + format_number(above) +
+                                       ", outside [0, 1]; got below = " + format_number(init.step_below));
     }
   }
-  if (init.kind == InitialSpec::Kind::table) check_table(root + "/initial", init.table, spec.H, Range::closed(0.0, 1.0));
+  if (init.kind == InitialSpec::Kind::table)
+    check_table(root + "/initial", init.table, spec.H, Range::closed(0.0, 1.0));
   if (init.kind == InitialSpec::Kind::cells) {
     if (init.cells.size() != static_cast<std::size_t>(spec.grid.cells)) {
       bad(root + "/initial/cells", "expected one value per cell (" + std::to_string(spec.grid.cells) + "), got " +
@@ -368,7 +374,8 @@ void check_continuum_case(const ContinuumCase& spec) {
   check_range(root + "/solver/atol", spec.solver.atol, Range::positive());
   if (spec.solver.max_steps < 1) bad(root + "/solver/max_steps", "expected an integer >= 1");
   check_range(root + "/solver/max_wall_seconds", spec.solver.max_wall_seconds, Range::positive());
-  if (spec.solver.max_order < 1 || spec.solver.max_order > 5) bad(root + "/solver/max_order", "expected an integer in [1, 5]");
+  if (spec.solver.max_order < 1 || spec.solver.max_order > 5)
+    bad(root + "/solver/max_order", "expected an integer in [1, 5]");
   if (spec.solver.setup_frequency < 1) bad(root + "/solver/setup_frequency", "expected an integer >= 1");
   if (spec.solver.jacobian_frequency < 1) bad(root + "/solver/jacobian_frequency", "expected an integer >= 1");
 }
@@ -377,10 +384,12 @@ namespace {
 
 void check_time(const TimeSpec& t, const std::string& root) {
   check_range(root + "/time/t_end", t.t_end, Range::positive());
-  if (t.outputs.empty() || t.outputs.back() != t.t_end) bad(root + "/time/outputs", "the last output time must be t_end");
+  if (t.outputs.empty() || t.outputs.back() != t.t_end)
+    bad(root + "/time/outputs", "the last output time must be t_end");
   for (std::size_t i = 0; i < t.outputs.size(); ++i) {
     if (!(t.outputs[i] > (i == 0 ? 0.0 : t.outputs[i - 1]))) {
-      bad(root + "/time/outputs/" + std::to_string(i), "output times must be > 0 and strictly increase, got " + format_number(t.outputs[i]));
+      bad(root + "/time/outputs/" + std::to_string(i),
+          "output times must be > 0 and strictly increase, got " + format_number(t.outputs[i]));
     }
   }
   check_range(root + "/time/stop_tolerance", t.stop_tolerance, Range::non_negative());

@@ -28,10 +28,10 @@ struct GridSpec {
 struct InitialSpec {
   enum class Kind { inverse, normal, mixed, step, table, cells };
   Kind kind = Kind::inverse;
-  double step_z = 0.0;       // step: interface height
-  double step_below = 1.0;   // step: c below the interface; c above follows from c_mean
-  Table table;               // table: c(z) at cell centres; c_mean follows from it
-  std::vector<double> cells; // cells (C++ only): one value per cell, used as given
+  double step_z = 0.0;        // step: interface height
+  double step_below = 1.0;    // step: c below the interface; c above follows from c_mean
+  Table table;                // table: c(z) at cell centres; c_mean follows from it
+  std::vector<double> cells;  // cells (C++ only): one value per cell, used as given
 };
 
 struct ShearRateSpec {
@@ -81,8 +81,8 @@ struct TermSpec {
 };
 
 struct FactorsSpec {
-  double asymmetry_alpha = 0.0;               // q *= (1 - alpha c); 0 = off
-  std::optional<double> pressure_reference;   // q *= (1 + p/p_ref)^-beta when set
+  double asymmetry_alpha = 0.0;              // q *= (1 - alpha c); 0 = off
+  std::optional<double> pressure_reference;  // q *= (1 + p/p_ref)^-beta when set
   double pressure_exponent = 1.0;
 };
 
@@ -95,7 +95,7 @@ struct TimeSpec {
 struct SolverSpec {
   double rtol = 1e-8;
   double atol = 1e-12;
-  long max_steps = 200000;      // over the whole run
+  long max_steps = 200000;  // over the whole run
   double max_wall_seconds = 600;
   long max_order = 5;           // BDF order limit
   long setup_frequency = 5;     // steps between Newton-matrix updates
@@ -112,7 +112,7 @@ struct ContinuumCase {
   KinematicsSpec kinematics;
   std::vector<TermSpec> segregation;  // summed
   TermSpec diffusion;
-  std::optional<double> d_mean;       // fixed dbar; unset = concentration-weighted
+  std::optional<double> d_mean;  // fixed dbar; unset = concentration-weighted
   FactorsSpec factors;
   enum class Mode { transient, steady };
   Mode mode = Mode::transient;

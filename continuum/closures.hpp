@@ -26,12 +26,8 @@ inline double shear_rate_segregation(double S, double gdot) { return S * gdot; }
 inline double temperature_segregation(double S_T, double T) { return S_T * std::sqrt(T); }
 
 // Jing et al. 2021 buoyancy-like factors of the force on a large particle.
-inline double jing_f_g(double R) {
-  return (1.0 - 1.43 * std::exp(-R / 0.92)) * (1.0 + 3.55 * std::exp(-R / 2.94));
-}
-inline double jing_f_k(double R) {
-  return 0.19 * std::tanh((R - 1.0) / 0.59) * (1.0 + 3.63 * std::exp(-R / 5.48));
-}
+inline double jing_f_g(double R) { return (1.0 - 1.43 * std::exp(-R / 0.92)) * (1.0 + 3.55 * std::exp(-R / 2.94)); }
+inline double jing_f_k(double R) { return 0.19 * std::tanh((R - 1.0) / 0.59) * (1.0 + 3.63 * std::exp(-R / 5.48)); }
 
 // q = S gdot [1 + kappa l_p dln(gdot)/dz], written with dgdot/dz so that gdot -> 0 is harmless.
 // With gdot ~ exp(-z/lambda) it is negative (large particles pushed down) where
@@ -45,9 +41,7 @@ inline double asymmetry_factor(double alpha, double c) { return 1.0 - alpha * c;
 inline double asymmetry_factor_dc(double alpha) { return -alpha; }
 
 // Fry et al. 2018: segregation weakens under overburden, diffusion does not.
-inline double pressure_weakening(double p, double p_ref, double beta) {
-  return std::pow(1.0 + p / p_ref, -beta);
-}
+inline double pressure_weakening(double p, double p_ref, double beta) { return std::pow(1.0 + p / p_ref, -beta); }
 
 inline double mixture_diameter(double d_S, double d_L, double c) { return c * d_L + (1.0 - c) * d_S; }
 inline double mixture_diameter_dc(double d_S, double d_L) { return d_L - d_S; }

@@ -18,8 +18,8 @@ namespace {
 
 void check_flag(int flag, const char* function) {
   if (flag < 0) {
-    throw RunError(std::string(function) + " failed: " + CVodeGetReturnFlagName(flag) + " (" +
-                   std::to_string(flag) + ")");
+    throw RunError(std::string(function) + " failed: " + CVodeGetReturnFlagName(flag) + " (" + std::to_string(flag) +
+                   ")");
   }
 }
 

@@ -37,15 +37,16 @@ class OdeSystem {
   // parameters to make s_k about as large as y (e.g. derivatives in ln p).
   virtual std::size_t sensitivity_count() const { return 0; }
   // ds_k/dt = J(y) s_k + df/dp_k for every k.
-  virtual void sensitivity_rhs(double /*t*/, const double* /*y*/, const double* const* /*s*/, double* const* /*sdot*/) {}
+  virtual void sensitivity_rhs(double /*t*/, const double* /*y*/, const double* const* /*s*/, double* const* /*sdot*/) {
+  }
 };
 
 // CVODE's tolerances and the optional inputs granseg sets (continuum/CASE.md, "solver").
 struct IntegratorSettings {
   double rtol = 1e-8, atol = 1e-12;
-  int max_order = 5;             // BDF order limit (CVodeSetMaxOrd), 1..5
-  long setup_frequency = 5;      // steps between Newton-matrix updates (CVodeSetLSetupFrequency)
-  long jacobian_frequency = 1;   // steps between Jacobian evaluations (CVodeSetJacEvalFrequency)
+  int max_order = 5;            // BDF order limit (CVodeSetMaxOrd), 1..5
+  long setup_frequency = 5;     // steps between Newton-matrix updates (CVodeSetLSetupFrequency)
+  long jacobian_frequency = 1;  // steps between Jacobian evaluations (CVodeSetJacEvalFrequency)
 };
 
 // Which implementation of the vector, band-matrix and band-solver kernels CVODE runs on:

@@ -84,7 +84,8 @@ ClosureScales closure_scales(const ContinuumCase& spec, const std::vector<double
   const FieldNeeds needs = required_fields(spec);
   const auto& diffusion = find_diffusion_term(spec.diffusion.name, "/continuum/diffusion/term");
   std::vector<const SegregationTermInfo*> terms;
-  for (const auto& term : spec.segregation) terms.push_back(&find_segregation_term(term.name, "/continuum/segregation"));
+  for (const auto& term : spec.segregation)
+    terms.push_back(&find_segregation_term(term.name, "/continuum/segregation"));
   ClosureScales scales;
   scales.dbar_exponent = diffusion.dbar_exponent;
   scales.q0.resize(z.size());
@@ -108,8 +109,9 @@ ClosureScales closure_scales(const ContinuumCase& spec, const std::vector<double
       }
       const double K = diffusion.coefficient(spec.diffusion.parameters.data(), point);
       if (!std::isfinite(q) || !std::isfinite(K) || K < 0.0) {
-        throw InputError("/continuum: the closures give q = " + std::to_string(q) + ", D/dbar^m = " + std::to_string(K) +
-                         " at z = " + std::to_string(z[f]) + " (check the kinematic fields and term parameters)");
+        throw InputError("/continuum: the closures give q = " + std::to_string(q) +
+                         ", D/dbar^m = " + std::to_string(K) + " at z = " + std::to_string(z[f]) +
+                         " (check the kinematic fields and term parameters)");
       }
       scales.q0[f] = q;
       scales.K[f] = K;
@@ -126,8 +128,7 @@ double DiscreteModel::initial_mean(const ContinuumCase& spec) {
   return mass / spec.H;
 }
 
-DiscreteModel::DiscreteModel(const ContinuumCase& spec)
-    : spec_(spec), grid_(make_grid(spec.grid, spec.H)), H_(spec.H) {
+DiscreteModel::DiscreteModel(const ContinuumCase& spec) : spec_(spec), grid_(make_grid(spec.grid, spec.H)), H_(spec.H) {
   const std::size_t n = grid_.size();
   z_faces_.assign(grid_.faces.begin() + 1, grid_.faces.end() - 1);
   spacing_.resize(n - 1);
@@ -220,13 +221,16 @@ void DiscreteModel::jacobian(const double* c, double* lower, double* diag, doubl
 }
 
 ClosureDerivative DiscreteModel::closure_derivative(const ContinuumCase& plus, const ContinuumCase& minus,
-                                                   double span) const {
+                                                    double span) const {
   for (const ContinuumCase* side : {&plus, &minus}) {
-    if (side->grid.cells != spec_.grid.cells || side->grid.kind != spec_.grid.kind || side->grid.ratio != spec_.grid.ratio ||
-        side->H != spec_.H || side->diffusion.name != spec_.diffusion.name || side->d_mean != spec_.d_mean)
-      throw InputError("closure derivative: the perturbed cases must share the model's grid, H, diffusion term and d_mean");
+    if (side->grid.cells != spec_.grid.cells || side->grid.kind != spec_.grid.kind ||
+        side->grid.ratio != spec_.grid.ratio || side->H != spec_.H || side->diffusion.name != spec_.diffusion.name ||
+        side->d_mean != spec_.d_mean)
+      throw InputError(
+          "closure derivative: the perturbed cases must share the model's grid, H, diffusion term and d_mean");
   }
-  if (!(span != 0.0) || !std::isfinite(span)) throw InputError("closure derivative: the span must be finite and non-zero");
+  if (!(span != 0.0) || !std::isfinite(span))
+    throw InputError("closure derivative: the span must be finite and non-zero");
   const ClosureScales up = closure_scales(plus, z_faces_), down = closure_scales(minus, z_faces_);
   ClosureDerivative d;
   d.dq0.resize(z_faces_.size());

@@ -36,8 +36,8 @@ void check_finite(const ContinuumResult& result) {
   require_finite(result.COM_S, "COM_S");
 }
 
-void write_continuum_output(const std::string& path, const ContinuumResult& result,
-                            const nlohmann::json& resolved_case, std::optional<std::uint64_t> seed) {
+void write_continuum_output(const std::string& path, const ContinuumResult& result, const nlohmann::json& resolved_case,
+                            std::optional<std::uint64_t> seed) {
   check_finite(result);
   AtomicOutput out(path);
   {

@@ -16,8 +16,8 @@
 
 namespace granseg::continuum {
 
-void write_continuum_output(const std::string& path, const ContinuumResult& result,
-                            const nlohmann::json& resolved_case, std::optional<std::uint64_t> seed);
+void write_continuum_output(const std::string& path, const ContinuumResult& result, const nlohmann::json& resolved_case,
+                            std::optional<std::uint64_t> seed);
 
 // RunError when any number of the result is not finite (checked before anything is written).
 void check_finite(const ContinuumResult& result);

@@ -26,8 +26,8 @@ class ModelSystem final : public OdeSystem {
  public:
   ModelSystem(const DiscreteModel& model, double max_wall_seconds)
       : model_(model),
-        deadline_(Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                     std::chrono::duration<double>(max_wall_seconds))),
+        deadline_(Clock::now() +
+                  std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(max_wall_seconds))),
         max_wall_seconds_(max_wall_seconds) {}
   std::size_t size() const override { return model_.size(); }
   void eval(double t, const double* y, double* ydot) override {

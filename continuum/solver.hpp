@@ -20,14 +20,14 @@ struct SolverStats {
 };
 
 struct ContinuumResult {
-  std::vector<double> z;              // cell centres
-  std::vector<double> faces;          // cell faces
+  std::vector<double> z;      // cell centres
+  std::vector<double> faces;  // cell faces
   std::vector<double> widths;
-  std::vector<double> times;          // record times; times[0] = 0 holds the initial state
-  std::vector<double> profiles;       // [times.size()][z.size()] row-major
+  std::vector<double> times;             // record times; times[0] = 0 holds the initial state
+  std::vector<double> profiles;          // [times.size()][z.size()] row-major
   std::vector<double> SI, COM_L, COM_S;  // one per record
-  bool steady = false;                // produced by the steady solver (one record at t = inf -> 0)
-  bool stopped_early = false;         // the stop tolerance was met at stop_time
+  bool steady = false;                   // produced by the steady solver (one record at t = inf -> 0)
+  bool stopped_early = false;            // the stop tolerance was met at stop_time
   double stop_time = 0.0;
   SolverStats stats;
   // Forward sensitivities dc/dx_k of every record (zero at the start), [k][records][cells]

@@ -98,7 +98,10 @@ double find_shift(Mass mass, double lo, double hi, double start) {
   for (int iteration = 0; iteration < 300; ++iteration) {
     const MassMismatch m = mass(s);
     if (m.value == 0.0) return s;
-    if (m.value < 0.0) lo = s; else hi = s;
+    if (m.value < 0.0)
+      lo = s;
+    else
+      hi = s;
     // Converged when the Newton step is below the tolerance. Tested before the bracket check:
     // a step under half an ulp leaves next == s == lo (or hi), which the check would otherwise
     // turn into a bisection of the whole remaining bracket (about 20 more mass evaluations).
@@ -322,7 +325,7 @@ ContinuumResult solve_steady(const ContinuumCase& spec) {
   check_continuum_case(as_steady);
   Grid grid = make_grid(spec.grid, spec.H);
   std::vector<double> c = independent_of_c(spec) ? steady_independent_of_c(spec, grid).c
-                                                  : steady_dependent_on_c(spec, grid, shooting_plan(spec, grid)).c;
+                                                 : steady_dependent_on_c(spec, grid, shooting_plan(spec, grid)).c;
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!std::isfinite(c[i])) throw RunError("steady solver: non-finite concentration in cell " + std::to_string(i));
   }
@@ -331,7 +334,6 @@ ContinuumResult solve_steady(const ContinuumCase& spec) {
   result.stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
 }
-
 
 namespace {
 
@@ -409,8 +411,9 @@ ContinuumResult solve_steady(const ContinuumCase& spec, const std::vector<Closur
       if (side->grid.cells != spec.grid.cells || side->grid.kind != spec.grid.kind ||
           side->grid.ratio != spec.grid.ratio || side->H != spec.H || side->c_mean != spec.c_mean ||
           side->diffusion.name != spec.diffusion.name || side->d_mean != spec.d_mean || side->R != spec.R)
-        throw InputError("steady sensitivities: the perturbed cases must share the case's grid, H, c_mean, R, "
-                         "diffusion term and d_mean");
+        throw InputError(
+            "steady sensitivities: the perturbed cases must share the case's grid, H, c_mean, R, "
+            "diffusion term and d_mean");
     if (!(p.span != 0.0) || !std::isfinite(p.span))
       throw InputError("steady sensitivities: the span must be finite and non-zero");
   }

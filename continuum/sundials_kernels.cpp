@@ -336,8 +336,8 @@ int tridiagonal_setup(SUNLinearSolver S, SUNMatrix A) {
   for (std::size_t j = 0; j < n; ++j) {
     const realtype* column = SM_COLUMN_B(A, static_cast<sunindextype>(j));
     d[j] = column[0];
-    m[j] = j + 1 < n ? column[1] : 0.0;     // a(j+1, j), kept as the sub-diagonal until eliminated
-    if (j > 0) u[j - 1] = column[-1];       // a(j-1, j)
+    m[j] = j + 1 < n ? column[1] : 0.0;  // a(j+1, j), kept as the sub-diagonal until eliminated
+    if (j > 0) u[j - 1] = column[-1];    // a(j-1, j)
     u2[j] = 0.0;
   }
   if (n > 0) u[n - 1] = 0.0;

@@ -139,7 +139,8 @@ SweepResult run_sweep(const SweepSpec& spec) {
     same_grid = same_grid && static_cast<std::size_t>(p->spec.grid.cells) == cells;
   }
   result.steady = steady;
-  if (spec.keep_profiles && !same_grid) throw InputError("sweep: --profiles needs the same number of cells at every point");
+  if (spec.keep_profiles && !same_grid)
+    throw InputError("sweep: --profiles needs the same number of cells at every point");
   if (spec.keep_profiles) result.profiles.assign(count * cells, 0.0);
   std::vector<std::vector<double>> centres(count);
 
@@ -156,7 +157,9 @@ SweepResult run_sweep(const SweepSpec& spec) {
         result.t95[i] = r.steady ? 0.0 : time_to_95_percent(r.times, r.SI);
         result.stop_time[i] = r.steady ? 0.0 : r.stop_time;
         result.steps[i] = r.stats.steps;
-        if (spec.keep_profiles) std::copy(r.profile(r.records() - 1), r.profile(r.records() - 1) + cells, result.profiles.begin() + i * cells);
+        if (spec.keep_profiles)
+          std::copy(r.profile(r.records() - 1), r.profile(r.records() - 1) + cells,
+                    result.profiles.begin() + i * cells);
         if (i == 0) centres[0] = r.z;
       } catch (const InputError& e) {
         errors[i] = std::make_exception_ptr(InputError("sweep point " + std::to_string(i) + ": " + e.what()));

@@ -37,7 +37,7 @@ struct SweepResult {
   std::vector<double> z;            // cell centres (when all points share one grid)
   std::vector<double> profiles;     // [points][cells] final profiles when keep_profiles
   bool steady = false;
-  nlohmann::json resolved_base;     // the resolved case of point 0
+  nlohmann::json resolved_base;  // the resolved case of point 0
   std::size_t points() const { return final_SI.size(); }
 };
 

@@ -24,11 +24,13 @@ FieldNeeds needs_kinematic() { return {true, true, false, true, true}; }
 
 const std::vector<SegregationTermInfo>& segregation_terms() {
   static const std::vector<SegregationTermInfo> table = {
-      {"shear_rate", "q = S gdot (Fan et al. 2014, Schlick et al. 2015)",
+      {"shear_rate",
+       "q = S gdot (Fan et al. 2014, Schlick et al. 2015)",
        {{"S", "d_S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S}},
        needs_shear(),
        [](const double* p, const PointKinematics& k) { return shear_rate_segregation(p[0], k.gdot); }},
-      {"temperature", "q = S_T sqrt(T) (seed paper: omega collapses with sqrt(T))",
+      {"temperature",
+       "q = S_T sqrt(T) (seed paper: omega collapses with sqrt(T))",
        {{"S_T", "1", "velocity per sqrt(T); either sign", Range::any(), nullptr, temperature_start_S_T}},
        needs_temperature(),
        [](const double* p, const PointKinematics& k) { return temperature_segregation(p[0], k.T); }},
@@ -48,12 +50,14 @@ const std::vector<SegregationTermInfo>& segregation_terms() {
 
 const std::vector<DiffusionTermInfo>& diffusion_terms() {
   static const std::vector<DiffusionTermInfo> table = {
-      {"shear_rate", "D = A gdot dbar^2 (Utter & Behringer 2004, Fan et al. 2014)",
+      {"shear_rate",
+       "D = A gdot dbar^2 (Utter & Behringer 2004, Fan et al. 2014)",
        {{"A", "1", "dimensionless diffusivity", Range::positive(), default_A}},
        needs_shear(),
        [](const double* p, const PointKinematics& k) { return p[0] * k.gdot; },
        2},
-      {"temperature", "D = B dbar sqrt(T) (kinetic-theory scaling, Artoni et al. 2021)",
+      {"temperature",
+       "D = B dbar sqrt(T) (kinetic-theory scaling, Artoni et al. 2021)",
        {{"B", "1", "dimensionless diffusivity", Range::positive(), nullptr}},
        needs_temperature(),
        [](const double* p, const PointKinematics& k) { return p[0] * std::sqrt(k.T); },
@@ -63,8 +67,8 @@ const std::vector<DiffusionTermInfo>& diffusion_terms() {
 }
 
 const ParameterInfo& asymmetry_parameter() {
-  static const ParameterInfo alpha{"alpha", "1", "asymmetry: q *= 1 - alpha c", Range::closed(0.0, 1.0), nullptr,
-                                   asymmetry_start_alpha};
+  static const ParameterInfo alpha{
+      "alpha", "1", "asymmetry: q *= 1 - alpha c", Range::closed(0.0, 1.0), nullptr, asymmetry_start_alpha};
   return alpha;
 }
 
@@ -130,7 +134,8 @@ FieldNeeds required_fields(const ContinuumCase& spec) {
       spec.kinematics.temperature->kind == TemperatureSpec::Kind::power_of_shear) {
     needs.shear_rate = true;
   }
-  if (needs.pressure && (!spec.kinematics.pressure || spec.kinematics.pressure->kind == PressureSpec::Kind::hydrostatic)) {
+  if (needs.pressure &&
+      (!spec.kinematics.pressure || spec.kinematics.pressure->kind == PressureSpec::Kind::hydrostatic)) {
     needs.solid_fraction = true;
   }
   return needs;

@@ -7,10 +7,8 @@ namespace granseg::dem {
 
 const std::vector<CgKernel>& cg_kernel_table() {
   static const std::vector<CgKernel> table = {
-      {"lucy", "Lucy polynomial, compact support w (the seed paper's choice, w = 2 d)", lucy_density,
-       lucy_cumulative},
-      {"gauss", "Gaussian with standard deviation w/3, cut and renormalised at w", gauss_density,
-       gauss_cumulative},
+      {"lucy", "Lucy polynomial, compact support w (the seed paper's choice, w = 2 d)", lucy_density, lucy_cumulative},
+      {"gauss", "Gaussian with standard deviation w/3, cut and renormalised at w", gauss_density, gauss_cumulative},
       {"heaviside", "box average over |s| < w", heaviside_density, heaviside_cumulative},
   };
   return table;

@@ -2,11 +2,11 @@
 // exactly (doubles as doubles), including the neighbour list in its current order, its
 // tangential history, its reference positions and thread partition, because the order of the
 // force sums is part of the state: a resumed run repeats the uninterrupted one bit for bit.
+#include "dem/checkpoint.hpp"
 #include "common/atomic_output.hpp"
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"
-#include "dem/checkpoint.hpp"
 #include "dem/simulation.hpp"
 
 #include <sstream>
@@ -59,7 +59,6 @@ std::vector<std::int32_t> narrow(const std::vector<std::int64_t>& v) {
 double scalar(const H5File& file, const std::string& name) { return file.read_doubles(at(name)).at(0); }
 std::int64_t integer(const H5File& file, const std::string& name) { return file.read_ints(at(name)).at(0); }
 
-
 constexpr const char* tracker_root = "/granseg_dem_output/displacement_tracker";
 constexpr std::int64_t tracker_format = 1;
 
@@ -104,7 +103,8 @@ std::optional<DisplacementTrackerState> read_displacement_tracker(const H5File& 
   for (std::int64_t lag : file.read_ints(tracker_at("lags"))) s.lags.push_back(static_cast<int>(lag));
   s.sample_interval = file.read_doubles(tracker_at("sample_interval")).at(0);
   const std::vector<std::int64_t> counters = file.read_ints(tracker_at("counters"));
-  if (counters.size() != 3 || counters[2] < 0) throw broken("counters must hold samples seen, last step, history length");
+  if (counters.size() != 3 || counters[2] < 0)
+    throw broken("counters must hold samples seen, last step, history length");
   s.samples_seen = counters[0];
   s.last_step = counters[1];
   s.ids = file.read_ints(tracker_at("id"));
@@ -159,10 +159,10 @@ void Simulation::save_checkpoint(const std::string& path, const nlohmann::json& 
     file.write(at("clock"), std::vector<std::int64_t>{step_, particle_steps_, rebuilds_since_sort_,
                                                       phase_ == Phase::shearing ? 1 : 0, threads_});
     file.write_scalar(at("time"), time_);
-    file.write(at("wall_forces"), std::vector<double>{wall_forces_.bottom.x, wall_forces_.bottom.y,
-                                                      wall_forces_.bottom.z, wall_forces_.top_z,
-                                                      wall_forces_.side_low_y, wall_forces_.side_high_y,
-                                                      max_overlap_ratio_});
+    file.write(
+        at("wall_forces"),
+        std::vector<double>{wall_forces_.bottom.x, wall_forces_.bottom.y, wall_forces_.bottom.z, wall_forces_.top_z,
+                            wall_forces_.side_low_y, wall_forces_.side_high_y, max_overlap_ratio_});
     // The overlap watches (interval since the last scalar record, whole run), so a resumed run
     // writes the overlap statistics of the uninterrupted one.
     std::vector<double> largest;

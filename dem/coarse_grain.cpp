@@ -20,8 +20,8 @@ const std::vector<CgFieldInfo>& cg_field_table() {
       {CgField::T, "T", "(n_L T_L + n_S T_S) / (n_L + n_S)", false, true},
       {CgField::T_L, "T_L", "sum_{i in L} m_i |v_i - u_L(z_i)|^2 phi / (3 sum_{i in L} phi)", false, true},
       {CgField::T_S, "T_S", "sum_{i in S} m_i |v_i - u_S(z_i)|^2 phi / (3 sum_{i in S} phi)", false, true},
-      {CgField::sigma_zz, "sigma_zz",
-       "[sum_i m_i Vz Vz phi - sum_c f_z b_z <phi>_branch] / A, compression positive", true, true},
+      {CgField::sigma_zz, "sigma_zz", "[sum_i m_i Vz Vz phi - sum_c f_z b_z <phi>_branch] / A, compression positive",
+       true, true},
       {CgField::sigma_xz, "sigma_xz", "[sum_i m_i Vx Vz phi - sum_c f_x b_z <phi>_branch] / A", true, true},
       {CgField::p, "p", "(sigma_xx + sigma_yy + sigma_zz) / 3", true, true},
       {CgField::I, "I", "|shear_rate| dbar / sqrt(p / rho), dbar volume-weighted", true, true},
@@ -79,9 +79,7 @@ const std::vector<double>& CgProfile::operator[](CgField field) const {
   return values[static_cast<std::size_t>(field)];
 }
 
-const std::vector<double>& CgMap::operator[](CgField field) const {
-  return values[static_cast<std::size_t>(field)];
-}
+const std::vector<double>& CgMap::operator[](CgField field) const { return values[static_cast<std::size_t>(field)]; }
 
 namespace {
 
@@ -129,9 +127,12 @@ std::vector<double> gradient(const CgGrid& grid, const std::vector<double>& f, c
     if (!filled[k]) continue;
     const bool left = k > 0 && filled[k - 1];
     const bool right = k + 1 < n && filled[k + 1];
-    if (left && right) out[k] = (f[k + 1] - f[k - 1]) / (2.0 * h);
-    else if (right) out[k] = (f[k + 1] - f[k]) / h;
-    else if (left) out[k] = (f[k] - f[k - 1]) / h;
+    if (left && right)
+      out[k] = (f[k + 1] - f[k - 1]) / (2.0 * h);
+    else if (right)
+      out[k] = (f[k + 1] - f[k]) / h;
+    else if (left)
+      out[k] = (f[k] - f[k - 1]) / h;
   }
   return out;
 }
@@ -161,8 +162,7 @@ CgProfile coarse_grain_profile(const Frame& frame, CgAxis axis, const CgGrid& gr
   // (the fuzzing and ThreadSanitizer builds) does not allow for bindings.
   const std::pair<double, double> range = z_range.value_or(std::make_pair(frame.cell.z_bottom, frame.cell.z_top));
   const double z_lo = range.first, z_hi = range.second;
-  const double area = axis == CgAxis::z ? frame.cell.length_x * frame.cell.width
-                                        : frame.cell.length_x * (z_hi - z_lo);
+  const double area = axis == CgAxis::z ? frame.cell.length_x * frame.cell.width : frame.cell.length_x * (z_hi - z_lo);
   if (!(area > 0.0)) throw RunError("coarse-graining: cell cross-section must be positive");
 
   auto counts = [&](std::size_t i) {
@@ -300,8 +300,8 @@ CgProfile coarse_grain_profile(const Frame& frame, CgAxis axis, const CgGrid& gr
   // below the lowest flowing centre, towards the wall spheres); ratios are 0 where no material is.
   auto put = [&](CgField f, auto&& formula) {
     if (!fields[static_cast<std::size_t>(f)]) return;
-    const bool sum_type = f == CgField::phi || f == CgField::phi_L || f == CgField::rho ||
-                          f == CgField::sigma_zz || f == CgField::sigma_xz || f == CgField::p;
+    const bool sum_type = f == CgField::phi || f == CgField::phi_L || f == CgField::rho || f == CgField::sigma_zz ||
+                          f == CgField::sigma_xz || f == CgField::p;
     std::vector<double> v(n_bins);
     for (std::size_t k = 0; k < n_bins; ++k) v[k] = sum_type || filled[k] ? formula(k) : 0.0;
     out.values[static_cast<std::size_t>(f)] = std::move(v);
@@ -337,12 +337,10 @@ CgProfile coarse_grain_profile(const Frame& frame, CgAxis axis, const CgGrid& gr
   put(CgField::vz_L, [&](std::size_t k) { return safe_ratio(L.pz[k], L.mass[k]); });
   put(CgField::vz_S, [&](std::size_t k) { return safe_ratio(S.pz[k], S.mass[k]); });
   // omega_i = <vz_i> - <vz_B>; where species i is absent it is 0 (no velocity to compare).
-  put(CgField::omega_L, [&](std::size_t k) {
-    return L.mass[k] > empty_weight ? L.pz[k] / L.mass[k] - vz_bulk(k) : 0.0;
-  });
-  put(CgField::omega_S, [&](std::size_t k) {
-    return S.mass[k] > empty_weight ? S.pz[k] / S.mass[k] - vz_bulk(k) : 0.0;
-  });
+  put(CgField::omega_L,
+      [&](std::size_t k) { return L.mass[k] > empty_weight ? L.pz[k] / L.mass[k] - vz_bulk(k) : 0.0; });
+  put(CgField::omega_S,
+      [&](std::size_t k) { return S.mass[k] > empty_weight ? S.pz[k] / S.mass[k] - vz_bulk(k) : 0.0; });
   put(CgField::Z_L, [&](std::size_t k) { return safe_ratio(L.contacts[k], L.number[k]); });
   put(CgField::Z_S, [&](std::size_t k) { return safe_ratio(S.contacts[k], S.number[k]); });
   return out;

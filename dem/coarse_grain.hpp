@@ -5,10 +5,10 @@
 //   density(z) = sum_i m_i phi(z - z_i) / (L W),
 // so it integrates over z to the total mass. Wall particles never count as material; their
 // contacts with flowing particles do count in the stress, and so do the flat side walls'
-// (ContactRecord::j < 0, frame.hpp: one contact of the grain, the boundary term of the stress). Fields are computed only when asked
-// for: contacts are skipped when no stress or coordination field is requested, the second pass
-// over particles (velocity fluctuations) when no temperature or stress is requested.
-// Bins where no material is present (total kernel weight < 1e-12) hold 0, never NaN.
+// (ContactRecord::j < 0, frame.hpp: one contact of the grain, the boundary term of the stress). Fields are computed
+// only when asked for: contacts are skipped when no stress or coordination field is requested, the second pass over
+// particles (velocity fluctuations) when no temperature or stress is requested. Bins where no material is present
+// (total kernel weight < 1e-12) hold 0, never NaN.
 #include "dem/cg_kernel.hpp"
 #include "dem/frame.hpp"
 

@@ -6,8 +6,8 @@ namespace granseg::dem {
 
 void ContactBlock::reserve(std::size_t contacts) {
   if (contacts <= capacity()) return;
-  for (auto* v : {&nx, &ny, &nz, &overlap, &meff, &vx, &vy, &vz, &wx, &wy, &wz, &sx, &sy, &sz, &fx, &fy, &fz, &tx, &ty,
-                  &tz})
+  for (auto* v :
+       {&nx, &ny, &nz, &overlap, &meff, &vx, &vy, &vz, &wx, &wy, &wz, &sx, &sy, &sz, &fx, &fy, &fz, &tx, &ty, &tz})
     v->resize(contacts);
 }
 

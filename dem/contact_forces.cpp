@@ -82,10 +82,12 @@ void Simulation::reduce_pass(int t, bool kick, bool next_first_half) {
 
 template <bool friction>
 void Simulation::pair_pass_with(int t) {
-  const PairKernelInput in{state_.position.data(), state_.velocity.data(), state_.omega.data(),
-                           state_.radius.data(),   state_.inv_mass.data(), list_.first.data(),
-                           list_.partner.data(),   list_.shift_x.data(),   list_.shear.data(),
-                           constants_,             config_.contact.friction};
+  const PairKernelInput in{state_.position.data(),  state_.velocity.data(),
+                           state_.omega.data(),     state_.radius.data(),
+                           state_.inv_mass.data(),  list_.first.data(),
+                           list_.partner.data(),    list_.shift_x.data(),
+                           list_.shear.data(),      constants_,
+                           config_.contact.friction};
   // The buffers are all zero here: reduce_pass clears what it sums, which is all a pair pass
   // writes (a thread's pairs (i, j) have j > i >= its first sphere). That saves clearing them.
   const std::size_t begin = list_.thread_begin[t], end = list_.thread_begin[t + 1];

@@ -34,8 +34,8 @@ inline Vec3 contact_point_velocity(Vec3 v_rel, Vec3 n, Vec3 rw_sum) { return v_r
 // Written without branches: every case is computed and the result selected, so that the blocked
 // pair kernel (pair_kernel.cpp) can run it over several contacts in one vector instruction. The
 // denominators of unselected cases are guarded so that no lane divides by zero.
-inline Vec3 tangential_linear_history(double kappa_t, double gamma_t, double mu, double f_n, Vec3 n,
-                                      Vec3 v_contact, double dt, Vec3& shear) {
+inline Vec3 tangential_linear_history(double kappa_t, double gamma_t, double mu, double f_n, Vec3 n, Vec3 v_contact,
+                                      double dt, Vec3& shear) {
   const Vec3 vt = v_contact - dot(v_contact, n) * n;
   // Rotation into the tangent plane, rescaled to the old length (a zero spring stays zero).
   const double old_len2 = norm2(shear);

@@ -1,8 +1,8 @@
 #include "dem/contact_registry.hpp"
 
 #include "common/errors.hpp"
-#include "common/name_lookup.hpp"
 #include "common/json_input.hpp"
+#include "common/name_lookup.hpp"
 
 namespace granseg::dem {
 
@@ -28,8 +28,7 @@ const TangentialSubModel& find_tangential_sub_model(const std::string& name, con
 void require_fixed_contact_law(const std::string& key, const std::string& fixed_name, const std::string& name,
                                const std::string& pointer) {
   if (name == fixed_name) return;
-  throw InputError(pointer + ": granseg has one " + key + " law, \"" + fixed_name + "\", got \"" + name +
-                   "\"");
+  throw InputError(pointer + ": granseg has one " + key + " law, \"" + fixed_name + "\", got \"" + name + "\"");
 }
 
 }  // namespace granseg::dem

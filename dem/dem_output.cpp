@@ -12,8 +12,8 @@ namespace {
 void require_finite(const std::vector<double>& values, const std::string& dataset, std::int64_t step) {
   for (std::size_t k = 0; k < values.size(); ++k)
     if (!std::isfinite(values[k]))
-      throw RunError("refusing to write a non-finite value to " + dataset + " (entry " + std::to_string(k) +
-                     ", step " + std::to_string(step) + ")");
+      throw RunError("refusing to write a non-finite value to " + dataset + " (entry " + std::to_string(k) + ", step " +
+                     std::to_string(step) + ")");
 }
 
 std::vector<double> cell_row(const CellGeometry& cell) {
@@ -22,8 +22,7 @@ std::vector<double> cell_row(const CellGeometry& cell) {
 
 }  // namespace
 
-DemOutputWriter::DemOutputWriter(std::filesystem::path target, const nlohmann::json& resolved_case,
-                                 std::uint64_t seed)
+DemOutputWriter::DemOutputWriter(std::filesystem::path target, const nlohmann::json& resolved_case, std::uint64_t seed)
     : output_(std::move(target)) {
   file_.emplace(H5File::create(output_.temporary().string()));
   write_output_stamp(*file_, resolved_case, seed);
@@ -34,8 +33,10 @@ void DemOutputWriter::add(const std::string& group, std::int64_t step, double ti
                           std::vector<std::size_t> frame_dims) {
   require_finite(value, group, step);
   Series& s = series_[group];
-  if (s.step.empty()) s.frame_dims = frame_dims;
-  else if (s.frame_dims != frame_dims) throw RunError(group + ": frame shape changed during the run");
+  if (s.step.empty())
+    s.frame_dims = frame_dims;
+  else if (s.frame_dims != frame_dims)
+    throw RunError(group + ": frame shape changed during the run");
   s.step.push_back(step);
   s.time.push_back(time);
   s.value.insert(s.value.end(), value.begin(), value.end());
@@ -190,11 +191,16 @@ const std::vector<double>* DemOutputWriter::grid(const std::string& name) const 
 
 void DemOutputWriter::commit() {
   for (const auto& [name, s] : statics_) {
-    if (s.kind == Static::Kind::text) file_->write_string(name, s.text);
-    else if (s.kind == Static::Kind::integer && s.scalar) file_->write_scalar(name, s.ints.at(0));
-    else if (s.kind == Static::Kind::integer) file_->write(name, s.ints);
-    else if (s.scalar) file_->write_scalar(name, s.reals.at(0));
-    else file_->write(name, s.reals);
+    if (s.kind == Static::Kind::text)
+      file_->write_string(name, s.text);
+    else if (s.kind == Static::Kind::integer && s.scalar)
+      file_->write_scalar(name, s.ints.at(0));
+    else if (s.kind == Static::Kind::integer)
+      file_->write(name, s.ints);
+    else if (s.scalar)
+      file_->write_scalar(name, s.reals.at(0));
+    else
+      file_->write(name, s.reals);
   }
   for (const auto& [group, s] : series_) {
     file_->write(group + "/step", s.step);
@@ -205,8 +211,10 @@ void DemOutputWriter::commit() {
     file_->write(group + "/value", s.value, dims);
   }
   for (const auto& [key, a] : attributes_) {
-    if (a.is_text) file_->set_attribute(key.first, key.second, a.text);
-    else file_->set_attribute(key.first, key.second, a.value);
+    if (a.is_text)
+      file_->set_attribute(key.first, key.second, a.text);
+    else
+      file_->set_attribute(key.first, key.second, a.value);
   }
   file_->flush();  // a failure (full disk) throws here, before the file is moved into place
   file_.reset();
@@ -260,7 +268,8 @@ void read_particle_group(const H5File& file, const std::string& group, std::vect
   const auto cell = file.read_doubles(base + "/box/cell/value");
   const auto step = file.read_ints(base + "/position/step");
   const auto time = file.read_doubles(base + "/position/time");
-  if (first) frames.resize(t_count);
+  if (first)
+    frames.resize(t_count);
   else if (frames.size() != t_count)
     throw InputError(path + ": " + base + " has " + std::to_string(t_count) + " snapshots, flowing has " +
                      std::to_string(frames.size()));

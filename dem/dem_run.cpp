@@ -16,10 +16,10 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstdlib>
 #include <chrono>
-#include <iostream>
 #include <cmath>
+#include <cstdlib>
+#include <iostream>
 #include <memory>
 #include <optional>
 #include <ostream>
@@ -41,7 +41,8 @@ struct Schedule {
   std::int64_t next_step() const { return step_of(next); }
   void start_at(std::int64_t step) {
     if (!enabled()) return;
-    next = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(static_cast<double>(step) * dt / interval)) - 1);
+    next =
+        std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(static_cast<double>(step) * dt / interval)) - 1);
     while (step_of(next) < step) ++next;
   }
   bool due(std::int64_t step) const { return enabled() && next_step() <= step; }
@@ -69,8 +70,8 @@ double grid_top_from(const std::string& checkpoint, double fallback, std::ostrea
 
 std::vector<std::pair<std::string, double>> wall_force_scalars(const Simulation& sim) {
   const WallForces& f = sim.wall_forces();
-  return {{"force_bottom_x", f.bottom.x}, {"force_bottom_y", f.bottom.y},  {"force_bottom_z", f.bottom.z},
-          {"force_top_z", f.top_z},       {"force_side_y0", f.side_low_y}, {"force_side_yW", f.side_high_y},
+  return {{"force_bottom_x", f.bottom.x}, {"force_bottom_y", f.bottom.y},      {"force_bottom_z", f.bottom.z},
+          {"force_top_z", f.top_z},       {"force_side_y0", f.side_low_y},     {"force_side_yW", f.side_high_y},
           {"lid_load", sim.lid().load},   {"lid_velocity", sim.lid().velocity}};
 }
 
@@ -196,12 +197,12 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
   const DemOutputConfig& out = request.output;
   std::ostream* log = request.log;
   DemRunReport report;
-  const std::string checkpoint = !request.checkpoint.empty()       ? request.checkpoint
-                                 : !out.checkpoint_path.empty()    ? out.checkpoint_path
-                                                                   : default_checkpoint_path(request.target);
-  const std::string dump_path = !request.lammps_dump.empty()      ? request.lammps_dump
-                                : !out.lammps_dump_path.empty()   ? out.lammps_dump_path
-                                                                  : default_lammps_dump_path(request.target);
+  const std::string checkpoint = !request.checkpoint.empty()    ? request.checkpoint
+                                 : !out.checkpoint_path.empty() ? out.checkpoint_path
+                                                                : default_checkpoint_path(request.target);
+  const std::string dump_path = !request.lammps_dump.empty()    ? request.lammps_dump
+                                : !out.lammps_dump_path.empty() ? out.lammps_dump_path
+                                                                : default_lammps_dump_path(request.target);
   report.checkpoint = checkpoint;
   // Files a killed run left under temporary names (AtomicOutput) are of no use: what it had
   // finished is in its last checkpoint.
@@ -210,7 +211,8 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
     const Json stored = read_stamped_case(H5File::open_read(request.resume));
     require_same_physics(stored, request.resolved_case, request.resume);
     const Json::json_pointer run("/dem/run");
-    if (log && stored.contains(run) && request.resolved_case.contains(run) && stored.at(run) != request.resolved_case.at(run))
+    if (log && stored.contains(run) && request.resolved_case.contains(run) &&
+        stored.at(run) != request.resolved_case.at(run))
       *log << "granseg dem: the run length changes from " << stored.at(run).dump() << " (checkpoint) to "
            << request.resolved_case.at(run).dump() << "\n";
   }
@@ -220,8 +222,9 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
   const bool monitored = out.scalar_interval > 0.0 && out.profiles.enabled() &&
                          out.profiles.fields.test(static_cast<std::size_t>(CgField::c));
   if (request.scene.run.until_steady && !monitored)
-    throw InputError("/dem/run/until_steady: needs scalar output (/dem/output/scalars/interval > 0) and C_L profiles "
-                     "(/dem/output/profiles with field c)");
+    throw InputError(
+        "/dem/run/until_steady: needs scalar output (/dem/output/scalars/interval > 0) and C_L profiles "
+        "(/dem/output/profiles with field c)");
   std::optional<SteadyMonitor> monitor;
   if (monitored) monitor.emplace(request.scene.walls.velocity);
 
@@ -292,7 +295,8 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
     // record), so the resumed run writes the sums of the uninterrupted one.
     const std::optional<DisplacementTrackerState> saved = read_displacement_tracker(H5File::open_read(request.resume));
     const bool continued = saved && tracker->same_settings(*saved);
-    if (continued) tracker->restore(*saved, request.resume);
+    if (continued)
+      tracker->restore(*saved, request.resume);
     else if (log)
       *log << "granseg dem: warning: " << request.resume
            << (saved ? " holds displacement windows of other bins, lags or sample interval"
@@ -313,9 +317,9 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
   Schedule sums{tracker ? out.displacements.interval : 0.0, dt};
   Schedule checkpoints{out.checkpoint_interval, dt};
   Schedule dumps{out.lammps_dump_interval, dt};
-  Schedule steady_checks{request.scene.run.until_steady ? request.scene.run.steady_check / std::abs(request.scene.walls.velocity)
-                                                        : 0.0,
-                         dt};
+  Schedule steady_checks{
+      request.scene.run.until_steady ? request.scene.run.steady_check / std::abs(request.scene.walls.velocity) : 0.0,
+      dt};
   const std::vector<Schedule*> frame_outputs{&scalars, &profiles, &width, &map, &snapshots, &samples, &sums, &dumps};
   report.first_step = sim->step_count();
   for (Schedule* s : frame_outputs) {
@@ -384,9 +388,9 @@ DemRunReport run_dem_case(const DemRunRequest& request) {
           const auto [lo, hi] = out.width_profiles.z_range;
           const auto range = hi > lo ? std::make_pair(frame.cell.z_bottom + lo, frame.cell.z_bottom + hi)
                                      : std::make_pair(frame.cell.z_bottom, frame.cell.z_top);
-          writer.write_profile(
-              "width_profiles",
-              coarse_grain_profile(frame, CgAxis::y, y_grid, out.cg, out.width_profiles.fields, range), step, t);
+          writer.write_profile("width_profiles",
+                               coarse_grain_profile(frame, CgAxis::y, y_grid, out.cg, out.width_profiles.fields, range),
+                               step, t);
         }
         if (map.due(step)) writer.write_map(coarse_grain_map(frame, map_y, map_z, out.cg, out.map.fields), step, t);
         if (snapshots.due(step)) writer.write_snapshot(frame, out.snapshots.walls);

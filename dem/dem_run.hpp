@@ -46,27 +46,27 @@ struct DemRunRequest {
   DemOutputConfig output;
   nlohmann::json resolved_case;  // stored in the output and in checkpoints
   std::uint64_t seed = 1;
-  std::filesystem::path target;  // the HDF5 output
-  std::string checkpoint;        // empty: default_checkpoint_path(target) unless the case names one
-  std::string lammps_dump;       // empty: default_lammps_dump_path(target) unless the case names one
-  std::string resume;            // a checkpoint to continue from (empty: fresh run)
-  std::ostream* log = nullptr;   // settling report, progress line, final message (nullptr: silent)
+  std::filesystem::path target;             // the HDF5 output
+  std::string checkpoint;                   // empty: default_checkpoint_path(target) unless the case names one
+  std::string lammps_dump;                  // empty: default_lammps_dump_path(target) unless the case names one
+  std::string resume;                       // a checkpoint to continue from (empty: fresh run)
+  std::ostream* log = nullptr;              // settling report, progress line, final message (nullptr: silent)
   const std::atomic<bool>* stop = nullptr;  // when set, the run stops cleanly at the next chunk
 };
 
 struct DemRunReport {
   SettleReport settle;  // empty when resumed
   bool resumed = false;
-  bool interrupted = false;  // stopped through `stop`; output and checkpoint are complete up to here
+  bool interrupted = false;     // stopped through `stop`; output and checkpoint are complete up to here
   bool stopped_steady = false;  // run/until_steady: stopped once the run's own series was steady
   int threads = 1;
   std::size_t flowing = 0;
   std::int64_t first_step = 0;
   std::int64_t end_step = 0;
   std::int64_t particle_steps = 0;  // in this call, spheres x steps, walls included
-  double end_time = 0.0;     // shearing time reached
-  double wall_seconds = 0.0;  // of the shearing loop
-  std::string checkpoint;     // where the last checkpoint is
+  double end_time = 0.0;            // shearing time reached
+  double wall_seconds = 0.0;        // of the shearing loop
+  std::string checkpoint;           // where the last checkpoint is
 };
 
 std::string default_checkpoint_path(const std::filesystem::path& target);

@@ -28,9 +28,9 @@ void put_integer(std::string& line, std::int64_t value) {
 
 void check_frame(const Frame& frame) {
   const std::size_t n = frame.size();
-  const bool consistent = frame.species.size() == n && frame.radius.size() == n &&
-                          frame.x.size() == n && frame.y.size() == n && frame.z.size() == n &&
-                          frame.vx.size() == n && frame.vy.size() == n && frame.vz.size() == n;
+  const bool consistent = frame.species.size() == n && frame.radius.size() == n && frame.x.size() == n &&
+                          frame.y.size() == n && frame.z.size() == n && frame.vx.size() == n && frame.vy.size() == n &&
+                          frame.vz.size() == n;
   if (!consistent) {
     throw RunError("LAMMPS dump: frame at step " + std::to_string(frame.step) +
                    " has particle arrays of different lengths");
@@ -38,21 +38,22 @@ void check_frame(const Frame& frame) {
 }
 
 [[noreturn]] void reject_non_finite(const Frame& frame, std::size_t i, const char* column) {
-  throw RunError("LAMMPS dump: step " + std::to_string(frame.step) + ", particle id " +
-                 std::to_string(frame.id[i]) + ": " + column +
-                 " is not finite; a dump never carries NaN or inf");
+  throw RunError("LAMMPS dump: step " + std::to_string(frame.step) + ", particle id " + std::to_string(frame.id[i]) +
+                 ": " + column + " is not finite; a dump never carries NaN or inf");
 }
 
 }  // namespace
 
 int LammpsTypeMap::type_of(Species species) const {
   switch (species) {
-    case Species::small: return small;
-    case Species::large: return large;
-    case Species::wall: return wall;
+    case Species::small:
+      return small;
+    case Species::large:
+      return large;
+    case Species::wall:
+      return wall;
   }
-  throw RunError("LAMMPS dump: species code " + std::to_string(static_cast<int>(species)) +
-                 " has no LAMMPS type");
+  throw RunError("LAMMPS dump: species code " + std::to_string(static_cast<int>(species)) + " has no LAMMPS type");
 }
 
 LammpsBox lammps_box_of(const Frame& frame) {
@@ -100,8 +101,7 @@ void write_lammps_dump_step(std::ostream& out, const Frame& frame, const LammpsD
   text += "\nITEM: NUMBER OF ATOMS\n";
   put_integer(text, static_cast<std::int64_t>(count));
   text += "\nITEM: BOX BOUNDS pp ff ff\n";
-  for (const auto& [lo, hi] : {std::pair{box.xlo, box.xhi}, std::pair{box.ylo, box.yhi},
-                               std::pair{box.zlo, box.zhi}}) {
+  for (const auto& [lo, hi] : {std::pair{box.xlo, box.xhi}, std::pair{box.ylo, box.yhi}, std::pair{box.zlo, box.zhi}}) {
     put_number(text, lo);
     text += ' ';
     put_number(text, hi);
@@ -113,7 +113,7 @@ void write_lammps_dump_step(std::ostream& out, const Frame& frame, const LammpsD
 
   for (std::size_t i = 0; i < frame.size(); ++i) {
     if (!options.include_walls && frame.species[i] == Species::wall) continue;
-    const double values[] = {frame.radius[i], frame.x[i], frame.y[i], frame.z[i],
+    const double values[] = {frame.radius[i], frame.x[i],  frame.y[i], frame.z[i],
                              frame.vx[i],     frame.vy[i], frame.vz[i]};
     static constexpr const char* names[] = {"radius", "x", "y", "z", "vx", "vy", "vz"};
     put_integer(text, frame.id[i]);

@@ -45,8 +45,8 @@ double effective_mass(double mi, double mj) {
 
 double sphere_volume(double diameter) { return std::numbers::pi / 6.0 * diameter * diameter * diameter; }
 
-LammpsPairCoefficients coefficients_for(const SceneConfig& config, const ContactConstants& constants,
-                                        int ti, int tj, double mi, double mj, double mu) {
+LammpsPairCoefficients coefficients_for(const SceneConfig& config, const ContactConstants& constants, int ti, int tj,
+                                        double mi, double mj, double mu) {
   LammpsPairCoefficients c;
   c.type_i = std::min(ti, tj);
   c.type_j = std::max(ti, tj);
@@ -121,7 +121,9 @@ Spread polydispersity_spread(const LammpsScene& scene, const LammpsExportOptions
     hi[k] = std::max(hi[k], f.mass[i]);
   }
   Spread spread;
-  const auto type_index = [&](int type) { return type == options.types.large ? 1 : (type == options.types.small ? 0 : -1); };
+  const auto type_index = [&](int type) {
+    return type == options.types.large ? 1 : (type == options.types.small ? 0 : -1);
+  };
   for (const auto& c : lammps_pair_coefficients(scene.config, scene.constants, options.types)) {
     const int a = type_index(c.type_i), b = type_index(c.type_j);
     if (a < 0 && b < 0) continue;
@@ -157,9 +159,7 @@ LammpsScene lammps_scene_of(const Simulation& sim) {
   return scene;
 }
 
-double LammpsPairCoefficients::nominal_effective_mass() const {
-  return effective_mass(nominal_mass_i, nominal_mass_j);
-}
+double LammpsPairCoefficients::nominal_effective_mass() const { return effective_mass(nominal_mass_i, nominal_mass_j); }
 
 std::vector<LammpsPairCoefficients> lammps_pair_coefficients(const SceneConfig& config,
                                                              const ContactConstants& constants,
@@ -180,9 +180,8 @@ std::vector<LammpsPairCoefficients> lammps_pair_coefficients(const SceneConfig& 
   };
 }
 
-LammpsPairCoefficients lammps_side_wall_coefficients(const SceneConfig& config,
-                                                     const ContactConstants& constants, Species species,
-                                                     const LammpsTypeMap& types) {
+LammpsPairCoefficients lammps_side_wall_coefficients(const SceneConfig& config, const ContactConstants& constants,
+                                                     Species species, const LammpsTypeMap& types) {
   if (species == Species::wall) throw RunError("LAMMPS export: side walls act on grains only");
   const double mass = sphere_mass(species == Species::large ? large_diameter(config) : small_diameter());
   return coefficients_for(config, constants, types.type_of(species), types.type_of(species), mass, 0.0,
@@ -232,8 +231,8 @@ std::string lammps_data_file(const LammpsScene& scene, const LammpsExportOptions
       mass = is_bottom_wall_sphere(f, i) ? sphere_mass(diameter) : lid_atom_mass;
     }
     text += std::to_string(lammps_id(f, i)) + " " + std::to_string(options.types.type_of(f.species[i])) + " " +
-            num(diameter) + " " + num(mass / sphere_volume(diameter)) + " " + num(f.x[i]) + " " + num(f.y[i]) +
-            " " + num(f.z[i]) + "\n";
+            num(diameter) + " " + num(mass / sphere_volume(diameter)) + " " + num(f.x[i]) + " " + num(f.y[i]) + " " +
+            num(f.z[i]) + "\n";
   }
   text += "\nVelocities\n\n";
   const bool spin = f.has_angular_velocity();
@@ -265,17 +264,21 @@ std::string lammps_input_deck(const LammpsScene& scene, const LammpsExportOption
   if (!scene.case_hash.empty()) d += ", case hash " + scene.case_hash;
   d += "\n# Run: lmp -in in.granseg [-var steps N] [-var thermo_every N]   (LAMMPS 29 Sep 2021 or later,\n";
   d += "# packages GRANULAR and RIGID; MPI: mpirun -np P lmp -in in.granseg).\n#\n";
-  d += "# Scene: periodic x (L = " + short_num(f.cell.length_x) + "), side walls y = 0 and y = " + short_num(f.cell.width) +
+  d += "# Scene: periodic x (L = " + short_num(f.cell.length_x) +
+       "), side walls y = 0 and y = " + short_num(f.cell.width) +
        " (fix wall/gran, mu_pw = " + short_num(config.walls.wall_friction) + "),\n";
   d += "# " + std::to_string(counts[0]) + " small (type " + std::to_string(options.types.small) + ") and " +
-       std::to_string(counts[1]) + " large (type " + std::to_string(options.types.large) + ") grains, R = " +
-       short_num(config.mixture.size_ratio) + ", " + std::to_string(bottom_ids.size()) + " bottom and " +
-       std::to_string(top_ids.size()) + " lid spheres (type " + std::to_string(options.types.wall) + ").\n";
+       std::to_string(counts[1]) + " large (type " + std::to_string(options.types.large) +
+       ") grains, R = " + short_num(config.mixture.size_ratio) + ", " + std::to_string(bottom_ids.size()) +
+       " bottom and " + std::to_string(top_ids.size()) + " lid spheres (type " + std::to_string(options.types.wall) +
+       ").\n";
   d += "# Bottom frozen, moving at U = " + short_num(config.walls.velocity) + " along x; lid one rigid body (mass " +
-       short_num(scene.lid_mass) + ")\n# free in z only, pressed by " + short_num(scene.lid_load) + " (the grains' weight).\n";
-  d += "# Contacts: k_n/m_eff = " + short_num(k.kappa) + ", gamma_n/m_eff = " + short_num(k.gamma) + " (t_c = " +
-       short_num(k.collision_time) + ", e_n = " + short_num(config.contact.restitution) + "), k_t/k_n = " +
-       short_num(config.contact.stiffness_ratio) + ", gamma_t/gamma_n = " + short_num(config.contact.tangential_damping_ratio) +
+       short_num(scene.lid_mass) + ")\n# free in z only, pressed by " + short_num(scene.lid_load) +
+       " (the grains' weight).\n";
+  d += "# Contacts: k_n/m_eff = " + short_num(k.kappa) + ", gamma_n/m_eff = " + short_num(k.gamma) +
+       " (t_c = " + short_num(k.collision_time) + ", e_n = " + short_num(config.contact.restitution) +
+       "), k_t/k_n = " + short_num(config.contact.stiffness_ratio) +
+       ", gamma_t/gamma_n = " + short_num(config.contact.tangential_damping_ratio) +
        ",\n# mu_pp = " + short_num(config.contact.friction) + ", dt = " + short_num(k.dt) + " = t_c * " +
        short_num(config.contact.dt_fraction) + ".\n#\n";
   d += "# What LAMMPS cannot match, and how close this deck stays:\n";
@@ -311,14 +314,15 @@ std::string lammps_input_deck(const LammpsScene& scene, const LammpsExportOption
        std::to_string(options.types.wall) + "\n\n";
   d += "pair_style granular\n";
   for (const auto& c : lammps_pair_coefficients(config, k, options.types)) {
-    d += "pair_coeff " + std::to_string(c.type_i) + " " + std::to_string(c.type_j) + " " + pair_coeff_arguments(c) + "\n";
+    d += "pair_coeff " + std::to_string(c.type_i) + " " + std::to_string(c.type_j) + " " + pair_coeff_arguments(c) +
+         "\n";
   }
   d += "\n";
   for (Species species : {Species::small, Species::large}) {
     const auto c = lammps_side_wall_coefficients(config, k, species, options.types);
     const std::string group = species == Species::small ? "small" : "large";
-    d += "fix side_walls_" + group + " " + group + " wall/gran granular " + pair_coeff_arguments(c) +
-         " yplane 0.0 " + num(f.cell.width) + "\n";
+    d += "fix side_walls_" + group + " " + group + " wall/gran granular " + pair_coeff_arguments(c) + " yplane 0.0 " +
+         num(f.cell.width) + "\n";
   }
   d += "fix bottom_frozen bottom freeze\n";
   d += "fix bottom_drive bottom move linear " + num(config.walls.velocity) + " 0.0 0.0\n";

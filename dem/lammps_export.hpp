@@ -28,12 +28,12 @@ class Simulation;
 struct LammpsScene {
   SceneConfig config;
   ContactConstants constants;
-  Frame frame;              // grains and wall spheres; bottom spheres at cell.z_bottom, lid at z_top
-  double lid_mass = 0.0;    // the rigid lid's total mass
-  double lid_load = 0.0;    // downward force on the lid (the grains' weight)
-  double time = 0.0;        // time of the state (shearing phase), written into the header
-  std::string case_name;    // for the header
-  std::string case_hash;    // hash of the resolved case, for the header
+  Frame frame;            // grains and wall spheres; bottom spheres at cell.z_bottom, lid at z_top
+  double lid_mass = 0.0;  // the rigid lid's total mass
+  double lid_load = 0.0;  // downward force on the lid (the grains' weight)
+  double time = 0.0;      // time of the state (shearing phase), written into the header
+  std::string case_name;  // for the header
+  std::string case_hash;  // hash of the resolved case, for the header
 };
 
 // The scene of `sim` as it is now (settled or freshly built).
@@ -64,10 +64,8 @@ std::vector<LammpsPairCoefficients> lammps_pair_coefficients(const SceneConfig& 
                                                              const ContactConstants& constants,
                                                              const LammpsTypeMap& types = {});
 // The side-wall coefficients for one grain type (fix wall/gran acts on one group, m_eff = m_i).
-LammpsPairCoefficients lammps_side_wall_coefficients(const SceneConfig& config,
-                                                     const ContactConstants& constants,
-                                                     Species species,
-                                                     const LammpsTypeMap& types = {});
+LammpsPairCoefficients lammps_side_wall_coefficients(const SceneConfig& config, const ContactConstants& constants,
+                                                     Species species, const LammpsTypeMap& types = {});
 
 // Collision time and restitution LAMMPS gives a linear spring-dashpot pair of stiffness kn,
 // mass_velocity damping eta_n0 and effective mass m_eff (pi / omega_damped, exp(-eta t_c / 2)).

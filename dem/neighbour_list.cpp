@@ -166,8 +166,10 @@ void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int thre
               const Vec3 pj = state.position[j];
               double sx = 0.0;
               const double ddx = pj.x - pi.x;
-              if (ddx > half_length) sx = -length_x_;
-              else if (ddx < -half_length) sx = length_x_;
+              if (ddx > half_length)
+                sx = -length_x_;
+              else if (ddx < -half_length)
+                sx = length_x_;
               const Vec3 d{pj.x + sx - pi.x, pj.y - pi.y, pj.z - pi.z};
               const double radsum = ri + state.radius[j];
               const double reach = radsum + skin;
@@ -231,7 +233,9 @@ void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int thre
   // term). Wall spheres own no pairs. Static, so that the same thread count always sums the
   // same forces in the same order.
   constexpr double touching_cost = 3.5, grain_cost = 4.5, band_cost = 12;
-  const auto cost = [&](std::size_t i) { return (first[i + 1] - first[i]) + touching_cost * touching_[i] + grain_cost; };
+  const auto cost = [&](std::size_t i) {
+    return (first[i + 1] - first[i]) + touching_cost * touching_[i] + grain_cost;
+  };
   double total = 0.0;
   for (std::size_t i = 0; i < n_flowing; ++i) total += cost(i);
   const auto partition = [&](double band) {

@@ -38,9 +38,9 @@ class NeighbourList {
   // CSR layout: pairs of sphere i are [first[i], first[i+1]).
   std::vector<std::int32_t> first;
   std::vector<std::int32_t> partner;
-  std::vector<double> shift_x;  // added to x_j: -L, 0 or +L
-  std::vector<Vec3> shear;      // tangential history, displacement of i relative to j
-  std::vector<Vec3> reference;  // positions at the last build
+  std::vector<double> shift_x;             // added to x_j: -L, 0 or +L
+  std::vector<Vec3> shear;                 // tangential history, displacement of i relative to j
+  std::vector<Vec3> reference;             // positions at the last build
   std::vector<std::int32_t> thread_begin;  // pair owners of each thread, balanced by a cost model
   // Per thread: one past the highest grain its pairs touch (owner or grain partner). Its force
   // buffer can be non-zero only on grains [thread_begin[t], thread_reach[t]) and on the wall

@@ -31,8 +31,8 @@ CellScalars compute_cell_scalars(const Frame& frame) {
     }
   }
   if (!(mass_L > 0.0) || !(mass_S > 0.0))
-    throw RunError("segregation index needs both species; the frame at step " + std::to_string(frame.step) +
-                   " has " + (mass_L > 0.0 ? "no small" : "no large") + " particles");
+    throw RunError("segregation index needs both species; the frame at step " + std::to_string(frame.step) + " has " +
+                   (mass_L > 0.0 ? "no small" : "no large") + " particles");
   out.top_height = frame.cell.z_top - frame.cell.z_bottom;
   if (!(out.top_height > 0.0)) throw RunError("segregation index: the lid is not above the bottom wall");
   out.com_L = moment_L / mass_L;

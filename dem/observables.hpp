@@ -17,11 +17,11 @@ namespace granseg::dem {
 struct CellScalars {
   double com_L = 0.0;  // mass-weighted mean height of the large particles above z_bottom
   double com_S = 0.0;
-  double si = 0.0;  // SI = 2 (COM_L - COM_S) / H, H = z_top - z_bottom
-  double top_height = 0.0;  // z_top - z_bottom
-  double kinetic_energy = 0.0;  // sum 1/2 m v^2, translation
+  double si = 0.0;                 // SI = 2 (COM_L - COM_S) / H, H = z_top - z_bottom
+  double top_height = 0.0;         // z_top - z_bottom
+  double kinetic_energy = 0.0;     // sum 1/2 m v^2, translation
   double rotational_energy = 0.0;  // sum 1/5 m r^2 |omega|^2 (solid spheres), 0 without omega
-  double dx = 0.0;  // shear displacement U t of the bottom wall
+  double dx = 0.0;                 // shear displacement U t of the bottom wall
 };
 
 // RunError if the frame has no large or no small particles (SI undefined).
@@ -36,9 +36,9 @@ std::vector<std::pair<std::string, double>> named_scalars(const CellScalars& sca
 //   <dz> = sum_dz / count,  MSD about the drift = sum_dz2 / count - <dz>^2
 // per (species, lag, depth), which removes the segregation drift of each species.
 struct DisplacementSums {
-  std::vector<int> lags;              // in samples
-  double sample_interval = 0.0;       // time between samples
-  CgGrid bins;                        // starting-height bins
+  std::vector<int> lags;         // in samples
+  double sample_interval = 0.0;  // time between samples
+  CgGrid bins;                   // starting-height bins
   // Row-major [species (0 small, 1 large)][lag][bin].
   std::vector<double> count, sum_dz, sum_dz2;
   std::size_t index(int species, std::size_t lag, std::size_t bin) const {
@@ -53,10 +53,10 @@ struct DisplacementTrackerState {
   CgGrid bins;
   std::vector<int> lags;
   double sample_interval = 0.0;
-  std::vector<std::int64_t> ids;            // flowing particles, id order
-  std::vector<int> species;                 // 0 small, 1 large, per id
-  std::vector<std::vector<double>> history; // z per id of the kept samples, oldest first
-  DisplacementSums sums;                    // since the last take()
+  std::vector<std::int64_t> ids;             // flowing particles, id order
+  std::vector<int> species;                  // 0 small, 1 large, per id
+  std::vector<std::vector<double>> history;  // z per id of the kept samples, oldest first
+  DisplacementSums sums;                     // since the last take()
   std::int64_t samples_seen = 0;
   std::int64_t last_step = -1;  // step of the newest sample (-1: none)
 };

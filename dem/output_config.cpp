@@ -53,8 +53,7 @@ CgFieldSet parse_field_list(const JsonReader& block, const std::string& key, con
     std::vector<std::string> names, pointers;
     for (std::size_t k = 0; k < list.size(); ++k) {
       const std::string pointer = block.pointer_of(key) + "/" + std::to_string(k);
-      if (!list[k].is_string())
-        throw InputError(pointer + ": expected a field name, got " + describe_value(list[k]));
+      if (!list[k].is_string()) throw InputError(pointer + ": expected a field name, got " + describe_value(list[k]));
       names.push_back(list[k].get<std::string>());
       pointers.push_back(pointer);
     }
@@ -121,8 +120,7 @@ DemOutputConfig parse_dem_output_config(const JsonReader& dem) {
     const auto lags = displacements.numbers("lags", Range::closed(1, 100000));
     config.displacements.lags.clear();
     for (std::size_t k = 0; k < lags.size(); ++k) {
-      if (lags[k] != static_cast<double>(static_cast<int>(lags[k])) ||
-          (k > 0 && lags[k] <= lags[k - 1]))
+      if (lags[k] != static_cast<double>(static_cast<int>(lags[k])) || (k > 0 && lags[k] <= lags[k - 1]))
         throw InputError(displacements.pointer_of("lags") + "/" + std::to_string(k) +
                          ": expected increasing whole numbers of samples, got " + describe_value(lags[k]));
       config.displacements.lags.push_back(static_cast<int>(lags[k]));

@@ -50,14 +50,17 @@ void DemOutputWriter::save_records(H5File& into) const {
   for (const auto& [name, s] : statics_) {
     const std::string at = in_records("statics/" + std::to_string(k++));
     statics.push_back({{"name", name}, {"kind", static_cast<int>(s.kind)}, {"scalar", s.scalar}});
-    if (s.kind == Static::Kind::text) into.write_string(at, s.text);
-    else if (s.kind == Static::Kind::integer) into.write(at, s.ints);
-    else into.write(at, s.reals);
+    if (s.kind == Static::Kind::text)
+      into.write_string(at, s.text);
+    else if (s.kind == Static::Kind::integer)
+      into.write(at, s.ints);
+    else
+      into.write(at, s.reals);
   }
   nlohmann::json& attributes = index["attributes"] = nlohmann::json::array();
   for (const auto& [key, a] : attributes_)
-    attributes.push_back({{"object", key.first}, {"name", key.second}, {"is_text", a.is_text}, {"text", a.text},
-                          {"value", a.value}});
+    attributes.push_back(
+        {{"object", key.first}, {"name", key.second}, {"is_text", a.is_text}, {"text", a.text}, {"value", a.value}});
   // The snapshots live in the output file only (they can be large): copied from it as they are.
   nlohmann::json& snapshots = index["snapshots"] = nlohmann::json::object();
   for (const auto& [group, count] : snapshot_counts_) {
@@ -115,9 +118,12 @@ bool DemOutputWriter::restore_records(const H5File& from) {
       Static& s = statics_[entry.at("name").get<std::string>()];
       s.kind = static_cast<Static::Kind>(entry.at("kind").get<int>());
       s.scalar = entry.at("scalar").get<bool>();
-      if (s.kind == Static::Kind::text) s.text = from.read_string(at);
-      else if (s.kind == Static::Kind::integer) s.ints = from.read_ints(at);
-      else s.reals = from.read_doubles(at);
+      if (s.kind == Static::Kind::text)
+        s.text = from.read_string(at);
+      else if (s.kind == Static::Kind::integer)
+        s.ints = from.read_ints(at);
+      else
+        s.reals = from.read_doubles(at);
     }
     attributes_.clear();
     for (const auto& entry : index.at("attributes"))
@@ -140,7 +146,8 @@ bool DemOutputWriter::restore_records(const H5File& from) {
           const auto values = from.read_ints(source, &dims);
           if (dims.size() != 2 || dims[0] != frames) throw broken(source + " does not hold its snapshot count");
           for (std::size_t t = 0; t < frames; ++t)
-            file_->append(target, std::vector<std::int64_t>(values.begin() + t * dims[1], values.begin() + (t + 1) * dims[1]),
+            file_->append(target,
+                          std::vector<std::int64_t>(values.begin() + t * dims[1], values.begin() + (t + 1) * dims[1]),
                           {dims[1]});
         } else {
           const auto values = from.read_doubles(source, &dims);

@@ -29,10 +29,10 @@ struct PairKernelInput {
   const Vec3* omega;
   const double* radius;
   const double* inv_mass;
-  const std::int32_t* first;    // CSR of the half list
+  const std::int32_t* first;  // CSR of the half list
   const std::int32_t* partner;
   const double* shift_x;
-  Vec3* shear;                  // tangential history, per listed pair
+  Vec3* shear;  // tangential history, per listed pair
   ContactConstants constants;
   double friction;
 };

@@ -37,10 +37,10 @@ struct ParticleState {
 
 // The lid: the top lattice moves as one rigid body along z only.
 struct LidState {
-  double z = 0.0;         // height of its sphere centres
-  double velocity = 0.0;  // dz/dt
-  double mass = 0.0;      // chosen equal to the flowing mass (see simulation.hpp)
-  double load = 0.0;      // downward force, the total weight of the grains
+  double z = 0.0;              // height of its sphere centres
+  double velocity = 0.0;       // dz/dt
+  double mass = 0.0;           // chosen equal to the flowing mass (see simulation.hpp)
+  double load = 0.0;           // downward force, the total weight of the grains
   double contact_force = 0.0;  // z force of the grains on the lid at the last force evaluation
 };
 

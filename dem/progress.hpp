@@ -11,11 +11,11 @@
 namespace granseg::dem {
 
 struct ProgressSample {
-  double time = 0.0;                 // simulated time of the shearing phase
-  double dx = 0.0;                   // shear displacement U t
-  double si = 0.0;                   // segregation index
-  std::int64_t particle_steps = 0;   // done in this process (spheres x steps, walls included)
-  double fraction = 0.0;             // of the whole run, in [0, 1]
+  double time = 0.0;                // simulated time of the shearing phase
+  double dx = 0.0;                  // shear displacement U t
+  double si = 0.0;                  // segregation index
+  std::int64_t particle_steps = 0;  // done in this process (spheres x steps, walls included)
+  double fraction = 0.0;            // of the whole run, in [0, 1]
 };
 
 // Pure formatting: rate = particle_steps / elapsed; ETA = elapsed (1 - f) / (f - f_start).

@@ -15,8 +15,8 @@ namespace {
 // loose fill, and 0.5 is far enough below random close packing (about 0.64) that the overlap
 // relaxation below converges quickly.
 constexpr double fill_solid_fraction = 0.5;
-constexpr double fill_gap = 0.01;     // between the fill and the wall spheres
-constexpr double fill_margin = 1e-3;  // gap left between grains, and between grains and side walls
+constexpr double fill_gap = 0.01;      // between the fill and the wall spheres
+constexpr double fill_margin = 1e-3;   // gap left between grains, and between grains and side walls
 constexpr int max_fill_sweeps = 2000;  // per attempt; a fill at 0.5 needs some tens
 constexpr int fill_attempts = 4;
 constexpr int fill_candidates = 16;  // random (x, y) tried per grain
@@ -37,8 +37,8 @@ WallLattice wall_lattice(const SceneConfig& config) {
   const double length = config.box.length_x;
   const double r_w = 0.5 * w.sphere_diameter;
   const double span = config.box.width - 2.0 * r_w;
-  lattice.per_row = w.per_row > 0 ? w.per_row
-                                  : std::max(1, static_cast<int>(std::ceil(length / w.lattice_spacing - 1e-9)));
+  lattice.per_row =
+      w.per_row > 0 ? w.per_row : std::max(1, static_cast<int>(std::ceil(length / w.lattice_spacing - 1e-9)));
   lattice.rows = w.rows > 0 ? w.rows : std::max(2, static_cast<int>(std::ceil(span / w.row_spacing - 1e-9)) + 1);
   lattice.spacing_x = length / lattice.per_row;
   lattice.spacing_y = span / (lattice.rows - 1);
@@ -240,7 +240,6 @@ class FillGrid {
   double cx_ = 0.0, cy_ = 0.0, cz_ = 0.0;
   std::vector<int> head_, next_;
 };
-
 
 // One slab for a mixed fill; for a sorted start one slab per species, stacked in draw order,
 // so the species cannot meet before settling.

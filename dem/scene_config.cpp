@@ -26,8 +26,7 @@ StartPattern parse_start(const std::string& name) {
 
 void read_contact(const JsonReader& r, ContactConfig& c) {
   // Read (and so resolved into the stored case) but fixed: there is one normal and one damping law.
-  require_fixed_contact_law("normal", normal_law_name, r.string("normal", normal_law_name),
-                            r.pointer_of("normal"));
+  require_fixed_contact_law("normal", normal_law_name, r.string("normal", normal_law_name), r.pointer_of("normal"));
   require_fixed_contact_law("damping", damping_law_name, r.string("damping", damping_law_name),
                             r.pointer_of("damping"));
   c.tangential = r.string("tangential", c.tangential);
@@ -99,16 +98,15 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
     s.min_time = r.number("min_time", s.min_time, Range::non_negative());
     s.max_time = r.number("max_time", s.max_time, Range::positive());
     if (s.max_time < s.min_time)
-      throw InputError(r.pointer_of("max_time") + ": must be at least min_time " + format(s.min_time) +
-                       ", got " + format(s.max_time));
+      throw InputError(r.pointer_of("max_time") + ": must be at least min_time " + format(s.min_time) + ", got " +
+                       format(s.max_time));
     r.finish();
   }
   {
     const JsonReader r = dem.object_or_empty("run");
     const bool by_dx = r.has("shear_displacement");
     const bool by_t = r.has("time");
-    if (by_dx && by_t)
-      throw InputError(r.pointer() + ": give either shear_displacement or time, not both");
+    if (by_dx && by_t) throw InputError(r.pointer() + ": give either shear_displacement or time, not both");
     if (by_t) {
       config.run = {false, r.number("time", Range::positive())};
     } else {
@@ -120,8 +118,9 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
     config.run.until_steady = r.boolean("until_steady", false);
     config.run.steady_check = r.number("steady_check", 50.0, Range::positive());
     if (config.run.until_steady && config.walls.velocity == 0.0)
-      throw InputError(r.pointer_of("until_steady") + ": a steady state of shearing needs a moving bottom, but "
-                                                     "/dem/walls/velocity is 0");
+      throw InputError(r.pointer_of("until_steady") +
+                       ": a steady state of shearing needs a moving bottom, but "
+                       "/dem/walls/velocity is 0");
     r.finish();
   }
   {
@@ -141,7 +140,8 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
   const double d_max = std::max(d_large_max, config.walls.sphere_diameter);
   const double reach = d_max + config.contact.skin;
   if (config.box.length_x < 3.0 * reach) {
-    throw InputError(dem.pointer_of("box") + "/length_x: the periodic box must be at least 3 x (largest diameter + skin) = " +
+    throw InputError(dem.pointer_of("box") +
+                     "/length_x: the periodic box must be at least 3 x (largest diameter + skin) = " +
                      format(3.0 * reach) + " long, got " + format(config.box.length_x));
   }
   if (config.box.width < 2.0 * d_max) {
@@ -153,9 +153,9 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
                                    ", spacing " + format(lattice.spacing_x) + " x " + format(lattice.spacing_y);
   const double closest = lattice_nearest_distance(lattice);
   if (closest < config.walls.sphere_diameter) {
-    throw InputError(dem.pointer_of("walls") + ": the wall spheres of diameter " + format(config.walls.sphere_diameter) +
-                     " overlap in the lattice (" + lattice_text + "; nearest centres " + format(closest) +
-                     " apart); use fewer spheres per row or fewer rows");
+    throw InputError(dem.pointer_of("walls") + ": the wall spheres of diameter " +
+                     format(config.walls.sphere_diameter) + " overlap in the lattice (" + lattice_text +
+                     "; nearest centres " + format(closest) + " apart); use fewer spheres per row or fewer rows");
   }
   const double hole = lattice_hole_radius(lattice, 0.5 * config.walls.sphere_diameter);
   const double smallest = 0.5 * (1.0 - config.mixture.polydispersity) * small_diameter();

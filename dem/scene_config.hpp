@@ -31,8 +31,8 @@ namespace granseg::dem {
 enum class StartPattern { inverse, mixed, normal };
 
 struct BoxConfig {
-  double length_x = 20.0;  // periodic
-  double width = 11.25;    // side walls at y = 0 and y = width
+  double length_x = 20.0;          // periodic
+  double width = 11.25;            // side walls at y = 0 and y = width
   double max_fill_height = 400.0;  // the loose initial fill must fit below this
 };
 
@@ -63,18 +63,19 @@ struct WallConfig {
 
 struct ContactConfig {
   std::string tangential = "linear_history";
-  double stiffness = 1e5;           // k_n^SS / (P d_S), P = bottom pressure (load + weight) / area
-  double restitution = 0.7;         // e_n, for every pair type and the side walls
-  double stiffness_ratio = 2.0 / 7.0;           // k_t / k_n
-  double tangential_damping_ratio = 0.5;        // gamma_t / gamma_n (LAMMPS' default)
-  double friction = 0.5;            // mu_pp, also sphere-wall-sphere contacts
-  double dt_fraction = 0.01;        // dt / t_c
-  double skin = 0.1;                // Verlet skin, in d_S
+  double stiffness = 1e5;                 // k_n^SS / (P d_S), P = bottom pressure (load + weight) / area
+  double restitution = 0.7;               // e_n, for every pair type and the side walls
+  double stiffness_ratio = 2.0 / 7.0;     // k_t / k_n
+  double tangential_damping_ratio = 0.5;  // gamma_t / gamma_n (LAMMPS' default)
+  double friction = 0.5;                  // mu_pp, also sphere-wall-sphere contacts
+  double dt_fraction = 0.01;              // dt / t_c
+  double skin = 0.1;                      // Verlet skin, in d_S
 };
 
 struct SettleConfig {
-  double damping = 0.5;          // mass-proportional: a = -damping * v for every body alike
-  double speed_tolerance = 0.02; // settled when the grains' RMS speed and the lid speed stay below this (dem/settling.cpp)
+  double damping = 0.5;  // mass-proportional: a = -damping * v for every body alike
+  double speed_tolerance =
+      0.02;  // settled when the grains' RMS speed and the lid speed stay below this (dem/settling.cpp)
   double min_time = 2.0;
   double max_time = 100.0;
 };
@@ -124,11 +125,11 @@ SceneConfig parse_scene_config(const JsonReader& dem);
 // sphere, grain-side wall) has k_n = kappa * m_eff and gamma_n = gamma * m_eff, so one
 // collision time t_c = pi / sqrt(kappa - gamma^2/4) and one restitution e_n = exp(-gamma t_c/2).
 struct ContactConstants {
-  double pressure = 0.0;      // P at the bottom, (load + weight) / (L W)
-  double kappa = 0.0;         // k_n / m_eff
-  double gamma = 0.0;         // gamma_n / m_eff
-  double kappa_t = 0.0;       // k_t / m_eff
-  double gamma_t = 0.0;       // gamma_t / m_eff
+  double pressure = 0.0;  // P at the bottom, (load + weight) / (L W)
+  double kappa = 0.0;     // k_n / m_eff
+  double gamma = 0.0;     // gamma_n / m_eff
+  double kappa_t = 0.0;   // k_t / m_eff
+  double gamma_t = 0.0;   // gamma_t / m_eff
   double collision_time = 0.0;
   double dt = 0.0;
 };

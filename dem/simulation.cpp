@@ -29,11 +29,13 @@ int resolve_threads(int requested) { return requested > 0 ? requested : std::max
 Simulation::Simulation(SceneConfig config, std::uint64_t seed) : Simulation(std::move(config), seed, true) {}
 
 Simulation::Simulation(SceneConfig config, std::uint64_t seed, bool build)
-    : config_(std::move(config)), constants_(derive_contact_constants(config_)), model_(resolve_model(config_.contact)),
+    : config_(std::move(config)),
+      constants_(derive_contact_constants(config_)),
+      model_(resolve_model(config_.contact)),
       rng_(seed) {
   threads_ = resolve_threads(config_.threads);
-  const double d_max = std::max(large_diameter(config_) * (1.0 + config_.mixture.polydispersity),
-                                config_.walls.sphere_diameter);
+  const double d_max =
+      std::max(large_diameter(config_) * (1.0 + config_.mixture.polydispersity), config_.walls.sphere_diameter);
   list_.configure(config_.box.length_x, config_.box.width, config_.contact.skin, d_max);
   if (!build) return;
   build_scene(config_, rng_, state_, lid_);
@@ -155,8 +157,9 @@ void Simulation::check_stability() const {
       out << " overlaps particle " << state_.id[worst_j_];
     else
       out << " overlaps a side wall";
-    out << " by " << 100.0 * max_overlap_ratio_ << " % of its diameter (/dem/stability/overlap_abort = "
-        << 100.0 * limit << " %, far beyond any collision at this stiffness";
+    out << " by " << 100.0 * max_overlap_ratio_
+        << " % of its diameter (/dem/stability/overlap_abort = " << 100.0 * limit
+        << " %, far beyond any collision at this stiffness";
     out << "); reduce /dem/contact/dt_fraction (now " << config_.contact.dt_fraction
         << ") or raise /dem/contact/stiffness";
     throw RunError(out.str());
@@ -378,8 +381,7 @@ void Simulation::fill_frame(Frame& frame, bool with_contacts) const {
   // force the engine applied.
   const bool friction = model_.tangential == TangentialModel::linear_history;
   const ContactConstants& k = constants_;
-  auto recorded_force = [&](double meff, Vec3 nrm, double overlap, Vec3 v_rel, Vec3 rw_sum, Vec3 stored,
-                            double mu) {
+  auto recorded_force = [&](double meff, Vec3 nrm, double overlap, Vec3 v_rel, Vec3 rw_sum, Vec3 stored, double mu) {
     const double fn = normal_hooke(k.kappa, overlap) + damping_viscoelastic(k.gamma, dot(v_rel, nrm));
     Vec3 ft{};
     if (friction) {
@@ -416,9 +418,9 @@ void Simulation::fill_frame(Frame& frame, bool with_contacts) const {
       const double r = std::sqrt(rsq);
       const Vec3 nrm = (1.0 / r) * d;
       const double meff = 1.0 / (state_.inv_mass[i] + state_.inv_mass[j]);
-      const Vec3 force = recorded_force(meff, nrm, radsum - r, state_.velocity[i] - state_.velocity[j],
-                                        state_.radius[i] * state_.omega[i] + state_.radius[j] * state_.omega[j],
-                                        list_.shear[p], mu);
+      const Vec3 force =
+          recorded_force(meff, nrm, radsum - r, state_.velocity[i] - state_.velocity[j],
+                         state_.radius[i] * state_.omega[i] + state_.radius[j] * state_.omega[j], list_.shear[p], mu);
       record(i, static_cast<std::int32_t>(state_.id[j]), force, -1.0 * d);
     }
   }

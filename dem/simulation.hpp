@@ -34,9 +34,9 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
-#include <utility>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace granseg {
@@ -49,8 +49,8 @@ enum class Phase { settling, shearing };
 
 // Forces on the boundaries at the last force evaluation (on the boundary, from the grains).
 struct WallForces {
-  Vec3 bottom;            // sum over bottom lattice spheres
-  double top_z = 0.0;     // sum over lid spheres, z
+  Vec3 bottom;               // sum over bottom lattice spheres
+  double top_z = 0.0;        // sum over lid spheres, z
   double side_low_y = 0.0;   // wall y = 0
   double side_high_y = 0.0;  // wall y = W
 };
@@ -68,9 +68,9 @@ struct SettleReport {
 // comparison per step on one thread, no pass of its own.
 struct OverlapWatch {
   double largest = 0.0;
-  std::int64_t step = -1;            // where it was seen (-1: no step yet)
-  std::int64_t id_i = -1, id_j = -1; // particle ids; id_j = -1 for a side wall
-  std::int64_t steps = 0;            // steps watched
+  std::int64_t step = -1;             // where it was seen (-1: no step yet)
+  std::int64_t id_i = -1, id_j = -1;  // particle ids; id_j = -1 for a side wall
+  std::int64_t steps = 0;             // steps watched
   std::int64_t steps_above_warning = 0;
 };
 
@@ -195,7 +195,7 @@ class Simulation {
   void finish_step();
   void watch_overlap(OverlapWatch& watch) const;
   void rebuild_list();
-  double largest_drift2() const;  // since the last list build, over grains and walls
+  double largest_drift2() const;     // since the last list build, over grains and walls
   bool unstable_in_threads() const;  // from the per-thread watch, before finish_forces
   void check_stability() const;
   double lid_net_force() const;

@@ -41,7 +41,8 @@ void SteadyMonitor::restore(const DemOutputWriter& writer) {
   const auto c = writer.series("/observables/profiles/c");
   if (!c || c->time->empty()) return;
   const std::size_t records = c->time->size(), bins = c->value->size() / records;
-  if (const std::vector<double>* z = writer.grid("/observables/profiles/z"); z && z->size() == bins && profile_x_.empty())
+  if (const std::vector<double>* z = writer.grid("/observables/profiles/z");
+      z && z->size() == bins && profile_x_.empty())
     z_ = *z;
   CgProfile profile;
   profile.grid = CgGrid{0.0, static_cast<double>(bins), bins};
@@ -84,7 +85,8 @@ void SteadyMonitor::write(DemOutputWriter& writer) const {
   writer.put("/steady/profiles/z", z_);
   for (std::size_t f = 0; f < cg_field_count; ++f) {
     if (!fields_.test(f)) continue;
-    const ProfileMean pm = profile_batch_mean(values_[f], z_.size(), a.profile_first, profile_x_.size(), settings_.batches);
+    const ProfileMean pm =
+        profile_batch_mean(values_[f], z_.size(), a.profile_first, profile_x_.size(), settings_.batches);
     const std::string base = "/steady/profiles/" + cg_field_names()[f];
     writer.put(base + "/mean", pm.mean);
     writer.put(base + "/standard_error", pm.standard_error);

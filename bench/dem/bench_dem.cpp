@@ -62,7 +62,8 @@ double number_of(const std::string& option, const std::string& text) {
 
 std::int64_t count_of(const std::string& option, const std::string& text) {
   const double v = number_of(option, text);
-  if (v != std::floor(v) || std::abs(v) > 1e15) throw granseg::InputError(option + ": expected an integer, got '" + text + "'");
+  if (v != std::floor(v) || std::abs(v) > 1e15)
+    throw granseg::InputError(option + ": expected an integer, got '" + text + "'");
   return static_cast<std::int64_t>(v);
 }
 
@@ -74,17 +75,22 @@ Arguments parse_arguments(int argc, char** argv) {
       if (i + 1 >= argc) throw granseg::InputError(arg + ": needs a value");
       return argv[++i];
     };
-    if (arg == "--steps") a.steps = count_of(arg, value());
+    if (arg == "--steps")
+      a.steps = count_of(arg, value());
     else if (arg == "--repeats") {
       const std::int64_t r = count_of(arg, value());
       if (r > 1000000) throw granseg::InputError("--repeats: at most 1000000, got " + std::to_string(r));
       a.repeats = static_cast<int>(r);
-    }
-    else if (arg == "--export") a.export_folder = value();
-    else if (arg == "--state") a.state_cache = value();
-    else if (arg == "--preshear") a.preshear = number_of(arg, value());
-    else if (!arg.empty() && arg[0] == '-') throw granseg::InputError(arg + ": unknown option");
-    else a.case_path = arg;
+    } else if (arg == "--export")
+      a.export_folder = value();
+    else if (arg == "--state")
+      a.state_cache = value();
+    else if (arg == "--preshear")
+      a.preshear = number_of(arg, value());
+    else if (!arg.empty() && arg[0] == '-')
+      throw granseg::InputError(arg + ": unknown option");
+    else
+      a.case_path = arg;
   }
   if (a.case_path.empty())
     throw granseg::InputError(
@@ -105,8 +111,7 @@ int run(const Arguments& args) {
   granseg::dem::Simulation sim = cached ? granseg::dem::Simulation::resume(args.state_cache, config)
                                         : granseg::dem::Simulation(config, doc.seed());
   if (cached) {
-    std::printf("pre-sheared state read from %s (dx = %.2f d_S)\n", args.state_cache.c_str(),
-                sim.shear_displacement());
+    std::printf("pre-sheared state read from %s (dx = %.2f d_S)\n", args.state_cache.c_str(), sim.shear_displacement());
   } else {
     const auto settle_start = std::chrono::steady_clock::now();
     const auto settled = sim.settle();
@@ -139,11 +144,12 @@ int run(const Arguments& args) {
     const double cpu_per_thread = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC / sim.threads();
     const double seconds = seconds_since(start);
     rates.push_back(spheres * static_cast<double>(args.steps) / seconds * 1e-6);
-    std::printf("chunk %d: %lld steps in %.3f s: %.3f M particle-steps/s (%lld list builds, %zu listed pairs; "
-                "%.3f CPU-s per thread: %.3f M per CPU-second per thread)\n",
-                r, static_cast<long long>(args.steps), seconds, rates.back(),
-                static_cast<long long>(sim.neighbours().build_count() - builds_before), sim.neighbours().pair_count(),
-                cpu_per_thread, spheres * static_cast<double>(args.steps) / cpu_per_thread * 1e-6);
+    std::printf(
+        "chunk %d: %lld steps in %.3f s: %.3f M particle-steps/s (%lld list builds, %zu listed pairs; "
+        "%.3f CPU-s per thread: %.3f M per CPU-second per thread)\n",
+        r, static_cast<long long>(args.steps), seconds, rates.back(),
+        static_cast<long long>(sim.neighbours().build_count() - builds_before), sim.neighbours().pair_count(),
+        cpu_per_thread, spheres * static_cast<double>(args.steps) / cpu_per_thread * 1e-6);
   }
   std::vector<double> sorted = rates;
   std::sort(sorted.begin(), sorted.end());

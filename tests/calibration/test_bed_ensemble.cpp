@@ -53,8 +53,8 @@ struct Member {
   double D = 0.01;
   double count = 200.0;
   std::vector<double> sum_times = {5.0};
-  double disp_shift = 0.0;   // displacement bins moved up by this (DEM coordinates)
-  double disp_width = 2.5;   // their spacing (centres 0.5 + disp_width (b + 1/2) + disp_shift)
+  double disp_shift = 0.0;  // displacement bins moved up by this (DEM coordinates)
+  double disp_width = 2.5;  // their spacing (centres 0.5 + disp_width (b + 1/2) + disp_shift)
   std::vector<double> lag_times = {1.0, 2.0, 4.0};
 };
 
@@ -67,7 +67,10 @@ double vx_of(double z_bed) { return 1.0 + 0.1 * z_bed; }
 Json stored_case(const Member& m) {
   Json dem = {{"mixture", {{"size_ratio", m.size_ratio}}}, {"walls", {{"velocity", 2.0}}}};
   dem.merge_patch(m.dem_extra);
-  return {{"schema", 1}, {"name", "ensemble"}, {"seed", m.seed}, {"dem", dem},
+  return {{"schema", 1},
+          {"name", "ensemble"},
+          {"seed", m.seed},
+          {"dem", dem},
           {"report", {{"fit_fraction", 0.5}, {"cells", 40}}}};
 }
 

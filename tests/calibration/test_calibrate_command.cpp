@@ -1,8 +1,8 @@
 // `granseg calibrate` through the real executable: a LAMMPS dump in, a valid closure file out;
 // bad input gives exit 2, one message naming the file and line, and no closure file.
-#include "temp_folder_test.hpp"
 #include "calibration/closure_file.hpp"
 #include "calibration/segregation_laws.hpp"
+#include "temp_folder_test.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,8 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 int run(const std::string& args, const fs::path& dir, std::string& err, std::string* out = nullptr) {
-  const std::string cmd = "cd '" + dir.string() + "' && '" + std::string(GRANSEG_BINARY) + "' " + args +
-                          " > out.txt 2> err.txt";
+  const std::string cmd =
+      "cd '" + dir.string() + "' && '" + std::string(GRANSEG_BINARY) + "' " + args + " > out.txt 2> err.txt";
   const int raw = std::system(cmd.c_str());
   const auto read = [&](const char* name) {
     std::ifstream in(dir / name);
@@ -59,7 +59,10 @@ void write_dumps(const fs::path& dir, std::size_t steps, Flow flow = Flow::expon
   const auto v_x = [&](double z) { return couette ? couette_gdot * (12.0 - z) : 2 * std::exp(-z / 3); };
   const double D = couette ? known_A * couette_gdot * mean_dbar * mean_dbar : 0.01;
   const double drift = couette ? 0.03 : 0.0;
-  struct P { int type; double r, x, y, z; };
+  struct P {
+    int type;
+    double r, x, y, z;
+  };
   std::vector<P> parts;
   for (int i = 0; i < 10; ++i)
     for (int j = 0; j < 5; ++j) {
@@ -67,12 +70,14 @@ void write_dumps(const fs::path& dir, std::size_t steps, Flow flow = Flow::expon
       parts.push_back({3, 0.5, i + 0.5, j + 0.5, 12.0});
     }
   for (int k = 0; k < 1000; ++k)
-    parts.push_back({k % 2 ? 2 : 1, k % 2 ? 0.75 : 0.5, 10 * u(rng), 5 * u(rng), couette ? 2 + 8 * u(rng) : 1 + 10 * u(rng)});
+    parts.push_back(
+        {k % 2 ? 2 : 1, k % 2 ? 0.75 : 0.5, 10 * u(rng), 5 * u(rng), couette ? 2 + 8 * u(rng) : 1 + 10 * u(rng)});
   for (std::size_t s = 0; s < steps; ++s) {
     std::ofstream f(dir / (prefix + "." + std::to_string(s * 100) + ".dump"));
     if (couette) f.precision(10);
-    f << "ITEM: TIMESTEP\n" << s * 100 << "\nITEM: NUMBER OF ATOMS\n" << parts.size()
-      << "\nITEM: BOX BOUNDS pp ff fm\n0 10\n0 5\n-1 13\nITEM: ATOMS id type x y z vx vy vz radius\n";
+    f << "ITEM: TIMESTEP\n"
+      << s * 100 << "\nITEM: NUMBER OF ATOMS\n"
+      << parts.size() << "\nITEM: BOX BOUNDS pp ff fm\n0 10\n0 5\n-1 13\nITEM: ATOMS id type x y z vx vy vz radius\n";
     for (std::size_t n = 0; n < parts.size(); ++n) {
       const P& p = parts[n];
       const double vx = p.type == 3 ? (p.z < 6 ? v_x(0.0) : 0.0) : v_x(p.z) + 0.01 * g(rng);
@@ -127,7 +132,8 @@ TEST_F(CalibrateCommand, AMalformedDumpNamesFileAndLineAndLeavesNoClosure) {
 TEST_F(CalibrateCommand, TheDiffusionLawRecoversTheKnownCoefficient) {
   write_dumps(dir, 10, Flow::couette, "couette");
   std::string err;
-  ASSERT_EQ(run("calibrate 'couette.*.dump' --types small=1,large=2,wall=3 --timestep 0.01 -o closure.json", dir, err), 0)
+  ASSERT_EQ(run("calibrate 'couette.*.dump' --types small=1,large=2,wall=3 --timestep 0.01 -o closure.json", dir, err),
+            0)
       << err;
   const Json closure = read_closure_file((dir / "closure.json").string());
   ASSERT_EQ(closure["diffusion"]["law"], "shear_rate");
@@ -149,9 +155,10 @@ TEST_F(CalibrateCommand, ListLawsPrintsEveryCandidateAndWritesNothing) {
 // kinematic tables have their nodes 0.25 apart (between the end points carried to 0 and H).
 TEST_F(CalibrateCommand, BinWidthSetsTheCoarseGrainingGrid) {
   std::string err;
-  ASSERT_EQ(run("calibrate 'run.*.dump' --types small=1,large=2,wall=3 --timestep 0.01 --bin-width 0.25 -o closure.json",
-                dir, err),
-            0)
+  ASSERT_EQ(
+      run("calibrate 'run.*.dump' --types small=1,large=2,wall=3 --timestep 0.01 --bin-width 0.25 -o closure.json", dir,
+          err),
+      0)
       << err;
   const Json closure = read_closure_file((dir / "closure.json").string());
   EXPECT_EQ(closure["settings"]["bin_width"], 0.25);
@@ -179,7 +186,9 @@ TEST_F(CalibrateCommand, TheSizeRatioEntersTheMixtureDiameter) {
   EXPECT_EQ(r15["mixture"]["R"], 1.5);
   EXPECT_EQ(r2["mixture"]["R"], 2.0);
   EXPECT_EQ(r2["settings"]["R"], 2.0);
-  const auto A = [](const Json& c) { return c["fits"]["diffusion_shear_rate"]["parameters"]["A"]["value"].get<double>(); };
+  const auto A = [](const Json& c) {
+    return c["fits"]["diffusion_shear_rate"]["parameters"]["A"]["value"].get<double>();
+  };
   const double d15 = large_share * 1.5 + 1 - large_share, d2 = large_share * 2 + 1 - large_share;
   // The bins' own c scatter by about 0.04 about the mean (a 2 d kernel holds ~170 spheres) and
   // the ratio moves by -0.25 per unit c: 0.01 per bin, about 0.004 over the six bins' weighted

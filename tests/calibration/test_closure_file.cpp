@@ -1,5 +1,5 @@
-#include "temp_folder_test.hpp"
 #include "calibration/closure_file.hpp"
+#include "temp_folder_test.hpp"
 
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
@@ -22,7 +22,8 @@ FitResult fit_of(std::vector<FittedParameter> params, bool identifiable = true) 
   f.parameters = std::move(params);
   const std::size_t p = f.parameters.size();
   f.covariance.assign(p * p, 0.0);
-  for (std::size_t k = 0; k < p; ++k) f.covariance[k * p + k] = f.parameters[k].standard_error * f.parameters[k].standard_error;
+  for (std::size_t k = 0; k < p; ++k)
+    f.covariance[k * p + k] = f.parameters[k].standard_error * f.parameters[k].standard_error;
   f.n = 100;
   f.rss = 0.5;
   f.r_squared = 0.9;
@@ -166,8 +167,8 @@ TEST_F(ClosureFile, ARealisationErrorIsKeptWhenGiven) {
   c["segregation"]["parameters"]["S"]["realisation_standard_error"] = 0.02;
   const auto path = (dir / "closure.json").string();
   write_closure_file(path, c);
-  EXPECT_DOUBLE_EQ(read_closure_file(path)["segregation"]["parameters"]["S"]["realisation_standard_error"].get<double>(),
-                   0.02);
+  EXPECT_DOUBLE_EQ(
+      read_closure_file(path)["segregation"]["parameters"]["S"]["realisation_standard_error"].get<double>(), 0.02);
 }
 
 TEST_F(ClosureFile, ABrokenFileNamesItsPath) {

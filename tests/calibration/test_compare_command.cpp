@@ -8,12 +8,12 @@
 //    comparison, and calibrate on the run's dem.h5 must reproduce the run's closure.json.
 // Bad input of either command: exit 2, one message naming the file and key or dataset, and no
 // output file left behind.
-#include "temp_folder_test.hpp"
-#include "tiny_run_cache.hpp"
 #include "calibration/closure_file.hpp"
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"
 #include "common/provenance.hpp"
+#include "temp_folder_test.hpp"
+#include "tiny_run_cache.hpp"
 
 #include <gtest/gtest.h>
 
@@ -51,7 +51,9 @@ struct SyntheticOptions {
 };
 
 Json synthetic_case(double R) {
-  return {{"schema", 1}, {"name", "synthetic"}, {"seed", 3},
+  return {{"schema", 1},
+          {"name", "synthetic"},
+          {"seed", 3},
           {"dem", {{"mixture", {{"size_ratio", R}}}, {"walls", {{"velocity", 2.0}}}}},
           {"report", {{"fit_fraction", 0.5}, {"cells", 40}}}};
 }
@@ -170,7 +172,8 @@ class CompareCommand : public testing::TempFolderTest {
                           const std::string& output) const {
     const CliResult r = run_granseg(dir, args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
-    for (const auto& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << "missing '" << f << "' in: " << r.err;
+    for (const auto& f : fragments)
+      EXPECT_NE(r.err.find(f), std::string::npos) << "missing '" << f << "' in: " << r.err;
     EXPECT_FALSE(fs::exists(dir / output)) << output;
     for (const auto& entry : fs::directory_iterator(dir))
       EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();

@@ -8,9 +8,9 @@
 // exception, a crash, a sanitizer report under scripts/sanitize.sh) fails the test, and the input
 // is written to fuzz_findings/ beside the test program. Inputs that once failed are kept in
 // tests/fuzz/regressions/<parser>/ and replayed first.
+#include "temp_folder_test.hpp"
 #include "tests/fuzz/mutator.hpp"
 #include "tests/fuzz/parser_targets.hpp"
-#include "temp_folder_test.hpp"
 #include "tiny_run_cache.hpp"
 
 #include "dem/lammps_dump.hpp"
@@ -51,8 +51,9 @@ class FuzzInputs : public calibration::testing::TempFolderTest {
 
   // Feeds the kept regressions, the corpus itself and `count` mutants to `target`. Returns how many
   // inputs were rejected (with a message); a finding fails the test and stops it.
-  std::size_t run(const std::string& parser, const std::vector<std::string>& corpus, std::vector<std::string> dictionary,
-                  std::size_t count, const std::function<std::string(const std::string&)>& target) {
+  std::size_t run(const std::string& parser, const std::vector<std::string>& corpus,
+                  std::vector<std::string> dictionary, std::size_t count,
+                  const std::function<std::string(const std::string&)>& target) {
     EXPECT_FALSE(corpus.empty()) << parser << ": no corpus";
     if (corpus.empty()) return 0;
     std::vector<std::string> inputs = regression_inputs(parser);
@@ -95,8 +96,9 @@ TEST_F(FuzzInputs, CaseReaderRejectsEveryBadCaseWithOneInputError) {
   // The accepted corpus must be accepted: a reader that rejects everything would pass the rest.
   for (const auto& c : corpus) EXPECT_EQ(case_file(c, scratch), "") << c.substr(0, 200);
   const std::size_t rejected =
-      run("case", corpus, {"\"schema\"", "\"dem\"", "\"continuum\"", "\"report\"", "{}", "[]", "null", "true", "\"x\"",
-                           "\"mode\": \"steady\"", "\"cells\": 1e9", ",", ":", "{", "}", "[", "]", "\"\\u0000\""},
+      run("case", corpus,
+          {"\"schema\"", "\"dem\"", "\"continuum\"", "\"report\"", "{}", "[]", "null", "true", "\"x\"",
+           "\"mode\": \"steady\"", "\"cells\": 1e9", ",", ":", "{", "}", "[", "]", "\"\\u0000\""},
           text_inputs, [&](const std::string& in) { return case_file(in, scratch); });
   EXPECT_GT(rejected, text_inputs / 4) << "the mutants are barely ever invalid: the mutator is not mutating";
 }
@@ -107,10 +109,10 @@ TEST_F(FuzzInputs, ClosureReaderRejectsEveryBadClosureWithOneInputError) {
   const fs::path scratch = dir / "closure.json";
   const std::vector<std::string> corpus = {read_text(tiny.report / "closure.json")};
   ASSERT_EQ(closure_file(corpus.front(), scratch), "");
-  const std::size_t rejected =
-      run("closure", corpus, {"\"value\"", "\"standard_error\"", "\"law\"", "\"z\"", "[]", "{}", "null", "\"identifiable\"",
-                              "false", "[0]", "[1, 0]", "\"shear_rate\"", "\"temperature\""},
-          text_inputs, [&](const std::string& in) { return closure_file(in, scratch); });
+  const std::size_t rejected = run("closure", corpus,
+                                   {"\"value\"", "\"standard_error\"", "\"law\"", "\"z\"", "[]", "{}", "null",
+                                    "\"identifiable\"", "false", "[0]", "[1, 0]", "\"shear_rate\"", "\"temperature\""},
+                                   text_inputs, [&](const std::string& in) { return closure_file(in, scratch); });
   EXPECT_GT(rejected, text_inputs / 4);
 }
 
@@ -131,9 +133,10 @@ TEST_F(FuzzInputs, LammpsDumpReaderRejectsEveryBadDumpWithOneInputError) {
   const std::vector<std::string> corpus = {tiny_run_dump(tiny.report / "dem.h5")};
   ASSERT_EQ(lammps_dump(corpus.front(), scratch), "");
   const std::size_t rejected =
-      run("dump", corpus, {"ITEM: TIMESTEP\n", "ITEM: NUMBER OF ATOMS\n", "ITEM: BOX BOUNDS xy xz yz pp ff ff\n",
-                           "ITEM: ATOMS id type x y z\n", "ITEM: TIME\n", "ITEM: ATOMS ", " xs", " xu", " diameter",
-                           " mass", " omegax", "pp", "ff", "\t", "\r\n", "1 2 3", "-2147483649", "1e5000"},
+      run("dump", corpus,
+          {"ITEM: TIMESTEP\n", "ITEM: NUMBER OF ATOMS\n", "ITEM: BOX BOUNDS xy xz yz pp ff ff\n",
+           "ITEM: ATOMS id type x y z\n", "ITEM: TIME\n", "ITEM: ATOMS ", " xs", " xu", " diameter", " mass", " omegax",
+           "pp", "ff", "\t", "\r\n", "1 2 3", "-2147483649", "1e5000"},
           text_inputs, [&](const std::string& in) { return lammps_dump(in, scratch); });
   EXPECT_GT(rejected, text_inputs / 4);
 }
@@ -144,8 +147,9 @@ TEST_F(FuzzInputs, DemFileReaderRejectsEveryTruncatedOrBitFlippedFileWithOneInpu
   const fs::path scratch = dir / "dem.h5";
   const std::vector<std::string> corpus = {read_text(tiny.report / "dem.h5")};
   ASSERT_EQ(dem_file(corpus.front(), scratch), "");
-  const std::size_t rejected = run("dem_h5", corpus, {"\x89HDF\r\n\x1a\n", std::string(8, '\xff'), std::string(8, '\0')},
-                                   dem_file_inputs, [&](const std::string& in) { return dem_file(in, scratch); });
+  const std::size_t rejected =
+      run("dem_h5", corpus, {"\x89HDF\r\n\x1a\n", std::string(8, '\xff'), std::string(8, '\0')}, dem_file_inputs,
+          [&](const std::string& in) { return dem_file(in, scratch); });
   // Most flips land in raw data, which is read as other numbers (or caught as non-finite): the
   // truncations (1 in 16) and the metadata hits are the rejections.
   EXPECT_GT(rejected, dem_file_inputs / 20);
@@ -156,14 +160,17 @@ TEST_F(FuzzInputs, SweepSetRejectsEveryBadSpecificationWithOneInputError) {
   continuum::parse_continuum_case(doc.block("continuum"));
   const Json source = doc.source();
   const Json resolved = doc.resolved();
-  const std::vector<std::string> corpus = {
-      "/continuum/segregation/0/S=0.05:0.2:16", "/continuum/diffusion/A=log:1e-3:1e-1:9", "/continuum/R=1.5,2",
-      "/continuum/R=2", "/continuum/grid/cells=20:80:4", "/continuum/segregation/0/S=-0.1,0,0.1"};
+  const std::vector<std::string> corpus = {"/continuum/segregation/0/S=0.05:0.2:16",
+                                           "/continuum/diffusion/A=log:1e-3:1e-1:9",
+                                           "/continuum/R=1.5,2",
+                                           "/continuum/R=2",
+                                           "/continuum/grid/cells=20:80:4",
+                                           "/continuum/segregation/0/S=-0.1,0,0.1"};
   for (const auto& c : corpus) EXPECT_EQ(sweep_set(c, source, resolved), "") << c;
-  const std::size_t rejected =
-      run("sweep_set", corpus, {"/", "~0", "~1", "~", "log:", ":", ",", "=", "-", "/continuum/", "/segregation/",
-                                "/0", "/-", "/00", "/99999999999999999999", "1e6", "1000001", "0:0:1"},
-          text_inputs, [&](const std::string& in) { return sweep_set(in, source, resolved); });
+  const std::size_t rejected = run("sweep_set", corpus,
+                                   {"/", "~0", "~1", "~", "log:", ":", ",", "=", "-", "/continuum/", "/segregation/",
+                                    "/0", "/-", "/00", "/99999999999999999999", "1e6", "1000001", "0:0:1"},
+                                   text_inputs, [&](const std::string& in) { return sweep_set(in, source, resolved); });
   EXPECT_GT(rejected, text_inputs / 4);
 }
 

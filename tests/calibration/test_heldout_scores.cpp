@@ -118,7 +118,9 @@ double measured(double D) { return D + curvature * 18.0 / 7.0; }
 
 void write_dem(const std::filesystem::path& path, const std::vector<double>& sum_times, const std::vector<double>& D) {
   H5File f = H5File::create(path.string());
-  const Json scene = {{"schema", 1}, {"name", "diffusion"}, {"seed", 1},
+  const Json scene = {{"schema", 1},
+                      {"name", "diffusion"},
+                      {"seed", 1},
                       {"dem", {{"mixture", {{"size_ratio", 1.5}}}, {"walls", {{"velocity", 2.0}}}}}};
   write_output_stamp(f, scene, 1);
   std::vector<double> z, times;

@@ -2,8 +2,8 @@
 // while the DEM shears; `granseg run` must then fail (exit 3, "interrupted by SIGINT") and leave
 // neither its report folder nor the hidden `.partial-*` temporary behind; `granseg dem` must stop
 // cleanly, keep its checkpoint, and continue from it with --resume.
-#include "tiny_run_cache.hpp"
 #include "common/h5file.hpp"
+#include "tiny_run_cache.hpp"
 
 #include <gtest/gtest.h>
 
@@ -84,8 +84,10 @@ class Interrupt : public ::testing::Test {
   // Exit status, or -signal when it was killed.
   int finish(pid_t pid) {
     int status = 0;
-    if (finished_early >= 0) status = finished_early;
-    else ::waitpid(pid, &status, 0);
+    if (finished_early >= 0)
+      status = finished_early;
+    else
+      ::waitpid(pid, &status, 0);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
   }
 
@@ -133,7 +135,8 @@ TEST_F(Interrupt, SigtermDuringDemKeepsTheCheckpointAndResumes) {
   }
 
   finished_early = -1;
-  const pid_t resumed = start({"dem", "case.json", "-o", "resumed.h5", "--threads", "1", "--resume", checkpoint.string()});
+  const pid_t resumed =
+      start({"dem", "case.json", "-o", "resumed.h5", "--threads", "1", "--resume", checkpoint.string()});
   ASSERT_GT(resumed, 0);
   EXPECT_EQ(finish(resumed), 0) << testing::read_text(dir / "stderr.txt");
   const H5File out = H5File::open_read((dir / "resumed.h5").string());

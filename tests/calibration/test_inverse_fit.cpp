@@ -116,11 +116,11 @@ TEST(InverseFit, AicPrefersTheTrueLawAndHeldOutSkillBeatsPersistence) {
   const auto predicted = predict_observed(truth_law.continuum_case(base_case(), kin.values), data, data.records() - 1);
   // Held out: records 11.. against the fit-window end, record 10.
   const continuum::Grid grid = bins_as_cells(data, 25.0);
-  const HeldOutScores score = held_out_scores(held_out_target(grid, data.times, data.c, 10),
-                                              as_forecast(grid, data, predicted, 10));
+  const HeldOutScores score =
+      held_out_scores(held_out_target(grid, data.times, data.c, 10), as_forecast(grid, data, predicted, 10));
   EXPECT_GT(score.skill, 0.0);
   EXPECT_LT(score.forecast_rms, 0.0075);  // about the noise
-  EXPECT_LT(score.dSI_error, 0.1);  // 0.047 measured (trends; the endpoints gave 0.03)
+  EXPECT_LT(score.dSI_error, 0.1);        // 0.047 measured (trends; the endpoints gave 0.03)
 }
 
 // The Jacobian from CVODES sensitivities (the default) and from central differences of whole runs

@@ -1,5 +1,5 @@
-#include "temp_folder_test.hpp"
 #include "calibration/lammps_dump_reader.hpp"
+#include "temp_folder_test.hpp"
 
 #include "common/errors.hpp"
 
@@ -46,10 +46,10 @@ class DumpFiles : public testing::TempFolderTest {
 };
 
 // A standard step: 2 wall particles at z=0 and z=10, one small, one large.
-std::string step_text(long step, const std::string& columns = "id type radius x y z vx vy vz",
-                      double shift = 0.0) {
+std::string step_text(long step, const std::string& columns = "id type radius x y z vx vy vz", double shift = 0.0) {
   std::ostringstream s;
-  s << "ITEM: TIMESTEP\n" << step << "\nITEM: NUMBER OF ATOMS\n4\nITEM: BOX BOUNDS pp ff fm\n"
+  s << "ITEM: TIMESTEP\n"
+    << step << "\nITEM: NUMBER OF ATOMS\n4\nITEM: BOX BOUNDS pp ff fm\n"
     << "-10 10\n0 11.25\n-1 11\nITEM: ATOMS " << columns << "\n";
   if (columns == "id type radius x y z vx vy vz") {
     s << "3 1 0.5 1.5 2 " << 3 + shift << " 0.1 0 0.01\n";

@@ -2,11 +2,11 @@
 // realisation plan, the checks made before the DEM starts, and the stages after the DEM, run on
 // the DEM output of the shared tiny `granseg run` (tiny_run_cache.hpp). Those stages must give
 // what the executable gave: the same closure file and the same summary numbers.
-#include "temp_folder_test.hpp"
-#include "tiny_run_cache.hpp"
 #include "calibration/closure_file.hpp"
 #include "calibration/pipeline.hpp"
 #include "common/errors.hpp"
+#include "temp_folder_test.hpp"
+#include "tiny_run_cache.hpp"
 
 #include <gtest/gtest.h>
 

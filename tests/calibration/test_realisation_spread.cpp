@@ -52,7 +52,8 @@ std::vector<double> member_history(std::size_t m, double spread) {
     for (std::size_t i = 0; i < bins; ++i) {
       const double z = 0.5 + static_cast<double>(i);
       const double mode1 = std::cos(2 * std::numbers::pi * z / H), mode2 = std::sin(4 * std::numbers::pi * z / H);
-      c[k * bins + i] = 0.5 + 0.04 * std::sin(z) - 2e-4 * t * mode1 + 1e-4 * own_rate * t * mode1 + 0.01 * scatter * mode2;
+      c[k * bins + i] =
+          0.5 + 0.04 * std::sin(z) - 2e-4 * t * mode1 + 1e-4 * own_rate * t * mode1 + 0.01 * scatter * mode2;
     }
   }
   return c;
@@ -94,7 +95,8 @@ TEST(RealisationSpread, TheDemTrendErrorIsTheStandardErrorOfTheMembersTrends) {
   std::vector<double> trends;
   for (const auto& c : bed.member_c) {
     std::vector<double> SI;
-    for (std::size_t k = fit_records - 1; k < records; ++k) SI.push_back(continuum::segregation_index(grid, c.data() + k * bins).SI);
+    for (std::size_t k = fit_records - 1; k < records; ++k)
+      SI.push_back(continuum::segregation_index(grid, c.data() + k * bins).SI);
     trends.push_back(trend_change(held_times, SI));
   }
   double mean = 0.0, ss = 0.0;
@@ -168,7 +170,8 @@ TEST(RealisationErrors, AgreeWithTheFitsErrorWhenRealisationsDifferByWhiteNoise)
   fit_settings.start = std::vector<double>{0.05};
   const InverseFit mean_fit = fit_inverse(base, ObservedProfiles{bed.times, bed.z, bed.c}, law, fit_settings);
   ASSERT_TRUE(mean_fit.fit.identifiable) << mean_fit.fit.reason;
-  cal.candidates.push_back({"shear_rate", mean_fit.fit, law.continuum_case(base, mean_fit.values), mean_fit.values, ""});
+  cal.candidates.push_back(
+      {"shear_rate", mean_fit.fit, law.continuum_case(base, mean_fit.values), mean_fit.values, ""});
   add_realisation_errors(base, bed, settings, cal);
 
   const FittedParameter& S = cal.candidates.front().fit.parameters.front();

@@ -3,10 +3,10 @@
 // -> report runs and leaves a complete report folder, and that bad input leaves none. Accuracy is
 // the benchmark's business (bench/pipeline/accuracy.sh), not this test's. The run itself is
 // shared with the calibrate and compare tests (tiny_run_cache.hpp).
-#include "tiny_run_cache.hpp"
 #include "calibration/closure_file.hpp"
 #include "common/json_input.hpp"
 #include "continuum/case.hpp"
+#include "tiny_run_cache.hpp"
 
 #include <gtest/gtest.h>
 
@@ -35,9 +35,7 @@ class RunSmoke : public ::testing::Test {
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
-  void write_case(const Json& c) {
-    std::ofstream(dir_ / "case.json") << c.dump(2);
-  }
+  void write_case(const Json& c) { std::ofstream(dir_ / "case.json") << c.dump(2); }
   fs::path dir_;
 };
 
@@ -87,8 +85,11 @@ TEST_F(RunSmoke, BadInputLeavesNoReportFolder) {
     EXPECT_FALSE(fs::exists(dir_ / "report"));
   };
   expect_refused([](Json& c) { c["report"]["fit_fraction"] = 1.5; }, {"/report/fit_fraction"});
-  expect_refused([](Json& c) { c["report"]["candidates"] = Json::array({"shear_rate", "temprature"}); },
-                 {"/report/candidates/1", "did you mean"});
+  expect_refused(
+      [](Json& c) {
+        c["report"]["candidates"] = Json::array({"shear_rate", "temprature"});
+      },
+      {"/report/candidates/1", "did you mean"});
   expect_refused([](Json& c) { c["report"]["gradients"] = "adjoint"; }, {"/report/gradients", "finite_differences"});
   expect_refused([](Json& c) { c["dem"]["mixture"]["size_ratio"] = 0.5; }, {"/dem/mixture/size_ratio"});
   for (const auto& entry : fs::directory_iterator(dir_))
@@ -107,7 +108,8 @@ TEST_F(RunSmoke, CachedRunIsKeyedByThePlotScriptAndTheScene) {
   EXPECT_EQ(calibration::testing::tiny_run_key(binary, copy, tiny_case()), key);
   EXPECT_EQ(calibration::testing::tiny_run_key(binary, script, tiny_case()), key) << "same text, same key";
   std::ofstream(copy, std::ios::app) << "# an edited plot\n";
-  EXPECT_NE(calibration::testing::tiny_run_key(binary, copy, tiny_case()), key) << "an edited plot script reuses the old run";
+  EXPECT_NE(calibration::testing::tiny_run_key(binary, copy, tiny_case()), key)
+      << "an edited plot script reuses the old run";
   Json other = tiny_case();
   other["seed"] = 8;
   EXPECT_NE(calibration::testing::tiny_run_key(binary, script, other), key);

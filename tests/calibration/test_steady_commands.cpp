@@ -2,9 +2,9 @@
 // DEM file: `solve` and `sweep` with --closure (the fitted law, diffusion, kinematics and
 // mixture, with the case overriding only what it may), their bad inputs (exit 2, the pointer and
 // both files named, no output), and `compare --steady` refusing a DEM run that is not steady.
+#include "common/h5file.hpp"
 #include "temp_folder_test.hpp"
 #include "tiny_run_cache.hpp"
-#include "common/h5file.hpp"
 
 #include <gtest/gtest.h>
 
@@ -111,15 +111,15 @@ TEST_F(SteadyCommands, AClosureThatDoesNotFitTheCaseIsRefused) {
 
 TEST_F(SteadyCommands, CompareSteadyRefusesARunThatIsNotSteady) {
   // The tiny run shears an inverse start for 30 d only: SI is still rising.
-  write("case.json", {{"schema", 1}, {"name", "tiny"}, {"seed", 7}, {"report", {{"fit_fraction", 0.5}, {"cells", 40}}}});
-  const auto run = run_granseg(dir, "compare case.json " + testing::shell_quote(closure) + " " +
-                                        testing::shell_quote((tiny.report / "dem.h5").string()) +
-                                        " --steady -o cmp.h5");
+  write("case.json",
+        {{"schema", 1}, {"name", "tiny"}, {"seed", 7}, {"report", {{"fit_fraction", 0.5}, {"cells", 40}}}});
+  const auto run =
+      run_granseg(dir, "compare case.json " + testing::shell_quote(closure) + " " +
+                           testing::shell_quote((tiny.report / "dem.h5").string()) + " --steady -o cmp.h5");
   EXPECT_EQ(run.status, 2) << run.out << run.err;
   EXPECT_NE(run.err.find("has not reached steady state"), std::string::npos) << run.err;
   EXPECT_FALSE(fs::exists(dir / "cmp.h5"));
 }
-
 
 // A tiny mixed bed that is steady within a few checks, through the whole `granseg run`: every
 // steady output of the report exists and holds numbers.
@@ -142,7 +142,7 @@ TEST_F(SteadyCommands, RunOnASteadyBedMakesTheSteadyComparisonItsHeadline) {
   EXPECT_NE(md.find("## Steady state"), std::string::npos);
   EXPECT_NE(md.find("**steady over dx = "), std::string::npos) << md.substr(0, 1500);
   EXPECT_LT(md.find("## Steady state"), md.find("## Transient comparison"));  // the headline comes first
-  EXPECT_EQ(md.find("goal"), std::string::npos);                                // results, not project goals
+  EXPECT_EQ(md.find("goal"), std::string::npos);                              // results, not project goals
   EXPECT_TRUE(fs::is_regular_file(report / "steady.png"));
   const Json summary = Json::parse(testing::read_text(report / "summary.json"));
   ASSERT_TRUE(summary["steady"].contains("comparison")) << summary["steady"].dump();

@@ -35,7 +35,7 @@ continuum::ContinuumCase law_case(double S, double A) {
 // independent noise), so the detector sees a relaxation until its tail is below about 1e-4: tau
 // must be short against the half of the run that MSER may cut (500 time units).
 constexpr double tau = 15.0;
-constexpr double noise = 0.01;   // per-bin noise of a record (independent between records)
+constexpr double noise = 0.01;  // per-bin noise of a record (independent between records)
 
 // 400 records every 2.5 time units (dx = 5 d at U = 2) on the 40 cell centres of law_case.
 BedData synthetic_bed(const continuum::ContinuumCase& truth, std::uint64_t seed, double relaxation = tau) {

@@ -85,9 +85,9 @@ inline Json tiny_case() {
 }
 
 struct TinyRun {
-  fs::path folder;   // holds case.json, report/ (the run's report folder), stderr.txt
-  fs::path report;   // folder / "report"
-  CliResult run;     // of the run that made it (status 0 when it came from the cache)
+  fs::path folder;  // holds case.json, report/ (the run's report folder), stderr.txt
+  fs::path report;  // folder / "report"
+  CliResult run;    // of the run that made it (status 0 when it came from the cache)
   bool ok() const { return run.status == 0 && fs::is_regular_file(report / "summary.json"); }
 };
 

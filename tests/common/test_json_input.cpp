@@ -97,14 +97,15 @@ TEST(Range, RejectsNonFinite) {
 }
 
 TEST(CaseDocument, ChecksSchemaAndTopLevelKeys) {
-  EXPECT_NE(input_error_of([] { CaseDocument::from_json(Json::parse(R"({"schema": 2})"), "x.json"); })
-                .find("/schema"),
+  EXPECT_NE(input_error_of([] { CaseDocument::from_json(Json::parse(R"({"schema": 2})"), "x.json"); }).find("/schema"),
             std::string::npos);
-  EXPECT_NE(input_error_of([] { CaseDocument::from_json(Json::parse(R"({"schema": 1, "contnuum": {}})"), "x.json"); })
-                .find("/contnuum: unknown key 'contnuum' (did you mean 'continuum'?)"),
+  EXPECT_NE(input_error_of([] {
+              CaseDocument::from_json(Json::parse(R"({"schema": 1, "contnuum": {}})"), "x.json");
+            }).find("/contnuum: unknown key 'contnuum' (did you mean 'continuum'?)"),
             std::string::npos);
-  EXPECT_NE(input_error_of([] { CaseDocument::from_json(Json::parse(R"({"schema": 1, "dem": 3})"), "x.json"); })
-                .find("/dem: expected an object"),
+  EXPECT_NE(input_error_of([] {
+              CaseDocument::from_json(Json::parse(R"({"schema": 1, "dem": 3})"), "x.json");
+            }).find("/dem: expected an object"),
             std::string::npos);
   auto doc = CaseDocument::from_json(Json::parse(R"({"schema": 1, "seed": 7, "continuum": {"H": 2}})"), "a/b.json");
   EXPECT_EQ(doc.name(), "b");

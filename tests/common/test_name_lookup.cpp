@@ -28,7 +28,8 @@ TEST(NameLookup, FindNamedReturnsTheRowOrThrowsTheMessage) {
     find_named(table, "herz", "normal law", "/dem/contact/normal");
     FAIL() << "no throw";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "/dem/contact/normal: unknown normal law 'herz' (did you mean 'hertz'?); known: hooke, hertz");
+    EXPECT_STREQ(e.what(),
+                 "/dem/contact/normal: unknown normal law 'herz' (did you mean 'hertz'?); known: hooke, hertz");
   }
 }
 

@@ -49,13 +49,15 @@ inline ContinuumCase rich_case(long cells = 40) {
   spec.kinematics.temperature = TemperatureSpec{TemperatureSpec::Kind::power_of_shear, 0.7, 1.5, {}};
   spec.kinematics.pressure = PressureSpec{};
   spec.kinematics.pressure->load = 3.0;
-  spec.kinematics.solid_fraction = SolidFractionSpec{SolidFractionSpec::Kind::table, 0.6, {{0, 10, 25}, {0.55, 0.6, 0.58}}};
+  spec.kinematics.solid_fraction =
+      SolidFractionSpec{SolidFractionSpec::Kind::table, 0.6, {{0, 10, 25}, {0.55, 0.6, 0.58}}};
   return spec;
 }
 
 // The exact logistic with the given mass: c = 1 / (1 + exp(-(z - z0)/ell)).
 inline double logistic_profile(double z, double H, double c_mean, double ell) {
-  const double log_a = ell * 0 + std::log(std::expm1(H / ell) - std::expm1(c_mean * H / ell)) - std::log(std::expm1(c_mean * H / ell));
+  const double log_a =
+      ell * 0 + std::log(std::expm1(H / ell) - std::expm1(c_mean * H / ell)) - std::log(std::expm1(c_mean * H / ell));
   const double z0 = ell * log_a;
   return 1.0 / (1.0 + std::exp(-(z - z0) / ell));
 }

@@ -40,7 +40,8 @@ TEST(CaseParsing, TermDefaultsComeFromTheMixture) {
   const ContinuumCase spec = parse_continuum_case(doc.block("continuum"));
   EXPECT_NEAR(spec.segregation[0].parameters[0], 0.26 * std::log(2.0), 1e-15);
   EXPECT_NEAR(spec.segregation[1].parameters[1], jing_f_k(2.0) / jing_f_g(2.0), 1e-15);
-  EXPECT_NEAR(doc.resolved()["continuum"]["segregation"][1]["kappa"].get<double>(), jing_f_k(2.0) / jing_f_g(2.0), 1e-15);
+  EXPECT_NEAR(doc.resolved()["continuum"]["segregation"][1]["kappa"].get<double>(), jing_f_k(2.0) / jing_f_g(2.0),
+              1e-15);
 }
 
 TEST(CaseParsing, UnusedFieldsAreNotRequired) {
@@ -83,15 +84,18 @@ TEST_P(BadContinuumInput, NamesThePointerAndTheValue) {
 }
 
 const BadInput bad_inputs[] = {
-    {"NegativeS", R"([{"op":"replace","path":"/continuum/segregation/0/S","value":-0.1}])", "/continuum/segregation/0/S", "got -0.1"},
+    {"NegativeS", R"([{"op":"replace","path":"/continuum/segregation/0/S","value":-0.1}])",
+     "/continuum/segregation/0/S", "got -0.1"},
     {"SizeRatioBelowOne", R"([{"op":"replace","path":"/continuum/R","value":0.9}])", "/continuum/R", "got 0.9"},
     {"ZeroHeight", R"([{"op":"replace","path":"/continuum/H","value":0}])", "/continuum/H", "got 0"},
     {"MeanAboveOne", R"([{"op":"replace","path":"/continuum/c_mean","value":1.2}])", "/continuum/c_mean", "got 1.2"},
     {"MeanZero", R"([{"op":"replace","path":"/continuum/c_mean","value":0}])", "/continuum/c_mean", "got 0"},
-    {"UnknownTopKey", R"([{"op":"add","path":"/continuum/c_maen","value":3}])", "/continuum/c_maen", "did you mean 'c_mean'"},
+    {"UnknownTopKey", R"([{"op":"add","path":"/continuum/c_maen","value":3}])", "/continuum/c_maen",
+     "did you mean 'c_mean'"},
     {"UnknownDeepKey", R"([{"op":"add","path":"/continuum/kinematics/shear_rate/gama0","value":3}])",
      "/continuum/kinematics/shear_rate/gama0", "did you mean 'gamma0'"},
-    {"UnknownTermKey", R"([{"op":"add","path":"/continuum/segregation/0/s","value":3}])", "/continuum/segregation/0/s", "unknown key 's' (did you mean 'S'?)"},
+    {"UnknownTermKey", R"([{"op":"add","path":"/continuum/segregation/0/s","value":3}])", "/continuum/segregation/0/s",
+     "unknown key 's' (did you mean 'S'?)"},
     {"UnknownTerm", R"([{"op":"replace","path":"/continuum/segregation/0/term","value":"sheer_rate"}])",
      "/continuum/segregation/0/term", "did you mean 'shear_rate'"},
     {"UnknownDiffusion", R"([{"op":"replace","path":"/continuum/diffusion/term","value":"temperatur"}])",
@@ -99,26 +103,39 @@ const BadInput bad_inputs[] = {
     {"WrongType", R"([{"op":"replace","path":"/continuum/H","value":"25"}])", "/continuum/H", "got \"25\""},
     {"SegregationNotArray", R"([{"op":"replace","path":"/continuum/segregation","value":{"term":"shear_rate"}}])",
      "/continuum/segregation", "got {\"term\":\"shear_rate\"}"},
-    {"EmptySegregation", R"([{"op":"replace","path":"/continuum/segregation","value":[]}])", "/continuum/segregation", "got []"},
-    {"NonIncreasingTable", R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,10,25],"value":[1,1,1,1]}}])",
+    {"EmptySegregation", R"([{"op":"replace","path":"/continuum/segregation","value":[]}])", "/continuum/segregation",
+     "got []"},
+    {"NonIncreasingTable",
+     R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,10,25],"value":[1,1,1,1]}}])",
      "/continuum/kinematics/shear_rate/z/2", "got 10 after 10"},
-    {"TableNotCovering", R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,20],"value":[1,1,1]}}])",
+    {"TableNotCovering",
+     R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,20],"value":[1,1,1]}}])",
      "/continuum/kinematics/shear_rate/z", "got [0, 20]"},
-    {"TableLengths", R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,25],"value":[1,1]}}])",
+    {"TableLengths",
+     R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,25],"value":[1,1]}}])",
      "/continuum/kinematics/shear_rate/value", "got 2"},
-    {"NegativeTableValue", R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,25],"value":[1,-1,1]}}])",
+    {"NegativeTableValue",
+     R"([{"op":"replace","path":"/continuum/kinematics/shear_rate","value":{"kind":"table","z":[0,10,25],"value":[1,-1,1]}}])",
      "/continuum/kinematics/shear_rate/value/1", "got -1"},
-    {"MissingDiffusion", R"([{"op":"remove","path":"/continuum/diffusion"}])", "/continuum/diffusion", "required key is missing"},
-    {"MissingShearRate", R"([{"op":"remove","path":"/continuum/kinematics/shear_rate"}])", "/continuum/kinematics/shear_rate", "required key is missing"},
-    {"BadMode", R"([{"op":"add","path":"/continuum/mode","value":"stedy"}])", "/continuum/mode", "did you mean 'steady'"},
+    {"MissingDiffusion", R"([{"op":"remove","path":"/continuum/diffusion"}])", "/continuum/diffusion",
+     "required key is missing"},
+    {"MissingShearRate", R"([{"op":"remove","path":"/continuum/kinematics/shear_rate"}])",
+     "/continuum/kinematics/shear_rate", "required key is missing"},
+    {"BadMode", R"([{"op":"add","path":"/continuum/mode","value":"stedy"}])", "/continuum/mode",
+     "did you mean 'steady'"},
     {"FewCells", R"([{"op":"replace","path":"/continuum/grid/cells","value":2}])", "/continuum/grid/cells", "got 2"},
-    {"FractionalCells", R"([{"op":"replace","path":"/continuum/grid/cells","value":20.5}])", "/continuum/grid/cells", "got 20.5"},
-    {"RatioOnUniform", R"([{"op":"add","path":"/continuum/grid/ratio","value":1.1}])", "/continuum/grid/ratio", "unknown key"},
-    {"StepAboveImpossible", R"([{"op":"replace","path":"/continuum/initial","value":{"kind":"step","z":20,"below":1}}])",
+    {"FractionalCells", R"([{"op":"replace","path":"/continuum/grid/cells","value":20.5}])", "/continuum/grid/cells",
+     "got 20.5"},
+    {"RatioOnUniform", R"([{"op":"add","path":"/continuum/grid/ratio","value":1.1}])", "/continuum/grid/ratio",
+     "unknown key"},
+    {"StepAboveImpossible",
+     R"([{"op":"replace","path":"/continuum/initial","value":{"kind":"step","z":20,"below":1}}])",
      "/continuum/initial/below", "would be -1.5, outside [0, 1]"},
-    {"OutputsBeyondEnd", R"([{"op":"replace","path":"/continuum/time/outputs","value":[1,2e8]}])", "/continuum/time/outputs", "got [1, 200000000]"},
+    {"OutputsBeyondEnd", R"([{"op":"replace","path":"/continuum/time/outputs","value":[1,2e8]}])",
+     "/continuum/time/outputs", "got [1, 200000000]"},
     {"ZeroRtol", R"([{"op":"add","path":"/continuum/solver/rtol","value":0}])", "/continuum/solver/rtol", "got 0"},
-    {"MaxOrderSix", R"([{"op":"add","path":"/continuum/solver/max_order","value":6}])", "/continuum/solver/max_order", "got 6"},
+    {"MaxOrderSix", R"([{"op":"add","path":"/continuum/solver/max_order","value":6}])", "/continuum/solver/max_order",
+     "got 6"},
     {"ZeroSetupFrequency", R"([{"op":"add","path":"/continuum/solver/setup_frequency","value":0}])",
      "/continuum/solver/setup_frequency", "got 0"},
     {"FractionalJacobianFrequency", R"([{"op":"add","path":"/continuum/solver/jacobian_frequency","value":1.5}])",
@@ -127,9 +144,11 @@ const BadInput bad_inputs[] = {
      "/continuum/factors/asymmetry/alpha", "got 1.5"},
     {"PressureWithoutReference", R"([{"op":"add","path":"/continuum/factors","value":{"pressure_weakening":{}}}])",
      "/continuum/factors/pressure_weakening/p_ref", "required key is missing"},
-    {"CmeanWithTable", R"([{"op":"replace","path":"/continuum/initial","value":{"kind":"table","z":[0,25],"value":[1,0]}}])",
+    {"CmeanWithTable",
+     R"([{"op":"replace","path":"/continuum/initial","value":{"kind":"table","z":[0,25],"value":[1,0]}}])",
      "/continuum/c_mean", "must not be given with a table initial condition"},
-    {"NegativeDmean", R"([{"op":"replace","path":"/continuum/diffusion/d_mean","value":-1}])", "/continuum/diffusion/d_mean", "got -1"},
+    {"NegativeDmean", R"([{"op":"replace","path":"/continuum/diffusion/d_mean","value":-1}])",
+     "/continuum/diffusion/d_mean", "got -1"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Unit, BadContinuumInput, ::testing::ValuesIn(bad_inputs),
@@ -162,7 +181,8 @@ TEST(CaseParsing, CheckOfCppBuiltCaseUsesTheSameMessages) {
     check_continuum_case(spec);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("/continuum/segregation/0/S: expected a number >= 0, got -1"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("/continuum/segregation/0/S: expected a number >= 0, got -1"),
+              std::string::npos)
         << e.what();
   }
 }

@@ -66,8 +66,8 @@ void ScratchDir::write_json(const std::string& name, const nlohmann::json& value
 CliRun run_granseg(const std::vector<std::string>& args, const fs::path& dir) {
   // stdout and stderr go to files outside `dir`, so they never count as left-behind output.
   static int counter = 0;
-  const fs::path capture = fs::temp_directory_path() / ("granseg_test_cli_capture_" + std::to_string(::getpid()) +
-                                                         "_" + std::to_string(counter++));
+  const fs::path capture = fs::temp_directory_path() /
+                           ("granseg_test_cli_capture_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   const fs::path out_path = capture.string() + ".out";
   const fs::path err_path = capture.string() + ".err";
   std::string command = "cd " + shell_quote(dir.string()) + " && " + shell_quote(GRANSEG_BINARY);

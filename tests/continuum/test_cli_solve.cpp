@@ -171,10 +171,10 @@ TEST(CliSweep, ListZipsAndAPointEqualsSolveOfThatCase) {
   ScratchDir dir("sweep_list");
   json doc = example_case("quick");
   dir.write_json("case.json", doc);
-  const CliRun run = run_granseg({"sweep", "case.json", "--list", "--profiles", "--set",
-                                  "/continuum/segregation/0/S=0.08,0.12,0.16", "--set", "/continuum/d_S=1,0.9,1.1",
-                                  "-o", "list.h5"},
-                                 dir.path());
+  const CliRun run =
+      run_granseg({"sweep", "case.json", "--list", "--profiles", "--set", "/continuum/segregation/0/S=0.08,0.12,0.16",
+                   "--set", "/continuum/d_S=1,0.9,1.1", "-o", "list.h5"},
+                  dir.path());
   ASSERT_EQ(run.exit_status, 0) << run.err;
   doc["continuum"]["segregation"][0]["S"] = 0.12;
   doc["continuum"]["d_S"] = 0.9;  // not in the quick case: a defaulted key the sweep may set
@@ -202,8 +202,8 @@ TEST(CliSweep, SameNumbersForOneAndTwoThreads) {
   dir.write_json("case.json", example_case("quick"));
   const std::vector<std::string> sets = {"--set", "/continuum/segregation/0/S=log:0.02:0.2:6"};
   for (const char* threads : {"1", "2"}) {
-    std::vector<std::string> args = {"sweep", "case.json", "-o", std::string("t") + threads + ".h5", "--threads",
-                                     threads};
+    std::vector<std::string> args = {"sweep",     "case.json", "-o", std::string("t") + threads + ".h5",
+                                     "--threads", threads};
     args.insert(args.end(), sets.begin(), sets.end());
     ASSERT_EQ(run_granseg(args, dir.path()).exit_status, 0);
   }
@@ -232,8 +232,8 @@ TEST(CliPlot, ScriptRejectsAFileThatIsNotAContinuumOutput) {
   ScratchDir dir("plot_bad");
   dir.write_text("junk.h5", "not hdf5 at all");
   const std::string script = std::string(GRANSEG_SOURCE_DIR) + "/scripts/plot_continuum.py";
-  const std::string command = "cd '" + dir.path().string() + "' && /usr/bin/python3 '" + script +
-                              "' junk.h5 2> err.txt > /dev/null";
+  const std::string command =
+      "cd '" + dir.path().string() + "' && /usr/bin/python3 '" + script + "' junk.h5 2> err.txt > /dev/null";
   const int status = std::system(command.c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 2);

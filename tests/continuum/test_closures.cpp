@@ -1,8 +1,8 @@
 // Unit tests of the pure closure and flux functions.
+#include "common/errors.hpp"
 #include "continuum/closures.hpp"
 #include "continuum/flux.hpp"
 #include "continuum/terms.hpp"
-#include "common/errors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -27,7 +27,7 @@ TEST(Closures, KinematicTermPushesLargeDownWhereTheHeadExceedsTheThreshold) {
   const double gdot = 0.7 * std::exp(-1.0 / lambda);
   for (const double head : {0.5 * threshold, 0.99 * threshold, 1.01 * threshold, 3.0 * threshold}) {
     const double q = kinematic_segregation(S, kappa, gdot, -gdot / lambda, head);
-    EXPECT_EQ(q < 0.0, head > threshold) << "head " << head;
+    EXPECT_EQ(q<0.0, head> threshold) << "head " << head;
     // q = S gdot (1 - head / threshold): a few round-offs of S gdot.
     EXPECT_NEAR(q, S * gdot * (1.0 - head / threshold), 4e-16 * S * gdot) << "head " << head;
   }

@@ -59,7 +59,7 @@ TEST(Jacobian, MatchesFiniteDifferencesForEverySegregationTerm) {
       ContinuumCase spec = rich_case();
       spec.segregation = {default_term(info.parameters, spec.d_S, spec.R, 0.05)};
       spec.segregation[0].name = info.name;
-      if (variant & 1) spec.d_mean.reset();          // concentration-weighted dbar
+      if (variant & 1) spec.d_mean.reset();  // concentration-weighted dbar
       if (variant & 2) spec.factors.asymmetry_alpha = 0.6;
       if (variant == 3) spec.factors.pressure_reference = 4.0;
       EXPECT_LT(jacobian_mismatch(spec, 7u + variant), jacobian_tolerance) << info.name << " variant " << variant;

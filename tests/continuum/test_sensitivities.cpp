@@ -67,7 +67,8 @@ ClosurePerturbation perturb(const ContinuumCase& spec, const Knob& knob, double 
 // state. The difference quotient with h = 1e-4 of the parameter is exact to O(h^2) and its
 // round-off is eps / 1e-4 = 1e-12 of the rhs; the derivative of pressure weakening is itself a
 // central difference of q0 (second order). 1.6e-11 to 6e-10 measured: 3e-9 is a few times that.
-void expect_rhs_derivatives_match(const ContinuumCase& spec, const std::vector<Knob>& knob_list, const std::string& label) {
+void expect_rhs_derivatives_match(const ContinuumCase& spec, const std::vector<Knob>& knob_list,
+                                  const std::string& label) {
   const DiscreteModel model(spec);
   const std::size_t n = model.size();
   std::mt19937 random(5);
@@ -150,7 +151,9 @@ void expect_trajectories_match(ContinuumCase spec, const std::vector<Knob>& knob
   }
 }
 
-TEST(Sensitivities, TrajectoriesMatchCentralDifferencesOfWholeRuns) { expect_trajectories_match(coupled_case(60), knobs()); }
+TEST(Sensitivities, TrajectoriesMatchCentralDifferencesOfWholeRuns) {
+  expect_trajectories_match(coupled_case(60), knobs());
+}
 
 TEST(Sensitivities, PressureWeakeningTrajectoriesMatchCentralDifferences) {
   expect_trajectories_match(weakened_case(60), weakening_knobs());

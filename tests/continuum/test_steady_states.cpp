@@ -17,7 +17,8 @@ constexpr double anchor_ell = 0.042 * 1.25 * 1.25 / 0.1;
 
 double max_abs_error(const ContinuumResult& r, const std::vector<double>& c, double ell, double H, double c_mean) {
   double worst = 0.0;
-  for (std::size_t i = 0; i < r.cells(); ++i) worst = std::max(worst, std::fabs(c[i] - logistic_profile(r.z[i], H, c_mean, ell)));
+  for (std::size_t i = 0; i < r.cells(); ++i)
+    worst = std::max(worst, std::fabs(c[i] - logistic_profile(r.z[i], H, c_mean, ell)));
   return worst;
 }
 
@@ -89,7 +90,10 @@ double implicit_profile(double z, double K, double S_over_A, double dS, double d
     const double mid = 0.5 * (lo + hi);
     const double c = 1.0 / (1.0 + std::exp(-mid));
     const double value = implicit_invariant(c, dS, dL);
-    if (value < target) lo = mid; else hi = mid;
+    if (value < target)
+      lo = mid;
+    else
+      hi = mid;
   }
   return 1.0 / (1.0 + std::exp(-0.5 * (lo + hi)));
 }
@@ -109,7 +113,10 @@ TEST(SteadyState, ImplicitExactSolutionWithConcentrationWeightedDiameter) {
     const double K = 0.5 * (lo + hi);
     double mass = 0.0;
     for (std::size_t i = 0; i < r.cells(); ++i) mass += r.widths[i] * implicit_profile(r.z[i], K, S_over_A, dS, dL);
-    if (mass < 0.4 * 25.0) lo = K; else hi = K;
+    if (mass < 0.4 * 25.0)
+      lo = K;
+    else
+      hi = K;
   }
   const double K = 0.5 * (lo + hi);
   double worst = 0.0;
@@ -144,13 +151,13 @@ TEST(SteadyState, KinematicTermGivesInverseSegregationNearTheBottom) {
   for (std::size_t f = 0; f < model.segregation_scale().size(); ++f) {
     const double z = faces[f + 1], head = (spec.H - z);
     if (std::fabs(head - 10.0) < 0.2) continue;
-    EXPECT_EQ(model.segregation_scale()[f] < 0.0, head > 10.0) << "z = " << z;
+    EXPECT_EQ(model.segregation_scale()[f]<0.0, head> 10.0) << "z = " << z;
   }
   const ContinuumResult r = solve(spec);
   const std::vector<double> c = r.final_profile();
   // Below z = 15 the profile falls with height; above it rises.
-  EXPECT_GT(c[8], c[40]);    // z ~ 1 vs z ~ 5
-  EXPECT_LT(c[150], c[190]); // z ~ 19 vs z ~ 24
+  EXPECT_GT(c[8], c[40]);     // z ~ 1 vs z ~ 5
+  EXPECT_LT(c[150], c[190]);  // z ~ 19 vs z ~ 24
 }
 
 }  // namespace

@@ -111,7 +111,8 @@ TEST(StressMatrix, SteadyModeSurvivesExtremes) {
           ASSERT_TRUE(c >= 0.0 && c <= 1.0) << peclet << " " << c_mean;
           m += r.widths[i] * c;
         }
-        EXPECT_NEAR(m / spec.H, c_mean, 1e-12 * std::max(1.0, 1.0 / c_mean) * c_mean + 1e-14) << peclet << " " << c_mean;
+        EXPECT_NEAR(m / spec.H, c_mean, 1e-12 * std::max(1.0, 1.0 / c_mean) * c_mean + 1e-14)
+            << peclet << " " << c_mean;
       }
     }
   }

@@ -89,22 +89,87 @@ TEST(SundialsKernels, VectorOperationsMatchTheLibraryBitForBit) {
   for (const double a : coefficients) {
     for (const double b : coefficients) {
       const std::string ab = " a " + std::to_string(a) + " b " + std::to_string(b);
-      pair.expect_same([&](auto& v) { N_VLinearSum(a, v[0], b, v[1], v[2]); return 0.0; }, "LinearSum z" + ab);
-      pair.expect_same([&](auto& v) { N_VLinearSum(a, v[0], b, v[1], v[0]); return 0.0; }, "LinearSum z=x" + ab);
-      pair.expect_same([&](auto& v) { N_VLinearSum(a, v[0], b, v[1], v[1]); return 0.0; }, "LinearSum z=y" + ab);
+      pair.expect_same(
+          [&](auto& v) {
+            N_VLinearSum(a, v[0], b, v[1], v[2]);
+            return 0.0;
+          },
+          "LinearSum z" + ab);
+      pair.expect_same(
+          [&](auto& v) {
+            N_VLinearSum(a, v[0], b, v[1], v[0]);
+            return 0.0;
+          },
+          "LinearSum z=x" + ab);
+      pair.expect_same(
+          [&](auto& v) {
+            N_VLinearSum(a, v[0], b, v[1], v[1]);
+            return 0.0;
+          },
+          "LinearSum z=y" + ab);
     }
     const std::string c = " c " + std::to_string(a);
-    pair.expect_same([&](auto& v) { N_VScale(a, v[0], v[1]); return 0.0; }, "Scale" + c);
-    pair.expect_same([&](auto& v) { N_VScale(a, v[0], v[0]); return 0.0; }, "Scale in place" + c);
-    pair.expect_same([&](auto& v) { N_VConst(a, v[0]); return 0.0; }, "Const" + c);
-    pair.expect_same([&](auto& v) { N_VAddConst(v[0], a, v[1]); return 0.0; }, "AddConst" + c);
-    pair.expect_same([&](auto& v) { N_VCompare(std::fabs(a) * 1e-6, v[0], v[1]); return 0.0; }, "Compare" + c);
+    pair.expect_same(
+        [&](auto& v) {
+          N_VScale(a, v[0], v[1]);
+          return 0.0;
+        },
+        "Scale" + c);
+    pair.expect_same(
+        [&](auto& v) {
+          N_VScale(a, v[0], v[0]);
+          return 0.0;
+        },
+        "Scale in place" + c);
+    pair.expect_same(
+        [&](auto& v) {
+          N_VConst(a, v[0]);
+          return 0.0;
+        },
+        "Const" + c);
+    pair.expect_same(
+        [&](auto& v) {
+          N_VAddConst(v[0], a, v[1]);
+          return 0.0;
+        },
+        "AddConst" + c);
+    pair.expect_same(
+        [&](auto& v) {
+          N_VCompare(std::fabs(a) * 1e-6, v[0], v[1]);
+          return 0.0;
+        },
+        "Compare" + c);
   }
-  pair.expect_same([](auto& v) { N_VProd(v[0], v[1], v[2]); return 0.0; }, "Prod");
-  pair.expect_same([](auto& v) { N_VDiv(v[0], v[1], v[2]); return 0.0; }, "Div");
-  pair.expect_same([](auto& v) { N_VAbs(v[0], v[1]); return 0.0; }, "Abs");
-  pair.expect_same([](auto& v) { N_VAbs(v[0], v[0]); return 0.0; }, "Abs in place");
-  pair.expect_same([](auto& v) { N_VInv(v[0], v[1]); return 0.0; }, "Inv");
+  pair.expect_same(
+      [](auto& v) {
+        N_VProd(v[0], v[1], v[2]);
+        return 0.0;
+      },
+      "Prod");
+  pair.expect_same(
+      [](auto& v) {
+        N_VDiv(v[0], v[1], v[2]);
+        return 0.0;
+      },
+      "Div");
+  pair.expect_same(
+      [](auto& v) {
+        N_VAbs(v[0], v[1]);
+        return 0.0;
+      },
+      "Abs");
+  pair.expect_same(
+      [](auto& v) {
+        N_VAbs(v[0], v[0]);
+        return 0.0;
+      },
+      "Abs in place");
+  pair.expect_same(
+      [](auto& v) {
+        N_VInv(v[0], v[1]);
+        return 0.0;
+      },
+      "Inv");
   pair.expect_same([](auto& v) { return N_VDotProd(v[0], v[1]); }, "DotProd");
   pair.expect_same([](auto& v) { return N_VMaxNorm(v[0]); }, "MaxNorm");
   pair.expect_same([](auto& v) { return N_VWrmsNorm(v[0], v[1]); }, "WrmsNorm");
@@ -123,44 +188,64 @@ TEST(SundialsKernels, VectorOperationsMatchTheLibraryBitForBit) {
   std::vector<double> c = {1.0, -0.75, -1.0, 3.5, 1.0};
   for (int terms = 1; terms <= 5; ++terms) {
     const std::string t = " terms " + std::to_string(terms);
-    pair.expect_same([&](auto& v) { N_VLinearCombination(terms, c.data(), v.data(), v[5]); return 0.0; },
-                     "LinearCombination" + t);
-    pair.expect_same([&](auto& v) { N_VLinearCombination(terms, c.data(), v.data(), v[0]); return 0.0; },
-                     "LinearCombination z=X0" + t);
+    pair.expect_same(
+        [&](auto& v) {
+          N_VLinearCombination(terms, c.data(), v.data(), v[5]);
+          return 0.0;
+        },
+        "LinearCombination" + t);
+    pair.expect_same(
+        [&](auto& v) {
+          N_VLinearCombination(terms, c.data(), v.data(), v[0]);
+          return 0.0;
+        },
+        "LinearCombination z=X0" + t);
   }
   for (int terms = 1; terms <= 2; ++terms) {
     const std::string t = " terms " + std::to_string(terms);
-    pair.expect_same([&](auto& v) {
-      N_Vector Y[2] = {v[1], v[2]}, Z[2] = {v[3], v[4]};
-      N_VScaleAddMulti(terms, c.data() + 1, v[0], Y, Z);
-      return 0.0;
-    }, "ScaleAddMulti" + t);
-    pair.expect_same([&](auto& v) {
-      N_Vector Y[2] = {v[1], v[2]};
-      N_VScaleAddMulti(terms, c.data(), v[0], Y, Y);
-      return 0.0;
-    }, "ScaleAddMulti Z=Y" + t);
-    pair.expect_same([&](auto& v) {
-      N_Vector X[2] = {v[0], v[1]}, Z[2] = {v[2], v[3]};
-      N_VScaleVectorArray(terms, c.data() + 1, X, Z);
-      return 0.0;
-    }, "ScaleVectorArray" + t);
-    pair.expect_same([&](auto& v) {
-      N_Vector X[2] = {v[0], v[1]}, Y[2] = {v[2], v[3]}, Z[2] = {v[4], v[2]};
-      N_VLinearSumVectorArray(terms, 0.5, X, -2.0, Y, Z);
-      return 0.0;
-    }, "LinearSumVectorArray" + t);
-    pair.expect_same([&](auto& v) {
-      N_Vector Z[2] = {v[0], v[1]};
-      N_VConstVectorArray(terms, -3.0, Z);
-      return 0.0;
-    }, "ConstVectorArray" + t);
-    pair.expect_same([&](auto& v) {
-      N_Vector X[2] = {v[0], v[1]}, W[2] = {v[2], v[3]};
-      double norms[2] = {0.0, 0.0};
-      N_VWrmsNormVectorArray(terms, X, W, norms);
-      return norms[0] + 3.0 * norms[1];
-    }, "WrmsNormVectorArray" + t);
+    pair.expect_same(
+        [&](auto& v) {
+          N_Vector Y[2] = {v[1], v[2]}, Z[2] = {v[3], v[4]};
+          N_VScaleAddMulti(terms, c.data() + 1, v[0], Y, Z);
+          return 0.0;
+        },
+        "ScaleAddMulti" + t);
+    pair.expect_same(
+        [&](auto& v) {
+          N_Vector Y[2] = {v[1], v[2]};
+          N_VScaleAddMulti(terms, c.data(), v[0], Y, Y);
+          return 0.0;
+        },
+        "ScaleAddMulti Z=Y" + t);
+    pair.expect_same(
+        [&](auto& v) {
+          N_Vector X[2] = {v[0], v[1]}, Z[2] = {v[2], v[3]};
+          N_VScaleVectorArray(terms, c.data() + 1, X, Z);
+          return 0.0;
+        },
+        "ScaleVectorArray" + t);
+    pair.expect_same(
+        [&](auto& v) {
+          N_Vector X[2] = {v[0], v[1]}, Y[2] = {v[2], v[3]}, Z[2] = {v[4], v[2]};
+          N_VLinearSumVectorArray(terms, 0.5, X, -2.0, Y, Z);
+          return 0.0;
+        },
+        "LinearSumVectorArray" + t);
+    pair.expect_same(
+        [&](auto& v) {
+          N_Vector Z[2] = {v[0], v[1]};
+          N_VConstVectorArray(terms, -3.0, Z);
+          return 0.0;
+        },
+        "ConstVectorArray" + t);
+    pair.expect_same(
+        [&](auto& v) {
+          N_Vector X[2] = {v[0], v[1]}, W[2] = {v[2], v[3]};
+          double norms[2] = {0.0, 0.0};
+          N_VWrmsNormVectorArray(terms, X, W, norms);
+          return norms[0] + 3.0 * norms[1];
+        },
+        "WrmsNormVectorArray" + t);
   }
 }
 

@@ -27,11 +27,13 @@ double crossing(const ContinuumResult& r, std::size_t record, double level, bool
   const std::size_t n = r.cells();
   if (rising_from_bottom) {
     for (std::size_t i = 1; i < n; ++i) {
-      if (c[i - 1] < level && c[i] >= level) return r.z[i - 1] + (level - c[i - 1]) / (c[i] - c[i - 1]) * (r.z[i] - r.z[i - 1]);
+      if (c[i - 1] < level && c[i] >= level)
+        return r.z[i - 1] + (level - c[i - 1]) / (c[i] - c[i - 1]) * (r.z[i] - r.z[i - 1]);
     }
   } else {
     for (std::size_t i = n - 1; i > 0; --i) {
-      if (c[i] > level && c[i - 1] <= level) return r.z[i - 1] + (level - c[i - 1]) / (c[i] - c[i - 1]) * (r.z[i] - r.z[i - 1]);
+      if (c[i] > level && c[i - 1] <= level)
+        return r.z[i - 1] + (level - c[i - 1]) / (c[i] - c[i - 1]) * (r.z[i] - r.z[i - 1]);
     }
   }
   return -1.0;

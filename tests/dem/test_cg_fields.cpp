@@ -77,9 +77,8 @@ TEST(CgFields, MassAndMomentumIntegrateToTheParticleTotals) {
     // The grid reaches w beyond every particle, so no kernel weight is lost at the ends.
     const CgGrid grid = CgGrid::with_spacing(-1.0, 21.0, 0.02);
     const CgSettings settings{&kernel, 2.0};
-    const auto profile = coarse_grain_profile(f, CgAxis::z, grid, settings,
-                                              fields_of({CgField::rho, CgField::vx, CgField::vz_L, CgField::vz_S,
-                                                         CgField::c}));
+    const auto profile = coarse_grain_profile(
+        f, CgAxis::z, grid, settings, fields_of({CgField::rho, CgField::vx, CgField::vz_L, CgField::vz_S, CgField::c}));
     const double area = f.cell.length_x * f.cell.width;
     const double h = grid.spacing();
     double cg_mass = 0.0, cg_px = 0.0, cg_pz = 0.0;
@@ -103,8 +102,8 @@ TEST(CgFields, StaticStressBalancesTheWeightAndItsVirial) {
   const Frame f = loaded_columns(4, 4, n, g);
   const CgGrid grid = CgGrid::with_spacing(-3.0, 17.0, 0.02);
   const CgSettings settings;
-  const auto profile = coarse_grain_profile(f, CgAxis::z, grid, settings,
-                                            fields_of({CgField::rho, CgField::sigma_zz, CgField::Z_S}));
+  const auto profile =
+      coarse_grain_profile(f, CgAxis::z, grid, settings, fields_of({CgField::rho, CgField::sigma_zz, CgField::Z_S}));
   const double area = f.cell.length_x * f.cell.width;
   const double h = grid.spacing();
   double virial = 0.0;
@@ -168,8 +167,8 @@ TEST(CgFields, UniformRandomPackingGivesItsSolidFractionWithinNoise) {
 
   // Across the width, the same packing gives the same solid fraction away from the walls.
   const CgGrid ygrid = CgGrid::with_spacing(0.0, f.cell.width, 0.25);
-  const auto across = coarse_grain_profile(f, CgAxis::y, ygrid, CgSettings{}, fields_of({CgField::phi}),
-                                           std::make_pair(z_lo, z_hi));
+  const auto across =
+      coarse_grain_profile(f, CgAxis::y, ygrid, CgSettings{}, fields_of({CgField::phi}), std::make_pair(z_lo, z_hi));
   const double sd_y = std::sqrt(volume_sq * phi_sq / f.cell.width) / (f.cell.length_x * (z_hi - z_lo));
   for (std::size_t k = 0; k < ygrid.bins; ++k) {
     const double y = ygrid.centre(k);
@@ -195,9 +194,9 @@ TEST(CgFields, TemperatureOfKnownFluctuationsInAShearFlow) {
     f.vz[i] = s * normal(rng);
   }
   const CgGrid grid = CgGrid::with_spacing(0.0, 20.0, 0.25);
-  const auto profile = coarse_grain_profile(
-      f, CgAxis::z, grid, CgSettings{},
-      fields_of({CgField::T, CgField::T_L, CgField::T_S, CgField::vx, CgField::shear_rate}));
+  const auto profile =
+      coarse_grain_profile(f, CgAxis::z, grid, CgSettings{},
+                           fields_of({CgField::T, CgField::T_L, CgField::T_S, CgField::vx, CgField::shear_rate}));
   const double t_small = m_small * s_small * s_small, t_large = m_large * s_large * s_large;
   for (std::size_t k = 0; k < grid.bins; ++k) {
     const double z = grid.centre(k);
@@ -224,8 +223,8 @@ TEST(CgFields, OmegaRecoversTheImposedDriftAndItsMassWeightedSumIsZero) {
   const CgGrid grid = CgGrid::with_spacing(0.0, 20.0, 0.25);
   const CgSettings settings;
   ASSERT_EQ(std::string(settings.kernel->name), "lucy");
-  const auto profile = coarse_grain_profile(f, CgAxis::z, grid, settings,
-                                            fields_of({CgField::c, CgField::omega_L, CgField::omega_S}));
+  const auto profile =
+      coarse_grain_profile(f, CgAxis::z, grid, settings, fields_of({CgField::c, CgField::omega_L, CgField::omega_S}));
   int checked = 0;
   for (std::size_t k = 0; k < grid.bins; ++k) {
     const double c = profile[CgField::c][k];
@@ -242,8 +241,7 @@ TEST(CgFields, OmegaRecoversTheImposedDriftAndItsMassWeightedSumIsZero) {
       sum[s] += phi;
       sum_sq[s] += phi * phi;
     }
-    const double sd_difference =
-        noise * std::sqrt(sum_sq[0] / (sum[0] * sum[0]) + sum_sq[1] / (sum[1] * sum[1]));
+    const double sd_difference = noise * std::sqrt(sum_sq[0] / (sum[0] * sum[0]) + sum_sq[1] / (sum[1] * sum[1]));
     EXPECT_NEAR(omega_l, (1 - c) * 2 * drift, 5 * (1 - c) * sd_difference) << "z=" << z;
     EXPECT_NEAR(omega_s, -c * 2 * drift, 5 * c * sd_difference) << "z=" << z;
     EXPECT_GT(omega_l, 0.0) << "z=" << z;

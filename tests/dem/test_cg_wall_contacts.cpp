@@ -66,7 +66,7 @@ TEST(CgWallContacts, RecordIsTheWallForceTheEngineApplied) {
     EXPECT_EQ(c->bx, 0.0);
     EXPECT_EQ(c->bz, 0.0);
     EXPECT_DOUBLE_EQ(c->by, at_low ? -s.position[k].y : width - s.position[k].y);  // to the wall plane
-    EXPECT_GT(at_low ? c->fy : -c->fy, 0.0);  // the wall pushes the grain back
+    EXPECT_GT(at_low ? c->fy : -c->fy, 0.0);                                       // the wall pushes the grain back
     const double tangential = std::hypot(c->fx, c->fz);
     const double coulomb = config.walls.wall_friction * std::abs(c->fy);
     if (c->i == 0) {

@@ -71,7 +71,7 @@ TEST(EngineFriction, SlidingImpactOnTheWallTransfersMuTimesTheRepulsiveImpulse) 
   const double mu = config.walls.wall_friction;
   const double vn = 1.0;
   const double j_plus = vn * (1.0 + repulsive_rebound(k));  // per unit mass
-  const double vt = 3.0 * 3.5 * mu * j_plus;                 // never reaches sticking
+  const double vt = 3.0 * 3.5 * mu * j_plus;                // never reaches sticking
   const WallImpact hit = hit_wall(vt, vn, contact);
   EXPECT_NEAR(hit.v_after.y, config.contact.restitution * vn, 0.005 * vn);
   EXPECT_NEAR(vt - hit.v_after.x, mu * j_plus, 0.01 * mu * j_plus);
@@ -103,9 +103,12 @@ TEST(EngineFriction, NoEnergyGainAtAnyAngleAndImpulseBounded) {
       const double ra = 0.5, rb = 0.55;
       const double sep = (ra + rb) * 1.001;
       const double speed = 1.5;
-      std::vector<Grain> grains = {
-          {Species::small, ra, {10.0 - std::sqrt(1.0 - b * b) * sep, 5.0 - b * (ra + rb), 5.0}, {speed, 0, 0}, {0, 0, 0.7}},
-          {Species::small, rb, {10.0, 5.0, 5.0}, {}, {0.2, 0, 0}}};
+      std::vector<Grain> grains = {{Species::small,
+                                    ra,
+                                    {10.0 - std::sqrt(1.0 - b * b) * sep, 5.0 - b * (ra + rb), 5.0},
+                                    {speed, 0, 0},
+                                    {0, 0, 0.7}},
+                                   {Species::small, rb, {10.0, 5.0, 5.0}, {}, {0.2, 0, 0}}};
       Simulation sim = Simulation::from_grains(config, grains);
       const double e0 = kinetic_energy(sim);
       auto state_of = [&](std::int64_t id) { return sim.state().id[0] == id ? 0 : 1; };

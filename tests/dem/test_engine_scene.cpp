@@ -48,7 +48,8 @@ void expect_no_overlap(const ParticleState& s, double width) {
 std::vector<double> large_share_by_quarter(const ParticleState& s) {
   std::vector<std::size_t> order(s.n_flowing);
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.position[a].z < s.position[b].z; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return s.position[a].z < s.position[b].z; });
   double total = 0.0;
   for (std::size_t i : order) total += s.mass[i];
   std::vector<double> large(4, 0.0), all(4, 0.0);
@@ -109,9 +110,11 @@ TEST(EngineScene, MomentumIsConservedInAPeriodicBoxWithoutWalls) {
         for (int iz = 0; iz < 4; ++iz) {
           const bool large = (ix + iy + iz) % 3 == 0;
           const double r = large ? 0.72 : 0.5;
-          grains.push_back({large ? Species::large : Species::small, r,
+          grains.push_back({large ? Species::large : Species::small,
+                            r,
                             {ix * 1.3 + 0.6, iy * 1.6 + 3.0, iz * 1.6 + 3.0},
-                            {u(rng), u(rng), u(rng)}, {u(rng), u(rng), u(rng)}});
+                            {u(rng), u(rng), u(rng)},
+                            {u(rng), u(rng), u(rng)}});
         }
     Simulation sim = Simulation::from_grains(config, grains);
     auto momentum = [&] {
@@ -167,8 +170,8 @@ TEST(EngineScene, ResumedRunMatchesTheUninterruptedOneBitForBit) {
     SceneConfig config = config_from(small_cell("inverse", threads));
     config.settle.max_time = 0.3;
     config.settle.min_time = 0.3;
-    const auto path = std::filesystem::temp_directory_path() /
-                      ("granseg_engine_resume_" + std::to_string(threads) + ".h5");
+    const auto path =
+        std::filesystem::temp_directory_path() / ("granseg_engine_resume_" + std::to_string(threads) + ".h5");
     Simulation a(config, 4);
     a.settle();
     a.step(700);
@@ -310,9 +313,8 @@ TEST(EngineScene, CaseFilesUseThePapersWallLattice) {
 }
 
 TEST(EngineScene, ExplicitLatticeCountsOverrideTheSpacings) {
-  const SceneConfig config = config_from(Json{{"box", {{"length_x", 10.0}}},
-                                              {"mixture", {{"total_mass", 1000.0}}},
-                                              {"walls", {{"per_row", 5}, {"rows", 19}}}});
+  const SceneConfig config = config_from(Json{
+      {"box", {{"length_x", 10.0}}}, {"mixture", {{"total_mass", 1000.0}}}, {"walls", {{"per_row", 5}, {"rows", 19}}}});
   const WallLattice lattice = wall_lattice(config);
   EXPECT_EQ(lattice.sites.size(), 95u);
   EXPECT_DOUBLE_EQ(lattice.spacing_x, 2.0);
@@ -335,8 +337,7 @@ void expect_input_error(const Json& dem, const std::string& pointer) {
 TEST(EngineScene, NormalAndDampingLawsAreFixed) {
   expect_input_error({{"contact", {{"normal", "hertz"}}}},
                      "/dem/contact/normal: granseg has one normal law, \"hooke\", got \"hertz\"");
-  expect_input_error({{"contact", {{"damping", "none"}}}},
-                     "/dem/contact/damping: granseg has one damping law");
+  expect_input_error({{"contact", {{"damping", "none"}}}}, "/dem/contact/damping: granseg has one damping law");
   Json resolved;
   const Json dem = {{"contact", {{"normal", "hooke"}, {"damping", "viscoelastic"}}}};
   const JsonReader reader(dem, "/dem", resolved);
@@ -358,10 +359,10 @@ TEST(EngineScene, BadSceneInputsNameTheirKey) {
   expect_input_error({{"box", {{"length_x", 2.0}}}}, "/dem/box/length_x");
   expect_input_error({{"box", {{"max_fill_height", 20.0}}}}, "/dem/mixture/total_mass");
   expect_input_error({{"mixture", {{"total_mass", 20.0}}}}, "/dem/mixture/total_mass");
-  expect_input_error({{"walls", {{"lattice_spacing", 4.0}}}}, "/dem/walls");          // holes too wide
-  expect_input_error({{"walls", {{"per_row", 7}, {"rows", 12}}}}, "/dem/walls");       // holes too wide
-  expect_input_error({{"walls", {{"per_row", 21}}}}, "/dem/walls");                    // spheres overlap
-  expect_input_error({{"walls", {{"rows", 25}}}}, "/dem/walls");                       // spheres overlap
+  expect_input_error({{"walls", {{"lattice_spacing", 4.0}}}}, "/dem/walls");      // holes too wide
+  expect_input_error({{"walls", {{"per_row", 7}, {"rows", 12}}}}, "/dem/walls");  // holes too wide
+  expect_input_error({{"walls", {{"per_row", 21}}}}, "/dem/walls");               // spheres overlap
+  expect_input_error({{"walls", {{"rows", 25}}}}, "/dem/walls");                  // spheres overlap
   expect_input_error({{"walls", {{"per_row", 9}, {"lattice_spacing", 2.0}}}}, "/dem/walls/per_row");
   expect_input_error({{"walls", {{"rows", 1}}}}, "/dem/walls/rows");
   expect_input_error({{"mixture", {{"start", "sorted"}}}}, "/dem/mixture/start");

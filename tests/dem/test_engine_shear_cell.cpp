@@ -27,12 +27,12 @@ double segregation_index(const Simulation& sim) {
 }
 
 TEST(EngineShearCell, VelocityDecaysLidCarriesTheLoadAndInverseStartRemixes) {
-  const SceneConfig config = testing::config_from(
-      Json{{"box", {{"length_x", 8.0}, {"width", 6.0}}},
-           {"mixture", {{"size_ratio", 1.5}, {"total_mass", 400.0}, {"start", "inverse"}}},
-           {"contact", {{"stiffness", 1e3}, {"dt_fraction", 0.02}}},
-           {"settle", {{"max_time", 15.0}, {"min_time", 3.0}, {"speed_tolerance", 0.05}}},
-           {"threads", 1}});
+  const SceneConfig config =
+      testing::config_from(Json{{"box", {{"length_x", 8.0}, {"width", 6.0}}},
+                                {"mixture", {{"size_ratio", 1.5}, {"total_mass", 400.0}, {"start", "inverse"}}},
+                                {"contact", {{"stiffness", 1e3}, {"dt_fraction", 0.02}}},
+                                {"settle", {{"max_time", 15.0}, {"min_time", 3.0}, {"speed_tolerance", 0.05}}},
+                                {"threads", 1}});
   Simulation sim(config, 3);
   const SettleReport settled = sim.settle();
   EXPECT_TRUE(settled.converged) << "max speed " << settled.max_speed << " after " << settled.time;
@@ -63,9 +63,8 @@ TEST(EngineShearCell, VelocityDecaysLidCarriesTheLoadAndInverseStartRemixes) {
   EXPECT_GT(v_bins[0], 0.1 * config.walls.velocity);
   EXPECT_NEAR(lid_force / samples, sim.lid().load, 0.02 * sim.lid().load);
   EXPECT_GT(segregation_index(sim), si_start + 0.05);
-  std::printf("settled in %.1f; SI %.3f -> %.3f; v_x by thirds %.3f %.3f %.3f; lid force/load %.4f\n",
-              settled.time, si_start, segregation_index(sim), v_bins[0], v_bins[1], v_bins[2],
-              lid_force / samples / sim.lid().load);
+  std::printf("settled in %.1f; SI %.3f -> %.3f; v_x by thirds %.3f %.3f %.3f; lid force/load %.4f\n", settled.time,
+              si_start, segregation_index(sim), v_bins[0], v_bins[1], v_bins[2], lid_force / samples / sim.lid().load);
 }
 
 }  // namespace

@@ -43,7 +43,7 @@ struct Homogeneity {
 
 // Quantile of chi-square with k degrees of freedom at the standard normal quantile z
 // (Wilson-Hilferty; within 1 % of the exact value for k >= 10, which every use here has).
-constexpr double z_upper = 3.090;  // 1 - 1e-3
+constexpr double z_upper = 3.090;   // 1 - 1e-3
 constexpr double z_lower = -3.090;  // 1e-3
 double chi_square_quantile(int k, double normal_quantile) {
   const double a = 2.0 / (9.0 * k);
@@ -107,8 +107,8 @@ TEST(FillHomogeneity, MixedFillIsInterleavedEvenlyInDepth) {
     const Simulation sim(config, seed);
     const Homogeneity h = depth_homogeneity(sim.state(), wall_margin, sim.lid().z - wall_margin, 1.0);
     ASSERT_GE(h.dof, 20) << "seed " << seed << ": too few bins for the test";
-    EXPECT_LT(h.chi_square, chi_square_quantile(h.dof, z_upper)) << "fill sorted in depth, seed " << seed << ": "
-                                                                  << describe(h);
+    EXPECT_LT(h.chi_square, chi_square_quantile(h.dof, z_upper))
+        << "fill sorted in depth, seed " << seed << ": " << describe(h);
     chi_square += h.chi_square;
     dof += h.dof;
   }

@@ -142,8 +142,7 @@ int expected_type(Species s) { return s == Species::small ? 1 : (s == Species::l
 TEST(LammpsDump, SeveralStepsParseBackExactly) {
   const fs::path folder = scratch_folder("steps");
   const fs::path target = folder / "run.dump";
-  std::vector<Frame> frames = {make_frame(0, 1, true), make_frame(250, 2, true),
-                               make_frame(500, 3, true)};
+  std::vector<Frame> frames = {make_frame(0, 1, true), make_frame(250, 2, true), make_frame(500, 3, true)};
   {
     LammpsDumpWriter writer(target);
     for (const auto& frame : frames) writer.write(frame);
@@ -173,12 +172,10 @@ TEST(LammpsDump, SeveralStepsParseBackExactly) {
       const auto& row = step.rows[i];
       EXPECT_EQ(row[0], static_cast<double>(frame.id[i]));
       EXPECT_EQ(row[1], expected_type(frame.species[i]));
-      const double expected[] = {frame.radius[i], frame.x[i],  frame.y[i],  frame.z[i],
-                                 frame.vx[i],     frame.vy[i], frame.vz[i], frame.wx[i],
-                                 frame.wy[i],     frame.wz[i]};
+      const double expected[] = {frame.radius[i], frame.x[i],  frame.y[i],  frame.z[i],  frame.vx[i],
+                                 frame.vy[i],     frame.vz[i], frame.wx[i], frame.wy[i], frame.wz[i]};
       for (std::size_t k = 0; k < std::size(expected); ++k) {
-        EXPECT_EQ(row[k + 2], expected[k]) << "step " << s << " particle " << i << " column "
-                                           << columns[k + 2];
+        EXPECT_EQ(row[k + 2], expected[k]) << "step " << s << " particle " << i << " column " << columns[k + 2];
       }
       EXPECT_LE(step.bounds[2][0], row[5] - row[2]) << "sphere below the box";
       EXPECT_GE(step.bounds[2][1], row[5] + row[2]) << "sphere above the box";

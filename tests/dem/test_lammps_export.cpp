@@ -5,8 +5,8 @@
 #include "common/errors.hpp"
 #include "dem/lammps_export.hpp"
 #include "dem/scene_builder.hpp"
-#include "dem/simulation.hpp"
 #include "dem/scene_config.hpp"
+#include "dem/simulation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -118,8 +118,11 @@ TEST(LammpsExport, EveryNominalPairHasTheSameCollisionTimeAndRestitution) {
       std::set<std::pair<int, int>> seen;
       // The nominal masses d^3 (rho = 6/pi): small 1, large R^3, a frozen wall sphere infinite.
       const double m_large = R * R * R;
-      const std::map<std::pair<int, int>, double> nominal_meff = {
-          {{1, 1}, 0.5}, {{1, 2}, m_large / (1.0 + m_large)}, {{2, 2}, 0.5 * m_large}, {{1, 3}, 1.0}, {{2, 3}, m_large}};
+      const std::map<std::pair<int, int>, double> nominal_meff = {{{1, 1}, 0.5},
+                                                                  {{1, 2}, m_large / (1.0 + m_large)},
+                                                                  {{2, 2}, 0.5 * m_large},
+                                                                  {{1, 3}, 1.0},
+                                                                  {{2, 3}, m_large}};
       // granseg's own linear spring-dashpot per unit effective mass: t_c = pi / sqrt(kappa - gamma^2/4).
       EXPECT_NEAR(k.collision_time, std::numbers::pi / std::sqrt(k.kappa - 0.25 * k.gamma * k.gamma),
                   1e-12 * k.collision_time);
@@ -167,9 +170,11 @@ TEST(LammpsExport, DeckHoldsEveryFixWithTheScenesNumbers) {
   EXPECT_EQ(std::stod(lines_starting(deck, "timestep").at(0).at(1)), k.dt);
 
   // pair_coeff lines: the six type pairs, each giving t_c for its nominal masses.
-  const std::map<std::pair<int, int>, double> nominal_meff = {
-      {{1, 1}, 0.5}, {{1, 2}, 27.0 / 8.0 / (1.0 + 27.0 / 8.0)}, {{2, 2}, 27.0 / 16.0},
-      {{1, 3}, 1.0}, {{2, 3}, 27.0 / 8.0}};
+  const std::map<std::pair<int, int>, double> nominal_meff = {{{1, 1}, 0.5},
+                                                              {{1, 2}, 27.0 / 8.0 / (1.0 + 27.0 / 8.0)},
+                                                              {{2, 2}, 27.0 / 16.0},
+                                                              {{1, 3}, 1.0},
+                                                              {{2, 3}, 27.0 / 8.0}};
   const auto coeffs = lines_starting(deck, "pair_coeff");
   ASSERT_EQ(coeffs.size(), 6u);
   for (const auto& w : coeffs) {
@@ -217,8 +222,8 @@ TEST(LammpsExport, DeckHoldsEveryFixWithTheScenesNumbers) {
   EXPECT_EQ(std::stod(move[6]), 0.0);
   EXPECT_EQ(std::stod(move[7]), 0.0);
   const auto rigid = fix_named(deck, "rigid");
-  EXPECT_EQ(rigid, (std::vector<std::string>{"fix", "lid", "lid", "rigid", "single", "force", "*", "off", "off",
-                                             "on", "torque", "*", "off", "off", "off"}));
+  EXPECT_EQ(rigid, (std::vector<std::string>{"fix", "lid", "lid", "rigid", "single", "force", "*", "off", "off", "on",
+                                             "torque", "*", "off", "off", "off"}));
   const auto gravity = fix_named(deck, "gravity");
   ASSERT_FALSE(gravity.empty());
   EXPECT_EQ(gravity[2], "grains");
@@ -262,13 +267,16 @@ TEST(LammpsExport, DataFileIsTheScene) {
     std::vector<std::string> words;
     for (std::string word; w >> word;) words.push_back(word);
     if (words.empty()) continue;
-    if (words.size() == 2 && words[1] == "atoms") atoms = std::stol(words[0]);
-    else if (words.size() == 3 && words[1] == "atom" && words[2] == "types") types = std::stol(words[0]);
+    if (words.size() == 2 && words[1] == "atoms")
+      atoms = std::stol(words[0]);
+    else if (words.size() == 3 && words[1] == "atom" && words[2] == "types")
+      types = std::stol(words[0]);
     else if (words.size() == 4 && words[2].size() == 3 && words[2].substr(1) == "lo") {
       const int axis = words[2][0] - 'x';
       box[axis][0] = std::stod(words[0]);
       box[axis][1] = std::stod(words[1]);
-    } else if (words[0] == "Atoms" || words[0] == "Velocities") section = words[0];
+    } else if (words[0] == "Atoms" || words[0] == "Velocities")
+      section = words[0];
     else if (section == "Atoms") {
       ASSERT_EQ(words.size(), 7u) << line;
       std::vector<double> v;
@@ -414,7 +422,7 @@ std::vector<LammpsCollision> lammps_binary_collisions(const LammpsScene& scene, 
   const double d_small = small_diameter(), d_large = large_diameter(config), d_wall = config.walls.sphere_diameter;
   const double width = config.box.width;
   const double dt = scene.constants.collision_time / steps_per_contact;
-  const double gap0 = 20.0 * dt;  // reached in 20 steps at the approach speed 1
+  const double gap0 = 20.0 * dt;                  // reached in 20 steps at the approach speed 1
   const double density = 6.0 / std::numbers::pi;  // sphere_mass(d) = d^3
 
   struct Atom {
@@ -429,8 +437,10 @@ std::vector<LammpsCollision> lammps_binary_collisions(const LammpsScene& scene, 
     const char* name;
     int ti, tj;
     double di, dj;
-  } pairs[] = {{"small-small", 1, 1, d_small, d_small}, {"small-large", 1, 2, d_small, d_large},
-               {"large-large", 2, 2, d_large, d_large}, {"small-wall sphere", 1, 3, d_small, d_wall},
+  } pairs[] = {{"small-small", 1, 1, d_small, d_small},
+               {"small-large", 1, 2, d_small, d_large},
+               {"large-large", 2, 2, d_large, d_large},
+               {"small-wall sphere", 1, 3, d_small, d_wall},
                {"large-wall sphere", 2, 3, d_large, d_wall}};
   double z = 2.0;
   for (const auto& p : pairs) {
@@ -454,8 +464,9 @@ std::vector<LammpsCollision> lammps_binary_collisions(const LammpsScene& scene, 
     z += 1.5 + d;
   }
 
-  std::string in = "units lj\natom_style sphere\ndimension 3\nboundary p f p\natom_modify map array\n"
-                   "comm_modify vel yes\n";
+  std::string in =
+      "units lj\natom_style sphere\ndimension 3\nboundary p f p\natom_modify map array\n"
+      "comm_modify vel yes\n";
   in += "region box block 0 40 0 " + num17(width) + " 0 " + num17(z + 2.0) + " units box\ncreate_box 3 box\n";
   std::string frozen_ids;
   for (std::size_t k = 0; k < atoms.size(); ++k) {
@@ -513,8 +524,10 @@ std::vector<LammpsCollision> lammps_binary_collisions(const LammpsScene& scene, 
     for (std::size_t k = 1; k < rows.size(); ++k) {
       const double g0 = rows[k - 1][g], g1 = rows[k][g];
       const double t = rows[k - 1][1] + (rows[k][1] - rows[k - 1][1]) * g0 / (g0 - g1);
-      if (t_in < 0.0 && g0 > 0.0 && g1 <= 0.0) t_in = t;
-      else if (t_in >= 0.0 && t_out < 0.0 && g0 <= 0.0 && g1 > 0.0) t_out = t;
+      if (t_in < 0.0 && g0 > 0.0 && g1 <= 0.0)
+        t_in = t;
+      else if (t_in >= 0.0 && t_out < 0.0 && g0 <= 0.0 && g1 > 0.0)
+        t_out = t;
     }
     if (!rows.empty() && t_in >= 0.0 && t_out > t_in) {
       r.complete = rows.back()[g] > 0.0 && rows.back()[v] > 0.0;
@@ -535,7 +548,8 @@ TEST(LammpsExport, BinaryCollisionsInLammpsHaveGransegsCollisionTimeAndRestituti
   for (const auto& [R, e] : {std::pair{1.5, 0.7}, std::pair{2.0, 0.9}}) {
     const SceneConfig config = small_config(R, e);
     const LammpsScene scene = built_scene(config);
-    const fs::path folder = fs::temp_directory_path() / ("granseg_test_lammps_collisions_" + std::to_string(::getpid()));
+    const fs::path folder =
+        fs::temp_directory_path() / ("granseg_test_lammps_collisions_" + std::to_string(::getpid()));
     fs::remove_all(folder);
     std::string log;
     const auto collisions = lammps_binary_collisions(scene, folder, steps_per_contact, log);
@@ -584,9 +598,12 @@ TEST(LammpsExport, SceneOfASimulationKeepsItsWallsAndLid) {
   ASSERT_EQ(scene.frame.size(), sim.state().size());
   std::size_t bottom = 0, lid = 0, grains = 0;
   for (std::size_t i = 0; i < scene.frame.size(); ++i) {
-    if (scene.frame.species[i] != Species::wall) ++grains;
-    else if (is_bottom_wall_sphere(scene.frame, i)) ++bottom;
-    else ++lid;
+    if (scene.frame.species[i] != Species::wall)
+      ++grains;
+    else if (is_bottom_wall_sphere(scene.frame, i))
+      ++bottom;
+    else
+      ++lid;
   }
   EXPECT_EQ(grains, sim.state().n_flowing);
   EXPECT_EQ(bottom, sim.state().n_bottom);

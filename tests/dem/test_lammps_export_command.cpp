@@ -61,8 +61,8 @@ class ExportCommand : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   CliRun granseg(const std::string& arguments) const {
-    const std::string command = "cd '" + dir_.string() + "' && '" + GRANSEG_BINARY + "' " + arguments +
-                                " > stdout.txt 2> stderr.txt";
+    const std::string command =
+        "cd '" + dir_.string() + "' && '" + GRANSEG_BINARY + "' " + arguments + " > stdout.txt 2> stderr.txt";
     const int raw = std::system(command.c_str());
     CliRun run;
     run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -103,7 +103,8 @@ bool has_line(const std::string& text, const std::string& line) {
 }
 
 TEST_F(ExportCommand, UnsettledExportIsTheFillWithTheGivenRunThermoAndDump) {
-  const CliRun run = granseg("dem export-lammps case.json -o deck --unsettled --steps 123 --thermo-every 7 --dump-every 11");
+  const CliRun run =
+      granseg("dem export-lammps case.json -o deck --unsettled --steps 123 --thermo-every 7 --dump-every 11");
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_NE(run.out.find("unsettled fill"), std::string::npos) << run.out;
   EXPECT_EQ(run.err.find("settled in"), std::string::npos) << "no settling run with --unsettled:\n" << run.err;
@@ -112,7 +113,8 @@ TEST_F(ExportCommand, UnsettledExportIsTheFillWithTheGivenRunThermoAndDump) {
   const std::string deck = read_text(dir_ / "deck" / "in.granseg");
   EXPECT_TRUE(has_line(deck, "variable steps index 123")) << deck;
   EXPECT_TRUE(has_line(deck, "variable thermo_every index 7")) << deck;
-  EXPECT_TRUE(has_line(deck, "dump grains all custom 11 dump.granseg id type radius x y z vx vy vz omegax omegay omegaz"))
+  EXPECT_TRUE(
+      has_line(deck, "dump grains all custom 11 dump.granseg id type radius x y z vx vy vz omegax omegay omegaz"))
       << deck;
   // Everything after the header (which names the commit and the case hash) is the library's deck.
   LammpsExportOptions options;
@@ -171,7 +173,8 @@ TEST_F(ExportCommand, BadInputEndsInOneMessageExitTwoAndNoFolder) {
   for (const auto& c : cases) {
     const CliRun run = granseg(c.arguments);
     EXPECT_EQ(run.status, 2) << c.arguments << "\n" << run.err;
-    for (const auto& needle : c.needles) EXPECT_NE(run.err.find(needle), std::string::npos) << needle << "\n" << run.err;
+    for (const auto& needle : c.needles)
+      EXPECT_NE(run.err.find(needle), std::string::npos) << needle << "\n" << run.err;
     EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << c.arguments << "\n" << run.err;
     EXPECT_EQ(entries(), (std::vector<std::string>{"case.json", "taken", "typo.json"})) << c.arguments;
   }

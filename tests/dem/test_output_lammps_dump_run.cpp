@@ -5,9 +5,9 @@
 #include "common/case_document.hpp"
 #include "dem/dem_output.hpp"
 #include "dem/dem_run.hpp"
-#include "run_case_helpers.hpp"
 #include "dem/lammps_dump.hpp"
 #include "dem/simulation.hpp"
+#include "run_case_helpers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -99,7 +99,8 @@ void expect_block_is_frame(const DumpBlock& block, const Frame& frame, const std
     EXPECT_EQ(block.column(r, "radius"), frame.radius[i]) << label << " id " << id;
     const double want[] = {frame.x[i], frame.y[i], frame.z[i], frame.vx[i], frame.vy[i], frame.vz[i]};
     const char* names[] = {"x", "y", "z", "vx", "vy", "vz"};
-    for (int k = 0; k < 6; ++k) ASSERT_EQ(block.column(r, names[k]), want[k]) << label << " id " << id << " " << names[k];
+    for (int k = 0; k < 6; ++k)
+      ASSERT_EQ(block.column(r, names[k]), want[k]) << label << " id " << id << " " << names[k];
     if (frame.has_angular_velocity()) {
       ASSERT_EQ(block.column(r, "omegax"), frame.wx[i]) << label << " id " << id;
       ASSERT_EQ(block.column(r, "omegay"), frame.wy[i]) << label << " id " << id;

@@ -13,12 +13,12 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <sys/wait.h>
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <cstdio>
-#include <sys/wait.h>
 
 using namespace granseg::dem;
 namespace fs = std::filesystem;
@@ -37,7 +37,8 @@ granseg::Json tiny_case(double run_time) {
             "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 150, "start": "mixed"},
             "contact": {"stiffness": 10000, "dt_fraction": 0.02},
             "settle": {"min_time": 1, "max_time": 2},
-            "run": {"time": )" + std::to_string(run_time) + R"(}, "threads": 1,
+            "run": {"time": )" +
+                              std::to_string(run_time) + R"(}, "threads": 1,
             "output": {"profiles": {"interval": 0.2}, "scalars": {"interval": 0.1},
                        "width_profiles": {"interval": 0.4}, "map": {"interval": 0.4},
                        "snapshots": {"interval": 0.4},
@@ -128,12 +129,12 @@ TEST(OutputRun, WritesEverySeriesAndResumesBitIdentically) {
   EXPECT_FALSE(report.interrupted);
   ASSERT_TRUE(fs::exists(full));
   const auto a = granseg::H5File::open_read(full.string());
-  for (const char* series : {"/observables/profiles/c/value", "/observables/profiles/sigma_zz/value",
-                             "/observables/profiles/Z_L/value", "/observables/width_profiles/phi/value",
-                             "/observables/map/c/value", "/observables/scalars/SI/value",
-                             "/observables/scalars/force_top_z/value", "/observables/scalars/overlap_max/value",
-                             "/observables/scalars/overlap_count_2pct/value", "/observables/displacements/count/value",
-                             "/particles/flowing/position/value"})
+  for (const char* series :
+       {"/observables/profiles/c/value", "/observables/profiles/sigma_zz/value", "/observables/profiles/Z_L/value",
+        "/observables/width_profiles/phi/value", "/observables/map/c/value", "/observables/scalars/SI/value",
+        "/observables/scalars/force_top_z/value", "/observables/scalars/overlap_max/value",
+        "/observables/scalars/overlap_count_2pct/value", "/observables/displacements/count/value",
+        "/particles/flowing/position/value"})
     EXPECT_TRUE(a.exists(series)) << series;
   EXPECT_EQ(a.read_ints("/observables/profiles/c/step").size(), 7u);  // t = 0, 0.2, ..., 1.2
   const auto frames = read_snapshots(full.string());
@@ -178,8 +179,8 @@ TEST(OutputRun, WritesEverySeriesAndResumesBitIdentically) {
   // The displacement sums too, including the windows that straddle the checkpoint at t = 0.6
   // (samples every 0.1, lags of 1 and 2 samples, records at t = 0.8 and 1.2 continue them).
   int windows_compared = 0;
-  for (const char* group : {"/observables/displacements/count", "/observables/displacements/sum_dz",
-                            "/observables/displacements/sum_dz2"})
+  for (const char* group :
+       {"/observables/displacements/count", "/observables/displacements/sum_dz", "/observables/displacements/sum_dz2"})
     expect_same_at_common_steps(a, b, group, &windows_compared);
   EXPECT_EQ(windows_compared, 9);  // records at t = 0.4, 0.8, 1.2 (the resumed file holds them all), 3 sums each
   EXPECT_EQ(b.read_ints("/run/displacements_continued").at(0), 1);
@@ -243,7 +244,8 @@ TEST(OutputRun, KilledRunsResumeToTheUninterruptedOutput) {
     ASSERT_GE(child, 0);
     if (child == 0) {
       ::freopen("/dev/null", "w", stderr);
-      ::execl(GRANSEG_BINARY, GRANSEG_BINARY, "dem", case_path.c_str(), "-o", target.c_str(), static_cast<char*>(nullptr));
+      ::execl(GRANSEG_BINARY, GRANSEG_BINARY, "dem", case_path.c_str(), "-o", target.c_str(),
+              static_cast<char*>(nullptr));
       ::_exit(127);
     }
     int status = 0;
@@ -340,7 +342,8 @@ TEST(OutputRun, CommandLeavesNoOutputWhenTheRunFails) {
   std::ofstream(case_path) << tiny_case(0.2).dump();
   const fs::path fake = dir / "fake_checkpoint.h5";
   std::ofstream(fake) << "not a checkpoint\n";
-  const int code = run_granseg("dem " + case_path.string() + " -o " + target.string() + " --resume " + fake.string(), log);
+  const int code =
+      run_granseg("dem " + case_path.string() + " -o " + target.string() + " --resume " + fake.string(), log);
   EXPECT_NE(code, 0) << read_text(log);
   EXPECT_FALSE(fs::exists(target));
   for (const auto& entry : fs::directory_iterator(dir))

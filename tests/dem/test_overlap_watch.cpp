@@ -23,8 +23,8 @@ using testing::config_from;
 // A-B spring has m_eff = 125/126 m_A), shared about equally between the A-wall and A-B contacts.
 SceneConfig squeeze_config(double dt_fraction) {
   // size_ratio 5: the neighbour grid must hold a sphere of diameter 5.
-  SceneConfig config = config_from(Json{{"mixture", {{"size_ratio", 5.0}}},
-                                        {"contact", {{"stiffness", 1e3}, {"dt_fraction", 0.02}}}});
+  SceneConfig config =
+      config_from(Json{{"mixture", {{"size_ratio", 5.0}}}, {"contact", {{"stiffness", 1e3}, {"dt_fraction", 0.02}}}});
   config.contact.dt_fraction = dt_fraction;  // past the parser's limit for the unstable case
   config.gravity = false;
   config.threads = 1;
@@ -82,8 +82,7 @@ TEST(OverlapWatch, DtFarTooLargeAbortsWithTheReason) {
   } catch (const RunError& e) {
     const std::string message = e.what();
     EXPECT_NE(message.find("DEM unstable at step"), std::string::npos) << message;
-    EXPECT_TRUE(message.find("overlap_abort") != std::string::npos ||
-                message.find("non-finite") != std::string::npos)
+    EXPECT_TRUE(message.find("overlap_abort") != std::string::npos || message.find("non-finite") != std::string::npos)
         << message;
     EXPECT_NE(message.find("dt_fraction (now 1)"), std::string::npos) << message;
   }

@@ -59,8 +59,10 @@ TEST(PairKernel, SelectFormOfTheTangentialLawMatchesTheBranchingForm) {
     const Vec3 ft_ref = branching_tangential(3.0, 0.7, 0.5, fn, n, v, 0.01, shear_ref);
     ASSERT_TRUE(same_bits(ft, ft_ref)) << "case " << k;
     ASSERT_TRUE(same_bits(shear, shear_ref)) << "case " << k;
-    if (norm2(ft_ref) == 0.0) ++released;
-    else if (std::abs(std::sqrt(norm2(ft_ref)) - 0.5 * fn) < 1e-12) ++sliding;
+    if (norm2(ft_ref) == 0.0)
+      ++released;
+    else if (std::abs(std::sqrt(norm2(ft_ref)) - 0.5 * fn) < 1e-12)
+      ++sliding;
   }
   EXPECT_GT(sliding, 1000);  // every regime was visited
   EXPECT_GT(released, 1000);
@@ -186,9 +188,17 @@ void expect_kernel_matches_reference() {
   std::size_t most = 0;
   for (std::size_t i = 0; i < n; ++i) most = std::max<std::size_t>(most, blk.first[i + 1] - blk.first[i]);
   kernel.reserve(most);
-  const PairKernelInput in{blk.position.data(), blk.velocity.data(), blk.omega.data(), blk.radius.data(),
-                           blk.inv_mass.data(), blk.first.data(),    blk.partner.data(), blk.shift.data(),
-                           blk.shear.data(),    k,                   0.5};
+  const PairKernelInput in{blk.position.data(),
+                           blk.velocity.data(),
+                           blk.omega.data(),
+                           blk.radius.data(),
+                           blk.inv_mass.data(),
+                           blk.first.data(),
+                           blk.partner.data(),
+                           blk.shift.data(),
+                           blk.shear.data(),
+                           k,
+                           0.5};
   PairKernelOutput out{f.data(), tq.data()};
   // In two calls, as two threads would split the spheres; the second continues the watch.
   kernel.run<friction>(in, 0, n / 3, out);
@@ -254,9 +264,17 @@ TEST(PairKernel, ForcesDoNotDependOnWhereThePeriodicBoxStarts) {
     tq.assign(n, Vec3{});
     PairKernel kernel;
     kernel.reserve(most);
-    const PairKernelInput in{p.position.data(), p.velocity.data(), p.omega.data(), p.radius.data(),
-                             p.inv_mass.data(), p.first.data(),    p.partner.data(), p.shift.data(),
-                             p.shear.data(),    constants(),       0.5};
+    const PairKernelInput in{p.position.data(),
+                             p.velocity.data(),
+                             p.omega.data(),
+                             p.radius.data(),
+                             p.inv_mass.data(),
+                             p.first.data(),
+                             p.partner.data(),
+                             p.shift.data(),
+                             p.shear.data(),
+                             constants(),
+                             0.5};
     PairKernelOutput out{f.data(), tq.data()};
     kernel.run<true>(in, 0, n, out);
     return out.worst_ratio;

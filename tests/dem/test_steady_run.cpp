@@ -93,7 +93,8 @@ granseg::Json tiny_steady_case(bool until_steady) {
             "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 150, "start": "mixed"},
             "contact": {"stiffness": 10000, "dt_fraction": 0.02},
             "settle": {"min_time": 1, "max_time": 2},
-            "run": {"shear_displacement": 120, "until_steady": )" + std::string(until_steady ? "true" : "false") +
+            "run": {"shear_displacement": 120, "until_steady": )" +
+                              std::string(until_steady ? "true" : "false") +
                               R"(, "steady_check": 10}, "threads": 1,
             "output": {"profiles": {"interval": 0.25, "fields": "c,vx,phi"}, "scalars": {"interval": 0.125},
                        "width_profiles": {"interval": 0}, "snapshots": {"interval": 0},
@@ -107,9 +108,9 @@ TEST(UntilSteady, TheOutputHoldsTheVerdictAndStopsNoLaterThanTheMaximum) {
   const fs::path target = dir / "steady.h5";
   const DemRunReport report = run_case(tiny_steady_case(true), target);
   const granseg::H5File file = granseg::H5File::open_read(target.string());
-  for (const char* name : {"/steady/steady", "/steady/window_start", "/steady/window_end", "/steady/SI",
-                           "/steady/SI_error", "/steady/trend", "/steady/trend_error", "/steady/profile_chi2",
-                           "/run/stopped_steady"})
+  for (const char* name :
+       {"/steady/steady", "/steady/window_start", "/steady/window_end", "/steady/SI", "/steady/SI_error",
+        "/steady/trend", "/steady/trend_error", "/steady/profile_chi2", "/run/stopped_steady"})
     EXPECT_TRUE(file.exists(name)) << name;
   const bool steady = file.read_ints("/steady/steady").at(0) == 1;
   EXPECT_EQ(file.read_ints("/run/stopped_steady").at(0), report.stopped_steady ? 1 : 0);

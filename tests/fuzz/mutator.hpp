@@ -96,9 +96,20 @@ class Mutator {
     if (first == s.size()) return;
     std::size_t last = first;
     while (last < s.size() && is_number_char(s[last])) ++last;
-    static const char* const extremes[] = {"0", "-1", "1e999", "1e-320", "-0", "4294967296", "9223372036854775807",
-                                           "9223372036854775808", "-9223372036854775809", "1e308", "2.5", "1e6",
-                                           "100000000", "3"};
+    static const char* const extremes[] = {"0",
+                                           "-1",
+                                           "1e999",
+                                           "1e-320",
+                                           "-0",
+                                           "4294967296",
+                                           "9223372036854775807",
+                                           "9223372036854775808",
+                                           "-9223372036854775809",
+                                           "1e308",
+                                           "2.5",
+                                           "1e6",
+                                           "100000000",
+                                           "3"};
     s.replace(first, last - first, extremes[below(std::size(extremes))]);
   }
 };

@@ -5,6 +5,7 @@
 // message when the parser rejects it ("" when it accepts it). Any other exception leaves the
 // target: for a fuzzer that is a finding, as is a crash, a hang or a sanitizer report. The
 // contract checked is the README's: bad input ends in one InputError with a message (exit 2).
+#include "calibration/bed_calibration.hpp"
 #include "calibration/closure_file.hpp"
 #include "calibration/dem_profiles.hpp"
 #include "calibration/lammps_dump_reader.hpp"
@@ -15,7 +16,6 @@
 #include "dem/dem_output.hpp"
 #include "dem/output_config.hpp"
 #include "dem/scene_config.hpp"
-#include "calibration/bed_calibration.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -60,7 +60,8 @@ inline std::string case_file(const std::string& bytes, const fs::path& scratch) 
       keep(rejection([&] { dem::parse_dem_output_config(doc.block("dem")); }));
     }
     if (doc.has_block("continuum")) keep(rejection([&] { continuum::parse_continuum_case(doc.block("continuum")); }));
-    if (doc.has_block("report")) keep(rejection([&] { calibration::parse_bed_calibration_settings(doc.block("report")); }));
+    if (doc.has_block("report"))
+      keep(rejection([&] { calibration::parse_bed_calibration_settings(doc.block("report")); }));
   }));
   return first;
 }
