@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages granseg needs, skipping those already present (idempotent).
 # Usage: scripts/install-deps.sh [--with-tests] [--with-bench]
-#   --with-tests adds Debian's LAMMPS (lmp): the test suite runs the exported decks in it;
+#   --with-tests adds Debian's LAMMPS (lmp): the test suite runs the exported decks in it; and
+#   clang-format, which the test command checks the sources with;
 #   --with-bench adds SciPy and LAMMPS for bench/.
 set -euo pipefail
 packages=(build-essential cmake git pkg-config
@@ -12,7 +13,7 @@ packages=(build-essential cmake git pkg-config
 sanitizers=(clang-14 libclang-rt-14-dev libomp-14-dev)
 for option in "$@"; do
   case "$option" in
-    --with-tests) packages+=(lammps "${sanitizers[@]}") ;;
+    --with-tests) packages+=(lammps clang-format "${sanitizers[@]}") ;;
     --with-bench) packages+=(python3-scipy lammps "${sanitizers[@]}") ;;
     *) echo "install-deps: unknown option $option (--with-tests, --with-bench)" >&2; exit 2 ;;
   esac
