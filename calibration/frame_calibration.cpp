@@ -2,6 +2,7 @@
 
 #include "common/errors.hpp"
 #include "common/provenance.hpp"
+#include "continuum/closures.hpp"
 #include "dem/coarse_grain.hpp"
 
 #include <algorithm>
@@ -119,6 +120,10 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
     gdot[b] = interpolate(out.kinematics.shear_rate.z, out.kinematics.shear_rate.value, out.z[b]);
   const std::vector<double> dgdot = smoothed_derivative(out.z, gdot, 2);
 
+  // The inertial-number term's I with the bed's mean diameter, as the continuum takes it.
+  double bed_c = 0.0;
+  for (double v : c_mean) bed_c += v / static_cast<double>(nb);
+  const double bed_dbar = continuum::mixture_diameter(s.d_S, s.d_S * s.R, bed_c);
   std::vector<SegregationSample> samples;
   for (std::size_t k = 0; k < nf; ++k)
     for (std::size_t b = 0; b < nb; ++b) {
@@ -129,6 +134,9 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
       smp.state.kinematics.dgdot_dz = dgdot[b];
       smp.state.kinematics.T = T[b];
       smp.state.kinematics.head = p[b] / (phi_mean[b] * s.density * s.gravity);
+      smp.state.kinematics.p = p[b];
+      smp.state.kinematics.phi = phi_mean[b];
+      smp.state.kinematics.I = continuum::inertial_number(gdot[b], bed_dbar, p[b], phi_mean[b], s.density);
       smp.omega_L = om_L[k][b];
       smp.omega_S = om_S[k][b];
       samples.push_back(smp);

@@ -36,6 +36,7 @@ const std::vector<CandidateRow>& candidate_rows() {
        {"kinematic"},
        false},
       {"kinematic_asymmetric", "q = S (gdot + kappa l_p dgdot/dz) (1 - alpha c)", {"kinematic"}, true},
+      {"inertial", "q = S gdot I / (I + I_0) (weakened where the flow is quasi-static)", {"inertial"}, false},
   };
   return rows;
 }
@@ -58,6 +59,7 @@ void add_needs(continuum::FieldNeeds& to, const continuum::FieldNeeds& n) {
   to.temperature |= n.temperature;
   to.pressure |= n.pressure;
   to.solid_fraction |= n.solid_fraction;
+  to.inertial_number |= n.inertial_number;
 }
 
 SegregationLaw resolve(const CandidateRow& row) {

@@ -15,6 +15,7 @@ struct PointKinematics {
   double p = 0.0;         // pressure
   double phi = 0.0;       // solid fraction
   double head = 0.0;      // pressure head l_p = p / (phi rho g)
+  double I = 0.0;         // inertial number gdot dbar / sqrt(p / (phi rho))
 };
 
 // Fan et al. 2014 / Schlick et al. 2015: S = C_S d_S ln R with C_S = 0.26.
@@ -34,6 +35,17 @@ inline double jing_f_k(double R) { return 0.19 * std::tanh((R - 1.0) / 0.59) * (
 // l_p > lambda / kappa, i.e. l_p > (f_g/f_k) lambda for the default kappa = f_k/f_g.
 inline double kinematic_segregation(double S, double kappa, double gdot, double dgdot_dz, double head) {
   return S * (gdot + kappa * head * dgdot_dz);
+}
+
+// The shear-rate law weakened where the flow is quasi-static: q = S gdot I / (I + I_0). For
+// I >> I_0 it is S gdot (the dense, inertial flows the published S comes from); for I << I_0 it
+// falls as I, the way segregation weakens under overburden at fixed shear rate (Fry et al. 2018),
+// written in the inertial number as the mu(I) rheology is.
+inline double inertial_segregation(double S, double I_0, double gdot, double I) { return S * gdot * I / (I + I_0); }
+
+// The inertial number with a fixed mixture diameter; 0 where there is no pressure to scale by.
+inline double inertial_number(double gdot, double dbar, double p, double phi, double rho) {
+  return p > 0.0 && phi > 0.0 ? std::fabs(gdot) * dbar / std::sqrt(p / (phi * rho)) : 0.0;
 }
 
 // van der Vaart 2015 / Jones 2018: few small among many large move fastest.

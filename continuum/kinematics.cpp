@@ -115,6 +115,12 @@ std::vector<PointKinematics> evaluate_kinematics(const ContinuumCase& spec, cons
       for (auto& p : points) p.head = p.p / (p.phi * weight);
     }
   }
+  if (needs.inertial_number) {
+    // q must not depend on c (terms.hpp), so dbar is the bed's mean, fixed: d_mean, else the
+    // mixture at c_mean; the DEM's I takes the local dbar (docs/closures.md).
+    const double dbar = spec.d_mean.value_or(mixture_diameter(spec.d_S, spec.d_L(), spec.c_mean));
+    for (auto& p : points) p.I = inertial_number(p.gdot, dbar, p.p, p.phi, k.pressure->rho);
+  }
   return points;
 }
 

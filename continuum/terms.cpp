@@ -15,10 +15,13 @@ double temperature_start_S_T(double, double R) { return default_shear_segregatio
 double jing_default_kappa(double, double R) { return jing_f_k(R) / jing_f_g(R); }
 double default_A(double, double) { return default_shear_diffusivity; }
 double asymmetry_start_alpha(double, double) { return 0.2; }
+// Mid-range of the inertial numbers of the seed cell's sheared layer (0.01 to 0.08).
+double inertial_start_I_0(double, double) { return 0.05; }
 
-FieldNeeds needs_shear() { return {true, false, false, false, false}; }
-FieldNeeds needs_temperature() { return {false, false, true, false, false}; }
-FieldNeeds needs_kinematic() { return {true, true, false, true, true}; }
+FieldNeeds needs_shear() { return {true, false, false, false, false, false}; }
+FieldNeeds needs_temperature() { return {false, false, true, false, false, false}; }
+FieldNeeds needs_kinematic() { return {true, true, false, true, true, false}; }
+FieldNeeds needs_inertial() { return {true, false, false, true, true, true}; }
 
 }  // namespace
 
@@ -44,6 +47,13 @@ const std::vector<SegregationTermInfo>& segregation_terms() {
        [](const double* p, const PointKinematics& k) {
          return kinematic_segregation(p[0], p[1], k.gdot, k.dgdot_dz, k.head);
        }},
+      {"inertial",
+       "q = S gdot I / (I + I_0): the shear-rate law, weakened where the flow is quasi-static (I << I_0)",
+       {{"S", "d_S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S},
+        {"I_0", "1", "inertial number below which segregation weakens", Range::positive(), nullptr, inertial_start_I_0,
+         false}},
+       needs_inertial(),
+       [](const double* p, const PointKinematics& k) { return inertial_segregation(p[0], p[1], k.gdot, k.I); }},
   };
   return table;
 }
@@ -119,6 +129,7 @@ FieldNeeds required_fields(const ContinuumCase& spec) {
     needs.temperature |= n.temperature;
     needs.pressure |= n.pressure;
     needs.solid_fraction |= n.solid_fraction;
+    needs.inertial_number |= n.inertial_number;
   };
   for (const auto& term : spec.segregation) {
     for (const auto& info : segregation_terms()) {

@@ -23,6 +23,7 @@ struct FieldNeeds {
   bool temperature = false;
   bool pressure = false;
   bool solid_fraction = false;
+  bool inertial_number = false;  // from gdot, p and phi
 };
 
 // One parameter of a term or factor. The case file reads it with `range` and `default_value`;

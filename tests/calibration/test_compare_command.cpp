@@ -15,6 +15,8 @@
 #include "temp_folder_test.hpp"
 #include "tiny_run_cache.hpp"
 
+#include "calibration/segregation_laws.hpp"
+
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -325,7 +327,8 @@ TEST_F(CompareTinyRun, CompareReproducesTheRunsComparison) {
   const std::size_t n = mine.read_doubles("/comparison/z").size();
   const std::size_t records = dem_c.size() / n;
   const std::size_t from = static_cast<std::size_t>(summary["fit_records"].get<long>()) - 1;
-  ASSERT_EQ(summary["laws"].size(), 7u);
+  // Every candidate of the table, with no list of them here: a new row is compared as it is added.
+  ASSERT_EQ(summary["laws"].size(), segregation_laws().size());
   for (const auto& [law, scores] : summary["laws"].items()) {
     const std::string base = "/comparison/candidates/" + law;
     const auto c = mine.read_doubles(base + "/c");

@@ -25,6 +25,8 @@ std::vector<SegregationSample> synthetic_samples(const SegregationLaw& law, cons
     s.state.kinematics.dgdot_dz = -0.5 / 3.0 * std::exp(-z / 3.0);
     s.state.kinematics.head = (10.0 + 1.1 * (25.0 - z)) / (0.6 * 6.0 / M_PI);
     s.state.kinematics.T = 0.2 * std::pow(s.state.kinematics.gdot, 1.6);
+    // I = gdot dbar / sqrt(g l_p) with dbar = 1.25, g = 1: from about 0.1 at the bottom to 1e-4.
+    s.state.kinematics.I = s.state.kinematics.gdot * 1.25 / std::sqrt(s.state.kinematics.head);
     const double q = law.q(truth.data(), s.state);
     s.omega_L = q * (1.0 - s.state.c) + noise(rng);
     s.omega_S = -q * s.state.c + noise(rng);
@@ -34,7 +36,8 @@ std::vector<SegregationSample> synthetic_samples(const SegregationLaw& law, cons
 }
 
 TEST(SegregationLaws, TableNamesAreFoundAndUnknownOnesGetAHint) {
-  EXPECT_EQ(segregation_laws().size(), 7u);
+  EXPECT_EQ(segregation_law_names().size(), segregation_laws().size());
+  EXPECT_STREQ(find_segregation_law("inertial", "/x").name, "inertial");
   EXPECT_STREQ(find_segregation_law("kinematic", "/x").name, "kinematic");
   try {
     find_segregation_law("kinematik", "/calibration/laws/0");
@@ -59,7 +62,7 @@ TEST(LocalRegression, RecoversKinematicAsymmetricParametersAndRanksItFirst) {
   const std::vector<double> truth{0.1, 0.3, 0.3};
   const auto samples = synthetic_samples(truth_law, truth, 1e-3, 1000, 1);
   const auto fits = fit_local_laws(samples, 1.0, 1.5);
-  ASSERT_EQ(fits.size(), 7u);
+  ASSERT_EQ(fits.size(), segregation_laws().size());
   const LocalLawFit* best = nullptr;
   for (const auto& f : fits)
     if (f.fit.identifiable && f.delta_aic == 0.0) best = &f;
@@ -73,6 +76,25 @@ TEST(LocalRegression, RecoversKinematicAsymmetricParametersAndRanksItFirst) {
       EXPECT_GT(f.delta_aic, 10.0);
     }
   }
+}
+
+// The nonlinear I_0 of the inertial-number law is recovered with S, and the plain shear-rate law
+// (I_0 -> 0) is far behind by AIC.
+TEST(LocalRegression, InertialLawIsRecoveredWithItsNonlinearParameter) {
+  const auto& law = find_segregation_law("inertial", "/");
+  const std::vector<double> truth{0.1, 0.02};
+  const auto samples = synthetic_samples(law, truth, 1e-4, 1000, 3);
+  const auto fits = fit_local_laws(samples, 1.0, 1.5, {"inertial", "shear_rate"});
+  ASSERT_EQ(fits.size(), 2u);
+  const LocalLawFit& inertial = fits[0].law == "inertial" ? fits[0] : fits[1];
+  const LocalLawFit& shear = fits[0].law == "inertial" ? fits[1] : fits[0];
+  ASSERT_TRUE(inertial.fit.identifiable) << inertial.fit.reason;
+  EXPECT_FALSE(law.parameters[1].linear);
+  for (std::size_t k = 0; k < 2; ++k)
+    EXPECT_NEAR(inertial.fit.parameters[k].value, truth[k], 3 * inertial.fit.parameters[k].standard_error)
+        << inertial.fit.parameters[k].name;
+  EXPECT_EQ(inertial.delta_aic, 0.0);
+  EXPECT_GT(shear.delta_aic, 10.0);
 }
 
 TEST(LocalRegression, TemperatureLawIsRecoveredWithItsSign) {

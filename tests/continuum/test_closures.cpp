@@ -35,6 +35,17 @@ TEST(Closures, KinematicTermPushesLargeDownWhereTheHeadExceedsTheThreshold) {
   EXPECT_NEAR(kinematic_segregation(S, kappa, gdot, -gdot / lambda, threshold), 0.0, 4e-16 * S * gdot);
 }
 
+// q = S gdot I / (I + I_0): the shear-rate law for I >> I_0, proportional to I for I << I_0.
+TEST(Closures, InertialTermIsTheShearRateLawInInertialFlowAndFallsAsIBelowI0) {
+  const double S = 0.1, gdot = 0.3, I_0 = 0.05;
+  EXPECT_NEAR(inertial_segregation(S, I_0, gdot, 1e3) / shear_rate_segregation(S, gdot), 1.0, 1e-4);
+  EXPECT_NEAR(inertial_segregation(S, I_0, gdot, 1e-6) / (S * gdot * 1e-6 / I_0), 1.0, 1e-4);
+  EXPECT_DOUBLE_EQ(inertial_segregation(S, I_0, gdot, I_0), 0.5 * S * gdot);
+  // I = |gdot| dbar / sqrt(p / (phi rho)); no pressure, no I.
+  EXPECT_DOUBLE_EQ(inertial_number(-0.2, 1.25, 4.0, 0.6, 2.0), 0.2 * 1.25 / std::sqrt(4.0 / 1.2));
+  EXPECT_EQ(inertial_number(0.2, 1.25, 0.0, 0.6, 2.0), 0.0);
+}
+
 TEST(Closures, BernoulliIsAccurateAndFiniteEverywhere) {
   EXPECT_EQ(bernoulli(0.0), 1.0);
   EXPECT_NEAR(bernoulli(1e-12), 1.0 - 0.5e-12, 1e-16);

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 namespace granseg::continuum {
 namespace {
@@ -39,6 +40,27 @@ TEST(Kinematics, HydrostaticPressureWithAConstantSolidFraction) {
     EXPECT_NEAR(p.p, expected, 4e-15 * 32.0) << "z = " << p.z;
     EXPECT_EQ(p.phi, 0.58);
     EXPECT_NEAR(p.head, 3.0 / (0.58 * rho * 2.0) + (25.0 - p.z), 4e-15 * 30.0) << "z = " << p.z;
+  }
+}
+
+// The inertial number from the case's own gdot, p and phi, with the bed's fixed mean diameter
+// (d_mean, else the mixture at c_mean): a few operations per point.
+TEST(Kinematics, TheInertialNumberUsesTheBedsMeanDiameter) {
+  ContinuumCase spec = testing::anchor_case(20);
+  spec.kinematics.pressure = PressureSpec{};
+  spec.kinematics.pressure->load = 3.0;
+  spec.kinematics.solid_fraction = SolidFractionSpec{SolidFractionSpec::Kind::constant, 0.58, {}};
+  spec.segregation = {{"inertial", {0.1, 0.05}}};
+  const FieldNeeds needs = required_fields(spec);
+  ASSERT_TRUE(needs.inertial_number && needs.shear_rate && needs.pressure && needs.solid_fraction);
+  const double rho = spec.kinematics.pressure->rho;
+  for (const std::optional<double> d_mean : {std::optional<double>{}, std::optional<double>{1.1}}) {
+    spec.d_mean = d_mean;
+    const double dbar = d_mean ? *d_mean : spec.c_mean * spec.d_L() + (1.0 - spec.c_mean) * spec.d_S;
+    for (const PointKinematics& p : evaluate_kinematics(spec, needs, heights(25.0, 6))) {
+      EXPECT_NEAR(p.I, p.gdot * dbar / std::sqrt(p.p / (0.58 * rho)), 1e-14 * p.I) << "z = " << p.z;
+      EXPECT_GT(p.I, 0.0);
+    }
   }
 }
 
