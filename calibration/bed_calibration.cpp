@@ -119,25 +119,12 @@ void write_law_fits(H5File& f, const std::vector<LawFit>& laws) {
   }
 }
 
-Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings) {
-  Calibration cal;
-  const std::size_t records = bed.records(), nb = bed.bins();
-  cal.fit_records = fit_window_records(bed.times, settings.fit_fraction);
-  cal.fit_end_time = bed.times[cal.fit_records - 1];
+namespace {
 
-  // Kinematics: averages over the fit window (what is known when the forecast starts).
-  KinematicProfiles kp;
-  kp.z = bed.z;
-  kp.vx = time_average(bed.vx, nb, 0, cal.fit_records);
-  kp.T = time_average(bed.T, nb, 0, cal.fit_records);
-  kp.p = time_average(bed.p, nb, 0, cal.fit_records);
-  kp.phi = time_average(bed.phi, nb, 0, cal.fit_records);
-  kp.shear_rate = time_average(bed.shear_rate, nb, 0, cal.fit_records);
-  cal.kinematics = fit_kinematics(kp);
+// The plotted kinematic fits: v_x(z) against its exponential law, T against its power of gdot.
+void add_kinematic_law_fits(const BedData& bed, const KinematicProfiles& kp, Calibration& cal) {
+  const std::size_t nb = bed.bins();
   const auto& gdot = cal.kinematics.shear_rate.value;
-  const auto c_mean = time_average(bed.c, nb, 0, cal.fit_records);
-  const auto omega_mean = time_average(bed.omega_L, nb, 0, cal.fit_records);
-
   {
     const FitResult& chosen = cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor : cal.kinematics.velocity;
     LawFit v{"velocity", chosen.model, "z  [d_S]", "v_x / U", false, bed.z, {}, {}, chosen};
@@ -165,8 +152,13 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
                                                                 : 0.0);
     cal.laws.push_back(t);
   }
+}
 
-  // Diffusion: the MSD profile on the bed, then the two laws.
+// Diffusion: the MSD profile on the bed, the two laws fitted to it, the preferred one (or the
+// published A when neither is identifiable), and their plotted fits.
+void calibrate_diffusion(const BedData& bed, const KinematicProfiles& kp, const std::vector<double>& c_mean,
+                         Calibration& cal) {
+  const auto& gdot = cal.kinematics.shear_rate.value;
   DiffusionProfile dp;
   std::vector<double> g_d, T_d, dbar_d;
   for (std::size_t b = 0; b < bed.diffusion.z.size(); ++b) {
@@ -218,7 +210,17 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
     }
     if (!d.x.empty()) cal.laws.push_back(d);
   }
+}
 
+// Starting values from the local regressions of omega_L = q (1 - c) (also plotted).
+struct LocalStarts {
+  double S = 0.0, S_T = 0.0;
+};
+
+LocalStarts local_regression_starts(const BedData& bed, const KinematicProfiles& kp, const std::vector<double>& c_mean,
+                                    const std::vector<double>& omega_mean, Calibration& cal) {
+  const std::size_t nb = bed.bins();
+  const auto& gdot = cal.kinematics.shear_rate.value;
   // Local regression of omega_L = q (1 - c) on the shear-rate and temperature laws.
   std::vector<double> x_shear, x_temp, y_omega;
   for (std::size_t k = 0; k < nb; ++k) {
@@ -236,11 +238,19 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
       if (l.name == name && l.fit.size() == 1) return l.fit.parameters[0].value;
     return 0.0;
   };
-  const double S0 = local("omega_L_shear_rate") > 0 ? local("omega_L_shear_rate") : 0.26 * bed.d_S * std::log(bed.R);
-  double ST0 = local("omega_L_temperature");
-  if (ST0 == 0.0) ST0 = 0.1;
+  LocalStarts starts;
+  starts.S = local("omega_L_shear_rate") > 0 ? local("omega_L_shear_rate")
+                                             : continuum::default_shear_segregation(bed.d_S, bed.R);
+  starts.S_T = local("omega_L_temperature");
+  if (starts.S_T == 0.0) starts.S_T = 0.1;
+  return starts;
+}
 
-  // The continuum case every candidate shares.
+// The continuum case every candidate shares: the bed, the fit window's kinematic tables and the
+// calibrated diffusion.
+continuum::ContinuumCase shared_base_case(const BedData& bed, const KinematicProfiles& kp, const Calibration& cal,
+                                          const BedCalibrationSettings& settings) {
+  const auto& gdot = cal.kinematics.shear_rate.value;
   continuum::ContinuumCase base;
   base.H = bed.H;
   base.R = bed.R;
@@ -268,52 +278,87 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
   base.solver.atol = settings.atol;
   base.solver.max_wall_seconds = 120;
 
+  return base;
+}
+
+// One candidate's inverse fit, and its fitted case as it runs over the whole DEM span from the
+// DEM's first profile.
+Candidate fit_candidate(const std::string& name, const continuum::ContinuumCase& base, const BedData& bed,
+                        const LocalStarts& starts, const Calibration& cal, const BedCalibrationSettings& settings) {
+  const std::size_t records = bed.records();
   const continuum::Grid grid = continuum::make_grid(base.grid, base.H);
   const std::size_t cells = grid.size();
   const ObservedProfiles observed{bed.times, bed.z, bed.c};
-  const auto& wanted = settings.candidates.empty() ? segregation_law_names() : settings.candidates;
-  double best_aic = 1e300;
-  for (const auto& name : wanted) {
-    const SegregationLaw& law = find_segregation_law(name, "/report/candidates");
-    // Start from the local regressions where they give a usable value, else the published one.
-    std::vector<double> start = law_start(law, bed.d_S, bed.R);
-    for (std::size_t k = 0; k < law.parameters.size(); ++k) {
-      const std::string p = law.parameters[k].name;
-      if (p == "S" && S0 > 0) start[k] = S0;
-      if (p == "S_T" && ST0 != 0.0) start[k] = ST0;
-    }
-    const InverseFit inverse = fit_inverse(base, observed, law, candidate_fit_settings(cal, settings, start));
-    const bool usable =
-        inverse.values.size() == start.size() &&
-        std::all_of(inverse.values.begin(), inverse.values.end(), [](double v) { return std::isfinite(v); });
-    const std::vector<double> values = usable ? inverse.values : start;
-    Candidate cand{name, inverse.fit, law.continuum_case(base, values), values, law.help};
-    if (!usable) {
-      cand.fit.identifiable = false;
-      cand.fit.reason = "the inverse fit returned no finite values; the start values are used";
-    }
-    // The fitted case as it runs over the whole DEM span, from the DEM's first profile.
-    cand.spec.initial.kind = continuum::InitialSpec::Kind::cells;
-    cand.spec.initial.cells = bed_profile_on_cells(bed, 0, grid.centres);
-    double mass = 0.0;
-    for (std::size_t i = 0; i < cells; ++i) mass += grid.widths[i] * cand.spec.initial.cells[i];
-    cand.spec.c_mean = std::clamp(mass / bed.H, 1e-6, 1 - 1e-6);
-    cand.spec.time.outputs.clear();
-    for (std::size_t k = 1; k < records; ++k) cand.spec.time.outputs.push_back(bed.times[k] - bed.times.front());
-    cand.spec.time.t_end = cand.spec.time.outputs.back();
-    cal.candidates.push_back(std::move(cand));
+  const SegregationLaw& law = find_segregation_law(name, "/report/candidates");
+  // Start from the local regressions where they give a usable value, else the published one.
+  std::vector<double> start = law_start(law, bed.d_S, bed.R);
+  for (std::size_t k = 0; k < law.parameters.size(); ++k) {
+    const std::string p = law.parameters[k].name;
+    if (p == "S" && starts.S > 0) start[k] = starts.S;
+    if (p == "S_T" && starts.S_T != 0.0) start[k] = starts.S_T;
   }
-  add_realisation_errors(base, bed, settings, cal);
-  // Preferred: the smallest AIC among the identifiable fits; among all finite fits when none is.
+  const InverseFit inverse = fit_inverse(base, observed, law, candidate_fit_settings(cal, settings, start));
+  const bool usable = inverse.values.size() == start.size() && std::all_of(inverse.values.begin(), inverse.values.end(),
+                                                                           [](double v) { return std::isfinite(v); });
+  const std::vector<double> values = usable ? inverse.values : start;
+  Candidate cand{name, inverse.fit, law.continuum_case(base, values), values, law.help};
+  if (!usable) {
+    cand.fit.identifiable = false;
+    cand.fit.reason = "the inverse fit returned no finite values; the start values are used";
+  }
+  cand.spec.initial.kind = continuum::InitialSpec::Kind::cells;
+  cand.spec.initial.cells = bed_profile_on_cells(bed, 0, grid.centres);
+  double mass = 0.0;
+  for (std::size_t i = 0; i < cells; ++i) mass += grid.widths[i] * cand.spec.initial.cells[i];
+  cand.spec.c_mean = std::clamp(mass / bed.H, 1e-6, 1 - 1e-6);
+  cand.spec.time.outputs.clear();
+  for (std::size_t k = 1; k < records; ++k) cand.spec.time.outputs.push_back(bed.times[k] - bed.times.front());
+  cand.spec.time.t_end = cand.spec.time.outputs.back();
+  return cand;
+}
+
+// Preferred: the smallest AIC among the identifiable fits; among all finite fits when none is.
+std::string preferred_candidate(const Calibration& cal) {
+  double best_aic = 1e300;
+  std::string preferred;
   for (bool need_identifiable : {true, false}) {
     for (const auto& cand : cal.candidates)
       if ((cand.fit.identifiable || !need_identifiable) && std::isfinite(cand.fit.aic) && cand.fit.aic < best_aic) {
         best_aic = cand.fit.aic;
-        cal.preferred = cand.name;
+        preferred = cand.name;
       }
-    if (!cal.preferred.empty()) break;
+    if (!preferred.empty()) break;
   }
-  if (cal.preferred.empty()) cal.preferred = cal.candidates.front().name;
+  return preferred.empty() ? cal.candidates.front().name : preferred;
+}
+
+}  // namespace
+
+Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings) {
+  Calibration cal;
+  const std::size_t nb = bed.bins();
+  cal.fit_records = fit_window_records(bed.times, settings.fit_fraction);
+  cal.fit_end_time = bed.times[cal.fit_records - 1];
+
+  // Kinematics: averages over the fit window (what is known when the forecast starts).
+  KinematicProfiles kp;
+  kp.z = bed.z;
+  kp.vx = time_average(bed.vx, nb, 0, cal.fit_records);
+  kp.T = time_average(bed.T, nb, 0, cal.fit_records);
+  kp.p = time_average(bed.p, nb, 0, cal.fit_records);
+  kp.phi = time_average(bed.phi, nb, 0, cal.fit_records);
+  kp.shear_rate = time_average(bed.shear_rate, nb, 0, cal.fit_records);
+  cal.kinematics = fit_kinematics(kp);
+  const auto c_mean = time_average(bed.c, nb, 0, cal.fit_records);
+  const auto omega_mean = time_average(bed.omega_L, nb, 0, cal.fit_records);
+  add_kinematic_law_fits(bed, kp, cal);
+  calibrate_diffusion(bed, kp, c_mean, cal);
+  const LocalStarts starts = local_regression_starts(bed, kp, c_mean, omega_mean, cal);
+  const continuum::ContinuumCase base = shared_base_case(bed, kp, cal, settings);
+  const auto& wanted = settings.candidates.empty() ? segregation_law_names() : settings.candidates;
+  for (const auto& name : wanted) cal.candidates.push_back(fit_candidate(name, base, bed, starts, cal, settings));
+  add_realisation_errors(base, bed, settings, cal);
+  cal.preferred = preferred_candidate(cal);
   return cal;
 }
 

@@ -26,6 +26,75 @@ double interpolate(const std::vector<double>& x, const std::vector<double>& y, d
   return y[k - 1] + s * (y[k] - y[k - 1]);
 }
 
+// The diffusion profile from the frames' displacements, and the two laws fitted to it.
+void calibrate_frame_diffusion(const std::vector<dem::Frame>& frames, const FrameCalibrationSettings& s, double z_lo,
+                               double z_hi, const std::vector<double>& gdot, const std::vector<double>& T,
+                               const std::vector<double>& c_mean, FrameCalibration& out) {
+  DiffusionSettings ds;
+  ds.z_lo = z_lo;
+  ds.z_hi = z_hi;
+  ds.bins = s.diffusion_bins;
+  ds.lags = s.lags;
+  out.diffusion = measure_diffusion(frames, ds);
+  std::vector<double> g_d, T_d, dbar_d;
+  for (auto& zc : out.diffusion.z) {
+    zc -= z_lo;
+    g_d.push_back(interpolate(out.z, gdot, zc));
+    T_d.push_back(interpolate(out.z, T, zc));
+    const double cc = interpolate(out.z, c_mean, zc);
+    dbar_d.push_back(s.d_S * (cc * s.R + (1.0 - cc)));
+  }
+  out.diffusion_laws = fit_diffusion_laws(out.diffusion, g_d, T_d, dbar_d);
+}
+
+// The closure file's content: the best local law by AIC, the preferred diffusion law, the
+// kinematic tables, every fit, the data hash and the settings.
+void fill_closure(const FrameCalibrationSettings& s, double H, std::size_t nf, double z_lo, double z_hi,
+                  const std::string& data_hash, FrameCalibration& out) {
+  ClosureContent& cl = out.closure;
+  cl.d_S = s.d_S;
+  cl.R = s.R;
+  cl.H = H;
+  const LocalLawFit* best = nullptr;
+  for (const auto& l : out.local_laws)
+    if (l.fit.identifiable && (!best || l.fit.aic < best->fit.aic)) best = &l;
+  if (!best) best = &out.local_laws.front();
+  cl.segregation_law = best->law;
+  cl.segregation = best->fit;
+  cl.diffusion_law = out.diffusion_laws.preferred.empty() ? "shear_rate" : out.diffusion_laws.preferred;
+  cl.diffusion = cl.diffusion_law == "temperature" ? out.diffusion_laws.temperature : out.diffusion_laws.shear_rate;
+  cl.shear_rate = out.kinematics.shear_rate;
+  cl.temperature = out.kinematics.temperature;
+  cl.pressure = out.kinematics.pressure;
+  cl.solid_fraction = out.kinematics.solid_fraction;
+  for (auto& v : cl.solid_fraction.value) v = std::clamp(v, 1e-3, 1.0 - 1e-3);
+  Json laws = Json::object();
+  for (const auto& l : out.local_laws) {
+    Json j = l.fit.to_json();
+    j["delta_aic"] = std::isfinite(l.delta_aic) ? Json(l.delta_aic) : Json(nullptr);
+    laws[l.law] = j;
+  }
+  cl.fits = {{"velocity", out.kinematics.velocity.to_json()},
+             {"velocity_with_floor", out.kinematics.velocity_floor.to_json()},
+             {"temperature_law", out.kinematics.temperature_law.to_json()},
+             {"diffusion_shear_rate", out.diffusion_laws.shear_rate.to_json()},
+             {"diffusion_temperature", out.diffusion_laws.temperature.to_json()},
+             {"local_segregation", laws}};
+  cl.data_hash = data_hash;
+  cl.settings = {{"R", s.R},
+                 {"d_S", s.d_S},
+                 {"bin_width", s.bin_width},
+                 {"kernel_width", s.kernel_width},
+                 {"diffusion_bins", s.diffusion_bins},
+                 {"lags", s.lags},
+                 {"density", s.density},
+                 {"gravity", s.gravity},
+                 {"c_margin", s.c_margin},
+                 {"frames", nf},
+                 {"z_bottom", z_lo},
+                 {"z_top", z_hi}};
+}
+
 }  // namespace
 
 FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const FrameCalibrationSettings& s) {
@@ -143,64 +212,8 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
     }
   out.local_laws = fit_local_laws(samples, s.d_S, s.R);
 
-  DiffusionSettings ds;
-  ds.z_lo = z_lo;
-  ds.z_hi = z_hi;
-  ds.bins = s.diffusion_bins;
-  ds.lags = s.lags;
-  out.diffusion = measure_diffusion(frames, ds);
-  std::vector<double> g_d, T_d, dbar_d;
-  for (auto& zc : out.diffusion.z) {
-    zc -= z_lo;
-    g_d.push_back(interpolate(out.z, gdot, zc));
-    T_d.push_back(interpolate(out.z, T, zc));
-    const double cc = interpolate(out.z, c_mean, zc);
-    dbar_d.push_back(s.d_S * (cc * s.R + (1.0 - cc)));
-  }
-  out.diffusion_laws = fit_diffusion_laws(out.diffusion, g_d, T_d, dbar_d);
-
-  ClosureContent& cl = out.closure;
-  cl.d_S = s.d_S;
-  cl.R = s.R;
-  cl.H = H;
-  const LocalLawFit* best = nullptr;
-  for (const auto& l : out.local_laws)
-    if (l.fit.identifiable && (!best || l.fit.aic < best->fit.aic)) best = &l;
-  if (!best) best = &out.local_laws.front();
-  cl.segregation_law = best->law;
-  cl.segregation = best->fit;
-  cl.diffusion_law = out.diffusion_laws.preferred.empty() ? "shear_rate" : out.diffusion_laws.preferred;
-  cl.diffusion = cl.diffusion_law == "temperature" ? out.diffusion_laws.temperature : out.diffusion_laws.shear_rate;
-  cl.shear_rate = out.kinematics.shear_rate;
-  cl.temperature = out.kinematics.temperature;
-  cl.pressure = out.kinematics.pressure;
-  cl.solid_fraction = out.kinematics.solid_fraction;
-  for (auto& v : cl.solid_fraction.value) v = std::clamp(v, 1e-3, 1.0 - 1e-3);
-  Json laws = Json::object();
-  for (const auto& l : out.local_laws) {
-    Json j = l.fit.to_json();
-    j["delta_aic"] = std::isfinite(l.delta_aic) ? Json(l.delta_aic) : Json(nullptr);
-    laws[l.law] = j;
-  }
-  cl.fits = {{"velocity", out.kinematics.velocity.to_json()},
-             {"velocity_with_floor", out.kinematics.velocity_floor.to_json()},
-             {"temperature_law", out.kinematics.temperature_law.to_json()},
-             {"diffusion_shear_rate", out.diffusion_laws.shear_rate.to_json()},
-             {"diffusion_temperature", out.diffusion_laws.temperature.to_json()},
-             {"local_segregation", laws}};
-  cl.data_hash = hash_text(data.str());
-  cl.settings = {{"R", s.R},
-                 {"d_S", s.d_S},
-                 {"bin_width", s.bin_width},
-                 {"kernel_width", s.kernel_width},
-                 {"diffusion_bins", s.diffusion_bins},
-                 {"lags", s.lags},
-                 {"density", s.density},
-                 {"gravity", s.gravity},
-                 {"c_margin", s.c_margin},
-                 {"frames", nf},
-                 {"z_bottom", z_lo},
-                 {"z_top", z_hi}};
+  calibrate_frame_diffusion(frames, s, z_lo, z_hi, gdot, T, c_mean, out);
+  fill_closure(s, H, nf, z_lo, z_hi, hash_text(data.str()), out);
   return out;
 }
 
