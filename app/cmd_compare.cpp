@@ -198,7 +198,7 @@ void run_compare(const CompareOptions& o) {
               << format_number(fits["fit_window"]["t_end"].get<double>(), 6)
               << ", past this comparison's fit window (t <= " << format_number(bed.times[fit_records - 1], 6)
               << "): the held-out records include fitted data\n";
-  const Comparison cmp = compare_predictions(bed, preds.laws, fit_records);
+  const Comparison cmp = compare_predictions(bed, preds.candidates, fit_records);
   std::optional<SteadyComparison> steady;
   if (o.steady) {
     std::vector<DemSteadyState> members;

@@ -32,10 +32,10 @@ continuum::Table bed_table(const std::vector<double>& zs, const std::vector<doub
   return t;
 }
 
-LawFit proportional_law(const std::string& name, const std::string& title, const std::string& x_label,
-                        const std::vector<double>& x, const std::vector<double>& y, const std::string& parameter,
-                        const std::string& unit) {
-  LawFit law{name, title, x_label, "omega_L  [sqrt(g d_S)]", false, x, y, {}, {}};
+PlottedFit proportional_law(const std::string& name, const std::string& title, const std::string& x_label,
+                            const std::vector<double>& x, const std::vector<double>& y, const std::string& parameter,
+                            const std::string& unit) {
+  PlottedFit law{name, title, x_label, "omega_L  [sqrt(g d_S)]", false, x, y, {}, {}};
   if (x.size() >= 3) {
     law.fit = linear_fit(x, y, {}, {parameter}, {unit}, title);
     const double b = law.fit.size() == 1 ? law.fit.parameters[0].value : 0.0;
@@ -99,13 +99,13 @@ std::size_t fit_window_records(const std::vector<double>& times, double fit_frac
   return std::clamp<std::size_t>(n, 2, records - 1);
 }
 
-std::vector<PredictionCandidate> prediction_laws(const Calibration& cal) {
+std::vector<PredictionCandidate> prediction_candidates(const Calibration& cal) {
   std::vector<PredictionCandidate> laws;
   for (const auto& cand : cal.candidates) laws.push_back({cand.name, cand.spec, cand.fit.aic});
   return laws;
 }
 
-void write_law_fits(H5File& f, const std::vector<LawFit>& laws) {
+void write_plotted_fits(H5File& f, const std::vector<PlottedFit>& laws) {
   for (const auto& law : laws) {
     if (law.x.empty()) continue;
     const std::string base = "/fits/" + law.name;
@@ -127,7 +127,7 @@ void add_kinematic_law_fits(const BedData& bed, const KinematicProfiles& kp, Cal
   const auto& gdot = cal.kinematics.shear_rate.value;
   {
     const FitResult& chosen = cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor : cal.kinematics.velocity;
-    LawFit v{"velocity", chosen.model, "z  [d_S]", "v_x / U", false, bed.z, {}, {}, chosen};
+    PlottedFit v{"velocity", chosen.model, "z  [d_S]", "v_x / U", false, bed.z, {}, {}, chosen};
     const bool floor = cal.kinematics.floor_preferred;
     for (std::size_t k = 0; k < nb; ++k) {
       v.y.push_back(kp.vx[k] / bed.U);
@@ -137,20 +137,20 @@ void add_kinematic_law_fits(const BedData& bed, const KinematicProfiles& kp, Cal
             (floor ? v.fit.value("v_floor") : 0.0);
       v.model.push_back(m / bed.U);
     }
-    cal.laws.push_back(v);
-    LawFit t{"temperature_law",
-             cal.kinematics.temperature_law.model,
-             "shear rate gdot",
-             "T  [g d_S]",
-             true,
-             gdot,
-             kp.T,
-             {},
-             cal.kinematics.temperature_law};
+    cal.plotted_fits.push_back(v);
+    PlottedFit t{"temperature_law",
+                 cal.kinematics.temperature_law.model,
+                 "shear rate gdot",
+                 "T  [g d_S]",
+                 true,
+                 gdot,
+                 kp.T,
+                 {},
+                 cal.kinematics.temperature_law};
     for (double g : gdot)
       t.model.push_back(t.fit.identifiable && t.fit.size() == 2 ? t.fit.value("a") * std::pow(g, t.fit.value("n"))
                                                                 : 0.0);
-    cal.laws.push_back(t);
+    cal.plotted_fits.push_back(t);
   }
 }
 
@@ -192,15 +192,15 @@ void calibrate_diffusion(const BedData& bed, const KinematicProfiles& kp, const 
   for (const auto* law : {&cal.diffusion.shear_rate, &cal.diffusion.temperature}) {
     if (dp.z.empty()) break;
     const bool shear = law == &cal.diffusion.shear_rate;
-    LawFit d{shear ? "diffusion_shear_rate" : "diffusion_temperature",
-             law->model,
-             "z  [d_S]",
-             "D  [d_S sqrt(g d_S)]",
-             false,
-             {},
-             {},
-             {},
-             *law};
+    PlottedFit d{shear ? "diffusion_shear_rate" : "diffusion_temperature",
+                 law->model,
+                 "z  [d_S]",
+                 "D  [d_S sqrt(g d_S)]",
+                 false,
+                 {},
+                 {},
+                 {},
+                 *law};
     for (std::size_t b = 0; b < dp.z.size(); ++b) {
       if (!dp.identifiable[b]) continue;
       d.x.push_back(dp.z[b]);
@@ -208,7 +208,7 @@ void calibrate_diffusion(const BedData& bed, const KinematicProfiles& kp, const 
       const double coef = law->identifiable && law->size() == 1 ? law->parameters[0].value : 0.0;
       d.model.push_back(shear ? coef * g_d[b] * dbar_d[b] * dbar_d[b] : coef * dbar_d[b] * std::sqrt(T_d[b]));
     }
-    if (!d.x.empty()) cal.laws.push_back(d);
+    if (!d.x.empty()) cal.plotted_fits.push_back(d);
   }
 }
 
@@ -229,12 +229,12 @@ LocalStarts local_regression_starts(const BedData& bed, const KinematicProfiles&
     x_temp.push_back(std::sqrt(std::max(kp.T[k], 0.0)) * (1 - c_mean[k]));
     y_omega.push_back(omega_mean[k]);
   }
-  cal.laws.push_back(
+  cal.plotted_fits.push_back(
       proportional_law("omega_L_shear_rate", "omega_L = S gdot (1 - c)", "gdot (1 - c)", x_shear, y_omega, "S", "d_S"));
-  cal.laws.push_back(proportional_law("omega_L_temperature", "omega_L = S_T sqrt(T) (1 - c)", "sqrt(T) (1 - c)", x_temp,
-                                      y_omega, "S_T", "1"));
+  cal.plotted_fits.push_back(proportional_law("omega_L_temperature", "omega_L = S_T sqrt(T) (1 - c)", "sqrt(T) (1 - c)",
+                                              x_temp, y_omega, "S_T", "1"));
   const auto local = [&](const std::string& name) {
-    for (const auto& l : cal.laws)
+    for (const auto& l : cal.plotted_fits)
       if (l.name == name && l.fit.size() == 1) return l.fit.parameters[0].value;
     return 0.0;
   };
@@ -473,7 +473,7 @@ Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolv
     candidates[cand.name]["values_used"] = used;
   }
   Json local = Json::object();
-  for (const auto& law : cal.laws) local[law.name] = law.fit.to_json();
+  for (const auto& law : cal.plotted_fits) local[law.name] = law.fit.to_json();
   content.fits = {
       {"fit_window", {{"records", cal.fit_records}, {"t_start", bed.times.front()}, {"t_end", cal.fit_end_time}}},
       {"bed", {{"z_offset_in_dem", bed.z_offset}, {"U", bed.U}}},

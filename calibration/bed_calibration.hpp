@@ -36,7 +36,7 @@ struct BedCalibrationSettings {
 BedCalibrationSettings parse_bed_calibration_settings(const JsonReader& report);
 
 // One law fitted to data, with the data, for the report and its plot.
-struct LawFit {
+struct PlottedFit {
   std::string name;  // e.g. "velocity", "omega_L_shear_rate"
   std::string title;
   std::string x_label, y_label;
@@ -60,8 +60,8 @@ struct Calibration {
   DiffusionLawFits diffusion;
   std::string diffusion_law;  // the law used in every candidate
   double diffusion_coefficient = 0.0;
-  bool diffusion_from_default = false;  // the MSD fit was not identifiable; the published A is used
-  std::vector<LawFit> laws;             // local fits with their data
+  bool diffusion_from_default = false;   // the MSD fit was not identifiable; the published A is used
+  std::vector<PlottedFit> plotted_fits;  // kinematic, diffusion and local fits with their data, for the plots
   std::vector<Candidate> candidates;
   std::string preferred;  // smallest AIC on the fit window
 };
@@ -84,7 +84,7 @@ void add_realisation_errors(const continuum::ContinuumCase& base, const BedData&
                             const BedCalibrationSettings& settings, Calibration& cal);
 
 // The candidates as the comparison runs them.
-std::vector<PredictionCandidate> prediction_laws(const Calibration& cal);
+std::vector<PredictionCandidate> prediction_candidates(const Calibration& cal);
 
 // The closure file (closure_file.hpp) of the preferred law; every candidate (with the values its
 // prediction runs with), the local regressions, the fit window, the bed and the preferred law's
@@ -94,6 +94,6 @@ Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolv
 Json continuum_block(const continuum::ContinuumCase& spec);
 
 // The local fits with their data under /fits/<name>/{x,y,model} (for the report's plots).
-void write_law_fits(H5File& file, const std::vector<LawFit>& laws);
+void write_plotted_fits(H5File& file, const std::vector<PlottedFit>& fits);
 
 }  // namespace granseg::calibration

@@ -152,9 +152,9 @@ ClosurePredictions predictions_from_closure(const Json& closure, const std::stri
       throw InputError(origin + ": " + pointer + "/" + name + ": the stored values do not make a valid case (" +
                        e.what() + ")");
     }
-    out.laws.push_back({name, spec, stored_aic(entries[name])});
+    out.candidates.push_back({name, spec, stored_aic(entries[name])});
   }
-  if (out.laws.empty())
+  if (out.candidates.empty())
     throw InputError(origin + ": " + pointer + ": no candidate law with finite values to predict with");
   return out;
 }

@@ -31,10 +31,10 @@ namespace granseg::calibration {
 constexpr double closure_height_tolerance = 0.1;
 
 struct ClosurePredictions {
-  std::string preferred;                  // the closure's segregation law
-  std::vector<PredictionCandidate> laws;  // in the order of segregation_law_names() (or settings.candidates)
-  std::vector<std::string> skipped;       // "law: reason"
-  std::string candidates_from;            // "fits/candidates", "fits/local_segregation" or "segregation"
+  std::string preferred;                        // the closure's segregation law
+  std::vector<PredictionCandidate> candidates;  // in the order of segregation_law_names() (or settings.candidates)
+  std::vector<std::string> skipped;             // "law: reason"
+  std::string candidates_from;                  // "fits/candidates", "fits/local_segregation" or "segregation"
 };
 
 // `closure` must already be validated (read_closure_file); `origin` names it in messages.

@@ -84,7 +84,7 @@ SteadyReport steady_report(const PipelineCase& pc, const std::vector<std::string
 // The compare stage: every candidate against the DEM, into comparison.h5.
 void compare_stage(const PipelineCase& pc, const fs::path& folder, const std::vector<Realisation>& dem_files,
                    Analysis& a) {
-  a.cmp = compare_predictions(a.bed, prediction_laws(a.cal), a.cal.fit_records);
+  a.cmp = compare_predictions(a.bed, prediction_candidates(a.cal), a.cal.fit_records);
   const std::string comparison_path = (folder / comparison_file_name).string();
   // An ensemble's comparison names its DEM files and seeds (one run: its dem.h5 and the case's seed).
   Json names = Json::array(), seeds = Json::array();
@@ -95,7 +95,7 @@ void compare_stage(const PipelineCase& pc, const fs::path& folder, const std::ve
   write_comparison_h5(comparison_path, a.bed, a.cmp, a.cal.preferred, pc.resolved, pc.seed, sources);
   a.steady = steady_report(pc, paths_in(folder, dem_files), a.bed, a.closure);
   H5File file = H5File::open_write(comparison_path);
-  write_law_fits(file, a.cal.laws);
+  write_plotted_fits(file, a.cal.plotted_fits);
   if (a.steady.comparison) write_steady_comparison(file, *a.steady.comparison);
 }
 

@@ -166,7 +166,7 @@ void parameters_section(std::ostringstream& md, const BedData& bed, const Calibr
   parameter_rows(md, "T = a gdot^n", cal.kinematics.temperature_law);
   parameter_rows(md, "diffusion D = A gdot dbar^2", cal.diffusion.shear_rate);
   parameter_rows(md, "diffusion D = B dbar sqrt(T)", cal.diffusion.temperature);
-  for (const auto& law : cal.laws)
+  for (const auto& law : cal.plotted_fits)
     if (law.name.rfind(local_segregation_prefix, 0) == 0) parameter_rows(md, "local " + law.title, law.fit);
   for (const auto& cand : cal.candidates) parameter_rows(md, "inverse " + cand.name + ": " + cand.terms, cand.fit);
   md << "\nDiffusion used in every candidate: " << cal.diffusion_law << " law, coefficient "

@@ -167,7 +167,7 @@ SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, c
   if (!a.steady)
     throw InputError(bed.source + ": the DEM run has not reached steady state (" + describe_steady(a) +
                      "); run it longer (dem/run/until_steady) first");
-  if (predictions.laws.empty()) throw InputError("steady comparison: the closure holds no runnable law");
+  if (predictions.candidates.empty()) throw InputError("steady comparison: the closure holds no runnable law");
   if (dem.fields.empty())
     throw InputError(bed.source + ": the steady window (dx = " + format_number(a.window_start, 4) + " .. " +
                      format_number(a.window_end, 4) +
@@ -176,7 +176,7 @@ SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, c
   SteadyComparison out;
   out.dem = dem;
   const continuum::Grid grid =
-      continuum::make_grid(predictions.laws.front().spec.grid, predictions.laws.front().spec.H);
+      continuum::make_grid(predictions.candidates.front().spec.grid, predictions.candidates.front().spec.H);
   out.z = grid.centres;
   const SteadyField& c = dem.field("c");
   double mass = 0.0;
@@ -185,11 +185,11 @@ SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, c
     out.dem_c_error.push_back(interpolate_clamped(dem.z, c.standard_error, grid.centres[i]));
     mass += grid.widths[i] * out.dem_c.back();
   }
-  const double H = predictions.laws.front().spec.H;
+  const double H = predictions.candidates.front().spec.H;
   out.dem_SI = continuum::segregation_index(grid, out.dem_c.data()).SI;
   out.dem_SI_error = a.value_error;
   out.dem_features = profile_features(out.z, out.dem_c, H);
-  for (const PredictionCandidate& law : predictions.laws) {
+  for (const PredictionCandidate& law : predictions.candidates) {
     SteadyLawComparison lc;
     lc.name = law.name;
     continuum::ContinuumCase spec = law.spec;

@@ -105,8 +105,8 @@ TEST(SteadyComparison, TheTrueLawMatchesWithinTheDemErrorsAndItsBandIsTheCovaria
   const DemSteadyState dem = dem_steady_state(bed);
   ClosurePredictions preds;
   preds.preferred = "shear_rate";
-  preds.laws = {{"shear_rate", law_case(0.03, 0.042)}};
-  preds.laws.front().spec.mode = continuum::ContinuumCase::Mode::transient;
+  preds.candidates = {{"shear_rate", law_case(0.03, 0.042)}};
+  preds.candidates.front().spec.mode = continuum::ContinuumCase::Mode::transient;
   const SteadyComparison cmp = compare_steady(dem, bed, closure_with_errors(0.03, 0.002, 0.042, 0.002), preds);
   ASSERT_EQ(cmp.laws.size(), 1u);
   const SteadyLawComparison& law = cmp.laws.front();
@@ -157,7 +157,7 @@ TEST(SteadyComparison, AnUnsteadyDemIsRefusedWithItsVerdict) {
   const DemSteadyState dem = dem_steady_state(bed);
   EXPECT_FALSE(dem.assessment.steady);
   ClosurePredictions preds;
-  preds.laws = {{"shear_rate", truth}};
+  preds.candidates = {{"shear_rate", truth}};
   try {
     compare_steady(dem, bed, closure_with_errors(0.03, 0.002, 0.042, 0.002), preds);
     ADD_FAILURE() << "no InputError";
