@@ -103,27 +103,28 @@ std::size_t NeighbourList::max_pairs_per_sphere() const {
   return static_cast<std::size_t>(most);
 }
 
-void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int threads) {
-  const std::size_t n = state.size();
-  const std::size_t n_flowing = state.n_flowing;
+void NeighbourList::wrap_x(ParticleState& state) const {
   for (auto& p : state.position) p.x -= length_x_ * std::floor(p.x / length_x_);
   for (auto& p : state.position)
     if (p.x >= length_x_) p.x -= length_x_;  // floor rounding of -tiny
+}
+
+void NeighbourList::bin_and_order(ParticleState& state, bool sort_grains_now) {
+  const std::size_t n = state.size();
   bin(state);
   permutation_.clear();
   old_to_new_.resize(n);
   std::iota(old_to_new_.begin(), old_to_new_.end(), 0);
   if (sort_grains_now) {
     sort_grains(state);
-    for (std::size_t k = 0; k < n_flowing; ++k) old_to_new_[permutation_[k]] = static_cast<std::int32_t>(k);
+    for (std::size_t k = 0; k < state.n_flowing; ++k) old_to_new_[permutation_[k]] = static_cast<std::int32_t>(k);
     bin(state);
   }
-  std::swap(old_first_, first);
-  std::swap(old_partner_, partner);
-  std::swap(old_shear_, shear);
-  const bool have_old = old_first_.size() == n + 1;
+}
 
-  threads = std::max(1, threads);
+void NeighbourList::find_pairs(const ParticleState& state, int threads) {
+  const std::size_t n = state.size();
+  const std::size_t n_flowing = state.n_flowing;
   thread_partner_.resize(threads);
   thread_shift_.resize(threads);
   first.assign(n + 1, 0);
@@ -189,40 +190,44 @@ void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int thre
       }
     }
   }
+}
+
+void NeighbourList::gather_thread_pairs(std::size_t n, int threads) {
   std::partial_sum(first.begin(), first.end(), first.begin());
   const std::size_t pairs = static_cast<std::size_t>(first[n]);
   partner.resize(pairs);
   shift_x.resize(pairs);
   shear.assign(pairs, Vec3{});
-  {
-    std::size_t at = 0;
-    for (int t = 0; t < threads; ++t) {
-      std::copy(thread_partner_[t].begin(), thread_partner_[t].end(), partner.begin() + at);
-      std::copy(thread_shift_[t].begin(), thread_shift_[t].end(), shift_x.begin() + at);
-      at += thread_partner_[t].size();
-    }
+  std::size_t at = 0;
+  for (int t = 0; t < threads; ++t) {
+    std::copy(thread_partner_[t].begin(), thread_partner_[t].end(), partner.begin() + at);
+    std::copy(thread_shift_[t].begin(), thread_shift_[t].end(), shift_x.begin() + at);
+    at += thread_partner_[t].size();
   }
-  if (have_old) {
-    // new index -> old index, to look each new pair up in the previous list
-    std::vector<std::int32_t>& new_to_old = count_;
-    new_to_old.resize(n);
-    for (std::size_t k = 0; k < n; ++k) new_to_old[old_to_new_[k]] = static_cast<std::int32_t>(k);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::int32_t k = first[i]; k < first[i + 1]; ++k) {
-        const std::int32_t oi = new_to_old[i];
-        const std::int32_t oj = new_to_old[partner[k]];
-        const std::int32_t owner = std::min(oi, oj), other = std::max(oi, oj);
-        const auto b = old_partner_.begin() + old_first_[owner];
-        const auto e = old_partner_.begin() + old_first_[owner + 1];
-        const auto it = std::lower_bound(b, e, other);
-        if (it != e && *it == other) {
-          const Vec3 s = old_shear_[it - old_partner_.begin()];
-          shear[k] = owner == oi ? s : -s;
-        }
+}
+
+void NeighbourList::carry_history(std::size_t n) {
+  // new index -> old index, to look each new pair up in the previous list
+  std::vector<std::int32_t>& new_to_old = count_;
+  new_to_old.resize(n);
+  for (std::size_t k = 0; k < n; ++k) new_to_old[old_to_new_[k]] = static_cast<std::int32_t>(k);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::int32_t k = first[i]; k < first[i + 1]; ++k) {
+      const std::int32_t oi = new_to_old[i];
+      const std::int32_t oj = new_to_old[partner[k]];
+      const std::int32_t owner = std::min(oi, oj), other = std::max(oi, oj);
+      const auto b = old_partner_.begin() + old_first_[owner];
+      const auto e = old_partner_.begin() + old_first_[owner + 1];
+      const auto it = std::lower_bound(b, e, other);
+      if (it != e && *it == other) {
+        const Vec3 s = old_shear_[it - old_partner_.begin()];
+        shear[k] = owner == oi ? s : -s;
       }
     }
   }
-  reference = state.position;
+}
+
+void NeighbourList::partition_pairs(std::size_t n, std::size_t n_flowing, int threads) {
   // Static partition of the pair loop by owner, balanced by a cost model in units of one gap
   // test: a listed pair costs its gap test, a touching one (counted at the build) also the
   // contact law, about 3.5 gap tests, and each grain `grain_cost`. Every thread but the first
@@ -257,6 +262,22 @@ void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int thre
     for (int t = 1; t < threads; ++t) band_grains += thread_reach[t - 1] - thread_begin[t];
     partition(band_cost * band_grains / (threads - 1));
   }
+}
+
+void NeighbourList::rebuild(ParticleState& state, bool sort_grains_now, int threads) {
+  const std::size_t n = state.size();
+  wrap_x(state);
+  bin_and_order(state, sort_grains_now);
+  std::swap(old_first_, first);
+  std::swap(old_partner_, partner);
+  std::swap(old_shear_, shear);
+  const bool have_old = old_first_.size() == n + 1;
+  threads = std::max(1, threads);
+  find_pairs(state, threads);
+  gather_thread_pairs(n, threads);
+  if (have_old) carry_history(n);
+  reference = state.position;
+  partition_pairs(n, state.n_flowing, threads);
   ++builds_;
 }
 

@@ -74,6 +74,21 @@ class NeighbourList {
   int cell_index(const Vec3& p) const;
   void bin(const ParticleState& state);
   void sort_grains(ParticleState& state);
+  // The phases of rebuild, in order; each reuses the member buffers, so a rebuild allocates
+  // only when the scene outgrows them.
+  void wrap_x(ParticleState& state) const;
+  // Bins the spheres and, with `sort_grains_now`, re-orders the grains and bins them again;
+  // old_to_new_ maps the indices of the previous build to this one's.
+  void bin_and_order(ParticleState& state, bool sort_grains_now);
+  // Per thread, the pairs its share of owners lists (thread_partner_, thread_shift_), each owner's
+  // pair count in first[i + 1] and touching pairs in touching_.
+  void find_pairs(const ParticleState& state, int threads);
+  // first as offsets; partner and shift_x from the thread buffers in thread order; shear zeroed.
+  void gather_thread_pairs(std::size_t n, int threads);
+  // The tangential history of every pair that was listed at the previous build.
+  void carry_history(std::size_t n);
+  // thread_begin, thread_reach and reduce_begin for `threads` threads.
+  void partition_pairs(std::size_t n, std::size_t n_flowing, int threads);
   // scratch of the previous list, for carrying the history over
   std::vector<std::int32_t> old_first_, old_partner_;
   std::vector<Vec3> old_shear_;
