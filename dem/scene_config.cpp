@@ -47,97 +47,88 @@ void read_contact(const JsonReader& r, ContactConfig& c) {
   r.finish();
 }
 
-}  // namespace
+void read_box(const JsonReader& r, BoxConfig& b) {
+  b.length_x = r.number("length_x", b.length_x, Range::positive());
+  b.width = r.number("width", b.width, Range::positive());
+  b.max_fill_height = r.number("max_fill_height", b.max_fill_height, Range::positive());
+  r.finish();
+}
 
-SceneConfig parse_scene_config(const JsonReader& dem) {
-  SceneConfig config;
-  {
-    const JsonReader r = dem.object_or_empty("box");
-    config.box.length_x = r.number("length_x", config.box.length_x, Range::positive());
-    config.box.width = r.number("width", config.box.width, Range::positive());
-    config.box.max_fill_height = r.number("max_fill_height", config.box.max_fill_height, Range::positive());
-    r.finish();
-  }
-  {
-    const JsonReader r = dem.object_or_empty("mixture");
-    auto& m = config.mixture;
-    m.size_ratio = r.number("size_ratio", m.size_ratio, Range::at_least(1.0));
-    m.mass_ratio = r.number("mass_ratio", m.mass_ratio, Range::non_negative());
-    m.total_mass = r.number("total_mass", m.total_mass, Range::positive());
-    m.polydispersity = r.number("polydispersity", m.polydispersity, Range{0.0, 0.5, false, true});
-    m.start = parse_start(r.choice("start", {"inverse", "mixed", "normal"}, std::string("inverse")));
-    r.finish();
-  }
-  {
-    const JsonReader r = dem.object_or_empty("walls");
-    auto& w = config.walls;
-    w.velocity = r.number("velocity", w.velocity, Range::any());
-    w.sphere_diameter = r.number("sphere_diameter", w.sphere_diameter, Range::positive());
-    w.wall_friction = r.number("wall_friction", w.wall_friction, Range::non_negative());
-    // A count and the spacing it replaces together would leave one of them silently unused.
-    for (const auto& [count, spacing] : {std::pair{"per_row", "lattice_spacing"}, std::pair{"rows", "row_spacing"}})
-      if (r.has(count) && r.has(spacing))
-        throw InputError(r.pointer_of(count) + ": give either " + count + " or " + spacing + ", not both");
-    // Only the key in use is read, so the resolved case holds one of each pair and reads back.
-    if (r.has("per_row"))
-      w.per_row = static_cast<int>(r.integer("per_row", 1, 100000));
-    else
-      w.lattice_spacing = r.number("lattice_spacing", w.lattice_spacing, Range::positive());
-    if (r.has("rows"))
-      w.rows = static_cast<int>(r.integer("rows", 2, 100000));
-    else
-      w.row_spacing = r.number("row_spacing", w.row_spacing, Range::positive());
-    r.finish();
-  }
-  read_contact(dem.object_or_empty("contact"), config.contact);
-  {
-    const JsonReader r = dem.object_or_empty("settle");
-    auto& s = config.settle;
-    s.damping = r.number("damping", s.damping, Range::non_negative());
-    s.speed_tolerance = r.number("speed_tolerance", s.speed_tolerance, Range::positive());
-    s.min_time = r.number("min_time", s.min_time, Range::non_negative());
-    s.max_time = r.number("max_time", s.max_time, Range::positive());
-    if (s.max_time < s.min_time)
-      throw InputError(r.pointer_of("max_time") + ": must be at least min_time " + format(s.min_time) + ", got " +
-                       format(s.max_time));
-    r.finish();
-  }
-  {
-    const JsonReader r = dem.object_or_empty("run");
-    const bool by_dx = r.has("shear_displacement");
-    const bool by_t = r.has("time");
-    if (by_dx && by_t) throw InputError(r.pointer() + ": give either shear_displacement or time, not both");
-    if (by_t) {
-      config.run = {false, r.number("time", Range::positive())};
-    } else {
-      config.run = {true, r.number("shear_displacement", 400.0, Range::positive())};
-      if (config.walls.velocity == 0.0)
-        throw InputError(r.pointer_of("shear_displacement") +
-                         ": a run length in shear displacement needs a moving bottom, but /dem/walls/velocity is 0");
-    }
-    config.run.until_steady = r.boolean("until_steady", false);
-    config.run.steady_check = r.number("steady_check", 50.0, Range::positive());
-    if (config.run.until_steady && config.walls.velocity == 0.0)
-      throw InputError(r.pointer_of("until_steady") +
-                       ": a steady state of shearing needs a moving bottom, but "
-                       "/dem/walls/velocity is 0");
-    r.finish();
-  }
-  {
-    const JsonReader r = dem.object_or_empty("stability");
-    auto& s = config.stability;
-    s.overlap_warning = r.number("overlap_warning", s.overlap_warning, Range::open_closed(0.0, 1.0));
-    s.overlap_abort = r.number("overlap_abort", s.overlap_abort, Range::open_closed(0.0, 1.0));
-    if (s.overlap_abort < s.overlap_warning)
-      throw InputError(r.pointer_of("overlap_abort") + ": must be at least overlap_warning " +
-                       format(s.overlap_warning) + ", got " + format(s.overlap_abort));
-    r.finish();
-  }
-  config.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));
+void read_mixture(const JsonReader& r, MixtureConfig& m) {
+  m.size_ratio = r.number("size_ratio", m.size_ratio, Range::at_least(1.0));
+  m.mass_ratio = r.number("mass_ratio", m.mass_ratio, Range::non_negative());
+  m.total_mass = r.number("total_mass", m.total_mass, Range::positive());
+  m.polydispersity = r.number("polydispersity", m.polydispersity, Range{0.0, 0.5, false, true});
+  m.start = parse_start(r.choice("start", {"inverse", "mixed", "normal"}, std::string("inverse")));
+  r.finish();
+}
 
-  // Cross-checks that need the whole scene.
-  const double d_large_max = large_diameter(config) * (1.0 + config.mixture.polydispersity);
-  const double d_max = std::max(d_large_max, config.walls.sphere_diameter);
+void read_walls(const JsonReader& r, WallConfig& w) {
+  w.velocity = r.number("velocity", w.velocity, Range::any());
+  w.sphere_diameter = r.number("sphere_diameter", w.sphere_diameter, Range::positive());
+  w.wall_friction = r.number("wall_friction", w.wall_friction, Range::non_negative());
+  // A count and the spacing it replaces together would leave one of them silently unused.
+  for (const auto& [count, spacing] : {std::pair{"per_row", "lattice_spacing"}, std::pair{"rows", "row_spacing"}})
+    if (r.has(count) && r.has(spacing))
+      throw InputError(r.pointer_of(count) + ": give either " + count + " or " + spacing + ", not both");
+  // Only the key in use is read, so the resolved case holds one of each pair and reads back.
+  if (r.has("per_row"))
+    w.per_row = static_cast<int>(r.integer("per_row", 1, 100000));
+  else
+    w.lattice_spacing = r.number("lattice_spacing", w.lattice_spacing, Range::positive());
+  if (r.has("rows"))
+    w.rows = static_cast<int>(r.integer("rows", 2, 100000));
+  else
+    w.row_spacing = r.number("row_spacing", w.row_spacing, Range::positive());
+  r.finish();
+}
+
+void read_settle(const JsonReader& r, SettleConfig& s) {
+  s.damping = r.number("damping", s.damping, Range::non_negative());
+  s.speed_tolerance = r.number("speed_tolerance", s.speed_tolerance, Range::positive());
+  s.min_time = r.number("min_time", s.min_time, Range::non_negative());
+  s.max_time = r.number("max_time", s.max_time, Range::positive());
+  if (s.max_time < s.min_time)
+    throw InputError(r.pointer_of("max_time") + ": must be at least min_time " + format(s.min_time) + ", got " +
+                     format(s.max_time));
+  r.finish();
+}
+
+// `wall_velocity`: a run measured in shear displacement, or until steady, needs a moving bottom.
+RunLength read_run(const JsonReader& r, double wall_velocity) {
+  RunLength run;
+  const bool by_dx = r.has("shear_displacement");
+  const bool by_t = r.has("time");
+  if (by_dx && by_t) throw InputError(r.pointer() + ": give either shear_displacement or time, not both");
+  if (by_t) {
+    run = {false, r.number("time", Range::positive())};
+  } else {
+    run = {true, r.number("shear_displacement", 400.0, Range::positive())};
+    if (wall_velocity == 0.0)
+      throw InputError(r.pointer_of("shear_displacement") +
+                       ": a run length in shear displacement needs a moving bottom, but /dem/walls/velocity is 0");
+  }
+  run.until_steady = r.boolean("until_steady", false);
+  run.steady_check = r.number("steady_check", 50.0, Range::positive());
+  if (run.until_steady && wall_velocity == 0.0)
+    throw InputError(r.pointer_of("until_steady") +
+                     ": a steady state of shearing needs a moving bottom, but "
+                     "/dem/walls/velocity is 0");
+  r.finish();
+  return run;
+}
+
+void read_stability(const JsonReader& r, StabilityConfig& s) {
+  s.overlap_warning = r.number("overlap_warning", s.overlap_warning, Range::open_closed(0.0, 1.0));
+  s.overlap_abort = r.number("overlap_abort", s.overlap_abort, Range::open_closed(0.0, 1.0));
+  if (s.overlap_abort < s.overlap_warning)
+    throw InputError(r.pointer_of("overlap_abort") + ": must be at least overlap_warning " + format(s.overlap_warning) +
+                     ", got " + format(s.overlap_abort));
+  r.finish();
+}
+
+// The box must hold the neighbour cells and the walls; the mass must fill it to a bed.
+void check_box_fits_spheres(const JsonReader& dem, const SceneConfig& config, double d_max) {
   const double reach = d_max + config.contact.skin;
   if (config.box.length_x < 3.0 * reach) {
     throw InputError(dem.pointer_of("box") +
@@ -148,6 +139,10 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
     throw InputError(dem.pointer_of("box") + "/width: must be at least twice the largest diameter (" +
                      format(2.0 * d_max) + "), got " + format(config.box.width));
   }
+}
+
+// The wall lattice's spheres must not overlap, and its holes must hold back the smallest grain.
+void check_wall_lattice(const JsonReader& dem, const SceneConfig& config) {
   const WallLattice lattice = wall_lattice(config);
   const std::string lattice_text = std::to_string(lattice.per_row) + " x " + std::to_string(lattice.rows) +
                                    ", spacing " + format(lattice.spacing_x) + " x " + format(lattice.spacing_y);
@@ -164,6 +159,9 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
                      format(2.0 * hole) + " through, and the smallest grain is " + format(2.0 * smallest) +
                      "; use more spheres per row or more rows");
   }
+}
+
+void check_fill(const JsonReader& dem, const SceneConfig& config, double d_max) {
   const double fill = estimated_fill_height(config);
   if (fill > config.box.max_fill_height) {
     throw InputError(dem.pointer_of("mixture") + "/total_mass: " + format(config.mixture.total_mass) +
@@ -175,6 +173,27 @@ SceneConfig parse_scene_config(const JsonReader& dem) {
     throw InputError(dem.pointer_of("mixture") + "/total_mass: " + format(config.mixture.total_mass) +
                      " makes a bed of only " + format(estimated_bed_height(config)) + " d in this box");
   }
+}
+
+}  // namespace
+
+SceneConfig parse_scene_config(const JsonReader& dem) {
+  SceneConfig config;
+  read_box(dem.object_or_empty("box"), config.box);
+  read_mixture(dem.object_or_empty("mixture"), config.mixture);
+  read_walls(dem.object_or_empty("walls"), config.walls);
+  read_contact(dem.object_or_empty("contact"), config.contact);
+  read_settle(dem.object_or_empty("settle"), config.settle);
+  config.run = read_run(dem.object_or_empty("run"), config.walls.velocity);
+  read_stability(dem.object_or_empty("stability"), config.stability);
+  config.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024));
+
+  // Cross-checks that need the whole scene.
+  const double d_large_max = large_diameter(config) * (1.0 + config.mixture.polydispersity);
+  const double d_max = std::max(d_large_max, config.walls.sphere_diameter);
+  check_box_fits_spheres(dem, config, d_max);
+  check_wall_lattice(dem, config);
+  check_fill(dem, config, d_max);
   return config;
 }
 
