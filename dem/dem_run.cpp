@@ -8,13 +8,16 @@
 #include "dem/dem_output.hpp"
 #include "dem/lammps_dump.hpp"
 #include "dem/observables.hpp"
+#include "dem/output_schedule.hpp"
 #include "dem/progress.hpp"
+#include "dem/run_resume.hpp"
 #include "dem/steady_monitor.hpp"
 
 #include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -28,29 +31,6 @@
 namespace granseg::dem {
 
 namespace {
-
-// The step of output k of a series: the first step at or after k * interval.
-struct Schedule {
-  double interval = 0.0;
-  double dt = 1.0;
-  std::int64_t next = 0;
-  bool enabled() const { return interval > 0.0; }
-  std::int64_t step_of(std::int64_t k) const {
-    return static_cast<std::int64_t>(std::ceil(static_cast<double>(k) * interval / dt - 1e-9));
-  }
-  std::int64_t next_step() const { return step_of(next); }
-  void start_at(std::int64_t step) {
-    if (!enabled()) return;
-    next =
-        std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(static_cast<double>(step) * dt / interval)) - 1);
-    while (step_of(next) < step) ++next;
-  }
-  bool due(std::int64_t step) const { return enabled() && next_step() <= step; }
-  void passed(std::int64_t step) {
-    if (!enabled()) return;
-    while (step_of(next) <= step) ++next;
-  }
-};
 
 // The profile grid is fixed for a whole run (a time series needs one Nz). Its top is chosen when
 // shearing starts and stored in the checkpoint file beside the engine's state, so a resumed run
@@ -114,48 +94,6 @@ void put_overlap_summary(DemOutputWriter& writer, const OverlapWatch& run) {
   writer.put("/run/overlap/warning_steps", run.steps_above_warning);
 }
 
-// The case with the keys a resumed run may change removed: those of the output that do not shape
-// the records (checkpoint, lammps_dump, progress), or with `physics_only` everything but the
-// physics of the state (seed and the dem block without run, threads, stability and output).
-Json reduced_case(const Json& resolved, bool physics_only) {
-  Json out;
-  if (resolved.contains("seed")) out["seed"] = resolved["seed"];
-  if (resolved.contains("dem") && resolved["dem"].is_object()) out["dem"] = resolved["dem"];
-  Json& dem = out["dem"];
-  if (!dem.is_object()) dem = Json::object();
-  if (physics_only) {
-    for (const char* key : {"run", "threads", "stability", "output"}) dem.erase(key);
-    return out;
-  }
-  Json output = dem.contains("output") ? dem["output"] : Json::object();
-  for (const char* key : {"checkpoint", "lammps_dump", "progress"}) output.erase(key);
-  return Json{{"output", output}};
-}
-
-// The first JSON pointer at which `a` and `b` differ, with both values ("" when equal).
-std::string first_difference(const Json& a, const Json& b, const std::string& prefix) {
-  const Json patch = Json::diff(a, b);
-  if (patch.empty()) return "";
-  const std::string pointer = patch.front()["path"].get<std::string>();
-  const Json::json_pointer p(pointer);
-  auto value = [&](const Json& doc) { return doc.contains(p) ? doc.at(p).dump() : std::string("(absent)"); };
-  return prefix + pointer + " = " + value(b) + " in the case, " + value(a) + " in the checkpoint";
-}
-
-std::string first_output_difference(const Json& stored, const Json& current) {
-  return first_difference(reduced_case(stored, false), reduced_case(current, false), "/dem");
-}
-
-// A checkpoint continues only the physics it was made with: the scene, contact law, settling and
-// seed must be the case's. The run length, threads, stability levels and outputs may change
-// (a finished run can be extended, issue 13); they are recorded in the new file's case.
-void require_same_physics(const Json& stored, const Json& current, const std::string& checkpoint) {
-  const std::string differs = first_difference(reduced_case(stored, true), reduced_case(current, true), "");
-  if (differs.empty()) return;
-  throw InputError("--resume " + checkpoint + ": " + differs +
-                   "; a resumed run may change only /dem/run, /dem/threads, /dem/stability and /dem/output");
-}
-
 }  // namespace
 
 void remove_stale_partials(const std::filesystem::path& target, std::ostream* log) {
@@ -182,307 +120,409 @@ void remove_stale_partials(const std::filesystem::path& target, std::ostream* lo
   }
 }
 
-std::int64_t checkpoint_step_if_continuing(const std::string& checkpoint, const Json& resolved_case) {
-  const H5File file = H5File::open_read(checkpoint);
-  if (!file.exists("/checkpoint/clock")) throw InputError(checkpoint + ": not a granseg DEM checkpoint");
-  const Json stored = read_stamped_case(file);
-  if (!first_difference(reduced_case(stored, true), reduced_case(resolved_case, true), "").empty()) return -1;
-  return file.read_ints("/checkpoint/clock").at(0);
-}
-
 std::string default_checkpoint_path(const std::filesystem::path& target) { return target.string() + ".checkpoint.h5"; }
 std::string default_lammps_dump_path(const std::filesystem::path& target) { return target.string() + ".lammpstrj"; }
 
-DemRunReport run_dem_case(const DemRunRequest& request) {
-  const DemOutputConfig& out = request.output;
-  std::ostream* log = request.log;
-  DemRunReport report;
-  const std::string checkpoint = !request.checkpoint.empty()    ? request.checkpoint
-                                 : !out.checkpoint_path.empty() ? out.checkpoint_path
-                                                                : default_checkpoint_path(request.target);
-  const std::string dump_path = !request.lammps_dump.empty()    ? request.lammps_dump
-                                : !out.lammps_dump_path.empty() ? out.lammps_dump_path
-                                                                : default_lammps_dump_path(request.target);
-  report.checkpoint = checkpoint;
+namespace {
+
+// The z and y grids of the profiles, maps and displacement bins: fixed for the whole run.
+struct RunGrids {
+  double z_top = 0.0;
+  CgGrid z, y, map_y, map_z;
+};
+
+// One call of run_dem_case: the set-up, the shearing loop in chunks, and the closing records.
+// Its pieces share the run's state (simulation, writer, schedules), so they are members.
+class CaseRun {
+ public:
+  explicit CaseRun(const DemRunRequest& request);
+  CaseRun(const CaseRun&) = delete;
+  CaseRun& operator=(const CaseRun&) = delete;
+  DemRunReport run();
+
+ private:
+  void check_resume() const;
+  void start_simulation();
+  void make_grids();
+  void open_records();
+  void start_displacements();
+  void start_schedules();
+  void shear();
+  void write_due_records(std::int64_t step);
+  void write_scalars(std::int64_t step, double t);
+  void write_width_profile(std::int64_t step, double t);
+  std::int64_t next_stop(std::int64_t step) const;
+  void save_checkpoint();
+  [[noreturn]] void fail_unstable();
+  void close_shearing();
+  void finish(std::chrono::steady_clock::time_point wall_start);
+  std::string checkpoint_kept() const;
+  ProgressSample progress_sample() const;
+
+  const DemRunRequest& request_;
+  const DemOutputConfig& out_;
+  std::ostream* log_;
+  DemRunReport report_;
+  std::string checkpoint_, dump_path_;
+  std::optional<SteadyMonitor> monitor_;
+  std::unique_ptr<Simulation> sim_;
+  Frame frame_;
+  RunGrids grids_;
+  std::optional<DemOutputWriter> writer_;
+  bool records_restored_ = false;
+  std::optional<LammpsDumpWriter> dump_;
+  std::optional<DisplacementTracker> tracker_;
+  OutputSchedule scalars_, profiles_, width_, map_, snapshots_, samples_, sums_, checkpoints_, dumps_, steady_checks_;
+  // The series that need a frame of the particles, in the order they are written.
+  const std::array<OutputSchedule*, 8> frame_outputs_{&scalars_,   &profiles_, &width_, &map_,
+                                                      &snapshots_, &samples_,  &sums_,  &dumps_};
+  std::int64_t end_step_ = 0;
+  std::int64_t particle_steps0_ = 0;
+  double end_time_ = 0.0;
+  std::optional<ProgressLine> progress_;
+  double si_ = 0.0;  // of the last scalar record, for the progress line
+  std::int64_t chunk_ = 1;
+  std::int64_t last_checkpoint_ = -1;
+  std::string last_checkpoint_path_;
+  int overlap_warnings_ = 0;
+  std::string unstable_;  // why the engine stopped, when it did
+};
+
+CaseRun::CaseRun(const DemRunRequest& request) : request_(request), out_(request.output), log_(request.log) {
+  checkpoint_ = !request.checkpoint.empty()     ? request.checkpoint
+                : !out_.checkpoint_path.empty() ? out_.checkpoint_path
+                                                : default_checkpoint_path(request.target);
+  dump_path_ = !request.lammps_dump.empty()     ? request.lammps_dump
+               : !out_.lammps_dump_path.empty() ? out_.lammps_dump_path
+                                                : default_lammps_dump_path(request.target);
+  report_.checkpoint = checkpoint_;
+}
+
+void CaseRun::check_resume() const {
+  if (request_.resume.empty()) return;
+  const Json stored = read_stamped_case(H5File::open_read(request_.resume));
+  require_same_physics(stored, request_.resolved_case, request_.resume);
+  const Json::json_pointer run("/dem/run");
+  if (log_ && stored.contains(run) && request_.resolved_case.contains(run) &&
+      stored.at(run) != request_.resolved_case.at(run))
+    *log_ << "granseg dem: the run length changes from " << stored.at(run).dump() << " (checkpoint) to "
+          << request_.resolved_case.at(run).dump() << "\n";
+}
+
+void CaseRun::start_simulation() {
+  report_.resumed = !request_.resume.empty();
+  if (!report_.resumed) {
+    sim_ = std::make_unique<Simulation>(request_.scene, request_.seed);
+    if (log_) *log_ << "granseg dem: settling " << sim_->state().size() << " spheres\n";
+    report_.settle = sim_->settle(request_.stop);
+    if (report_.settle.interrupted)
+      throw RunError("interrupted while settling (t = " + std::to_string(report_.settle.time) +
+                     "), before any shear output or checkpoint");
+    if (log_)
+      *log_ << "granseg dem: settled after t = " << report_.settle.time << " (" << report_.settle.steps
+            << " steps, max speed " << report_.settle.max_speed
+            << (report_.settle.converged ? ")\n" : ", NOT converged: settle/max_time reached)\n");
+  } else {
+    sim_ = std::make_unique<Simulation>(Simulation::resume(request_.resume, request_.scene));
+    if (log_) *log_ << "granseg dem: resumed from " << request_.resume << " at t = " << sim_->time() << "\n";
+  }
+  report_.threads = sim_->threads();
+  report_.flowing = sim_->state().n_flowing;
+}
+
+void CaseRun::make_grids() {
+  sim_->fill_frame(frame_, false);
+  const CellGeometry cell0 = frame_.cell;
+  const double fresh_top = cell0.z_top + out_.headroom;
+  grids_.z_top = report_.resumed ? grid_top_from(request_.resume, fresh_top, log_) : fresh_top;
+  grids_.z = CgGrid::with_spacing(cell0.z_bottom, grids_.z_top, out_.bin_width);
+  grids_.y = CgGrid::with_spacing(0.0, cell0.width, out_.width_profiles.bin_width);
+  grids_.map_y = CgGrid::with_spacing(0.0, cell0.width, out_.map.y_bin_width);
+  grids_.map_z = CgGrid::with_spacing(cell0.z_bottom, grids_.z_top, out_.map.z_bin_width);
+}
+
+void CaseRun::open_records() {
+  writer_.emplace(request_.target, request_.resolved_case, request_.seed);
+  DemOutputWriter& writer = *writer_;
+  // A resumed run starts its file with the records of the run so far (kept in the checkpoint),
+  // when they were made with the same output settings; otherwise its file starts here.
+  if (report_.resumed) {
+    const H5File saved = H5File::open_read(request_.resume);
+    const std::string differs = first_output_difference(read_stamped_case(saved), request_.resolved_case);
+    if (differs.empty()) records_restored_ = writer.restore_records(saved);
+    if (!records_restored_ && log_)
+      *log_ << "granseg dem: warning: " << request_.resume
+            << (differs.empty() ? " holds no records (written by an earlier granseg)"
+                                : " was written with other output settings (" + differs + ")")
+            << "; " << request_.target.string() << " holds the records from t = " << sim_->time() << " on\n";
+  }
+  // The run's own steady judgement sees the whole run: the restored records first.
+  if (monitor_ && records_restored_) monitor_->restore(writer);
+  writer.put("/run/threads", static_cast<std::int64_t>(sim_->threads()));
+  writer.put("/run/dt", sim_->dt());
+  writer.put("/run/collision_time", sim_->constants().collision_time);
+  writer.put("/run/resumed_from", request_.resume);
+  if (!records_restored_) writer.put("/run/first_step", sim_->step_count());
+  if (!report_.resumed) {
+    writer.put("/run/settle/time", report_.settle.time);
+    writer.put("/run/settle/steps", report_.settle.steps);
+    writer.put("/run/settle/converged", static_cast<std::int64_t>(report_.settle.converged));
+  }
+  if (out_.lammps_dump_interval > 0.0) dump_.emplace(dump_path_);
+}
+
+void CaseRun::start_displacements() {
+  if (!out_.displacements.enabled()) return;
+  tracker_.emplace(CgGrid::with_spacing(frame_.cell.z_bottom, grids_.z_top, out_.displacements.bin_width),
+                   out_.displacements.lags, out_.displacements.sample_interval);
+  if (!report_.resumed) {
+    writer_->put("/run/displacements_continued", std::int64_t{1});  // nothing to continue: as if continued
+    return;
+  }
+  // The windows that straddle the checkpoint continue (and the sums since the last written
+  // record), so the resumed run writes the sums of the uninterrupted one.
+  const std::optional<DisplacementTrackerState> saved = read_displacement_tracker(H5File::open_read(request_.resume));
+  const bool continued = saved && tracker_->same_settings(*saved);
+  if (continued)
+    tracker_->restore(*saved, request_.resume);
+  else if (log_)
+    *log_ << "granseg dem: warning: " << request_.resume
+          << (saved ? " holds displacement windows of other bins, lags or sample interval"
+                    : " holds no displacement windows (written by an earlier granseg or without displacement output)")
+          << "; displacement windows restart at t = " << sim_->time() << "\n";
+  writer_->put("/run/displacements_continued", static_cast<std::int64_t>(continued));
+}
+
+void CaseRun::start_schedules() {
+  const double dt = sim_->dt();
+  scalars_ = {out_.scalar_interval, dt};
+  profiles_ = {out_.profiles.enabled() ? out_.profiles.interval : 0.0, dt};
+  width_ = {out_.width_profiles.enabled() ? out_.width_profiles.interval : 0.0, dt};
+  map_ = {out_.map.enabled() ? out_.map.interval : 0.0, dt};
+  snapshots_ = {out_.snapshots.interval, dt};
+  samples_ = {tracker_ ? out_.displacements.sample_interval : 0.0, dt};
+  sums_ = {tracker_ ? out_.displacements.interval : 0.0, dt};
+  checkpoints_ = {out_.checkpoint_interval, dt};
+  dumps_ = {out_.lammps_dump_interval, dt};
+  const RunLength& run = request_.scene.run;
+  steady_checks_ = {run.until_steady ? run.steady_check / std::abs(request_.scene.walls.velocity) : 0.0, dt};
+  report_.first_step = sim_->step_count();
+  for (OutputSchedule* s : frame_outputs_) {
+    s->start_at(report_.first_step);
+    if (records_restored_) s->passed(report_.first_step);  // the checkpoint holds this step's records
+  }
+  checkpoints_.start_at(report_.first_step);
+  steady_checks_.start_at(report_.first_step + 1);
+  end_step_ = static_cast<std::int64_t>(std::ceil(sim_->run_end_time() / dt - 1e-9));
+  report_.end_time = sim_->run_end_time();
+
+  particle_steps0_ = sim_->particle_steps();
+  end_time_ = report_.end_time;
+  const double fraction0 = end_time_ > 0.0 ? std::min(1.0, sim_->time() / end_time_) : 1.0;
+  if (log_) progress_.emplace(*log_, log_ == &std::cerr && stderr_is_terminal(), out_.progress_seconds, fraction0);
+  // Chunks short enough for a lively progress line and a prompt reaction to `stop`.
+  chunk_ = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(0.5 / dt)));
+  last_checkpoint_ = report_.resumed ? report_.first_step : -1;
+  last_checkpoint_path_ = report_.resumed ? request_.resume : "";  // the resumed run's own until it saves one
+}
+
+ProgressSample CaseRun::progress_sample() const {
+  return ProgressSample{sim_->time(), sim_->shear_displacement(), si_, sim_->particle_steps() - particle_steps0_,
+                        end_time_ > 0.0 ? std::min(1.0, sim_->time() / end_time_) : 1.0};
+}
+
+void CaseRun::save_checkpoint() {
+  sim_->save_checkpoint(checkpoint_, request_.resolved_case, [&](H5File& into) {
+    into.write_scalar(grid_top_dataset, grids_.z_top);
+    if (tracker_) write_displacement_tracker(into, tracker_->state());
+    writer_->save_records(into);
+  });
+  last_checkpoint_ = sim_->step_count();
+  last_checkpoint_path_ = checkpoint_;
+}
+
+void CaseRun::write_scalars(std::int64_t step, double t) {
+  const CellScalars cs = compute_cell_scalars(frame_);
+  si_ = cs.si;
+  if (monitor_) monitor_->add_si(t, si_);
+  auto named = named_scalars(cs);
+  for (auto& force : wall_force_scalars(*sim_)) named.push_back(force);
+  for (auto& overlap : overlap_scalars(*sim_)) named.push_back(overlap);
+  writer_->write_scalars(step, t, named);
+  if (log_) warn_overlap(*log_, *sim_, overlap_warnings_);
+  sim_->reset_interval_watch();
+}
+
+void CaseRun::write_width_profile(std::int64_t step, double t) {
+  const auto [lo, hi] = out_.width_profiles.z_range;
+  const auto range = hi > lo ? std::make_pair(frame_.cell.z_bottom + lo, frame_.cell.z_bottom + hi)
+                             : std::make_pair(frame_.cell.z_bottom, frame_.cell.z_top);
+  writer_->write_profile("width_profiles",
+                         coarse_grain_profile(frame_, CgAxis::y, grids_.y, out_.cg, out_.width_profiles.fields, range),
+                         step, t);
+}
+
+// Every record due at `step` that needs the particles, from one frame.
+void CaseRun::write_due_records(std::int64_t step) {
+  bool need_frame = false;
+  for (OutputSchedule* s : frame_outputs_) need_frame |= s->due(step);
+  if (!need_frame) return;
+  const bool contacts = (profiles_.due(step) && cg_needs_contacts(out_.profiles.fields)) ||
+                        (width_.due(step) && cg_needs_contacts(out_.width_profiles.fields));
+  sim_->fill_frame(frame_, contacts);
+  const double t = frame_.time;
+  if (scalars_.due(step)) write_scalars(step, t);
+  if (profiles_.due(step)) {
+    const CgProfile profile = coarse_grain_profile(frame_, CgAxis::z, grids_.z, out_.cg, out_.profiles.fields);
+    if (monitor_) monitor_->add_profile(t, profile);
+    writer_->write_profile("profiles", profile, step, t);
+  }
+  if (width_.due(step)) write_width_profile(step, t);
+  if (map_.due(step))
+    writer_->write_map(coarse_grain_map(frame_, grids_.map_y, grids_.map_z, out_.cg, out_.map.fields), step, t);
+  if (snapshots_.due(step)) writer_->write_snapshot(frame_, out_.snapshots.walls);
+  if (samples_.due(step) && !tracker_->sampled_at(step)) tracker_->sample(frame_);  // resumed: done before
+  if (sums_.due(step) && step > report_.first_step) writer_->write_displacements(step, t, tracker_->take());
+  if (dumps_.due(step)) dump_->write(frame_);
+}
+
+// The step to run to: the end of this chunk, or the next step something is due.
+std::int64_t CaseRun::next_stop(std::int64_t step) const {
+  std::int64_t next = std::min(end_step_, step + chunk_);
+  for (const OutputSchedule* s : frame_outputs_)
+    if (s->enabled()) next = std::min(next, s->next_step());
+  if (checkpoints_.enabled()) next = std::min(next, checkpoints_.next_step());
+  if (steady_checks_.enabled()) next = std::min(next, steady_checks_.next_step());
+  return next;
+}
+
+// Shears to the end of the run, until steady, until `stop` or until the engine turns unstable
+// (unstable_ says why).
+void CaseRun::shear() {
+  while (true) {
+    const std::int64_t step = sim_->step_count();
+    write_due_records(step);
+    if (checkpoints_.due(step) && last_checkpoint_ != step) save_checkpoint();
+    for (OutputSchedule* s : frame_outputs_) s->passed(step);
+    checkpoints_.passed(step);
+    if (step >= end_step_) return;
+    if (steady_checks_.due(step)) {
+      steady_checks_.passed(step);
+      if (monitor_->assess().steady) {
+        report_.stopped_steady = true;
+        return;
+      }
+    }
+    if (request_.stop && request_.stop->load()) {
+      report_.interrupted = true;
+      return;
+    }
+    const std::int64_t next = next_stop(step);
+    try {
+      sim_->step(next - step);
+    } catch (const RunError& e) {
+      unstable_ = e.what();  // the state is broken: no checkpoint of it, no record at this step
+      return;
+    }
+    if (progress_) progress_->update(progress_sample());
+  }
+}
+
+std::string CaseRun::checkpoint_kept() const {
+  return last_checkpoint_ >= 0 ? "; the last checkpoint " + last_checkpoint_path_ + " (step " +
+                                     std::to_string(last_checkpoint_) + ") is intact"
+                               : "; no checkpoint was written yet";
+}
+
+// The records written so far are kept, in a file marked incomplete, beside the last checkpoint
+// (written before the instability, so intact).
+void CaseRun::fail_unstable() {
+  DemOutputWriter& writer = *writer_;
+  writer.put("/run/end_step", sim_->step_count());
+  writer.put("/run/particle_steps", sim_->step_count() * static_cast<std::int64_t>(sim_->state().size()));
+  writer.put("/run/interrupted", std::int64_t{0});
+  writer.put("/run/complete", std::int64_t{0});
+  writer.put("/run/stop_reason", unstable_);
+  put_overlap_summary(writer, sim_->run_watch());
+  writer.commit();
+  throw RunError(unstable_ + "; the records up to there are in " + request_.target.string() +
+                 " (marked incomplete: /run/complete = 0, /run/stop_reason)" + checkpoint_kept());
+}
+
+void CaseRun::close_shearing() {
+  // The checkpoint first: it keeps the sums since the last record, which a continuation writes
+  // in its next record, as the uninterrupted run does.
+  if (last_checkpoint_ != sim_->step_count()) save_checkpoint();
+  // Windows sampled since the last write would otherwise be lost to this file.
+  if (tracker_ && sums_.enabled()) {
+    DisplacementSums rest = tracker_->take();
+    double windows = 0.0;
+    for (double c : rest.count) windows += c;
+    if (windows > 0.0) writer_->write_displacements(sim_->step_count(), sim_->time(), rest);
+  }
+}
+
+void CaseRun::finish(std::chrono::steady_clock::time_point wall_start) {
+  report_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  report_.end_step = sim_->step_count();
+  report_.end_time = sim_->time();  // earlier than the run length when stopped as steady or interrupted
+  report_.particle_steps = sim_->particle_steps() - particle_steps0_;
+  if (progress_) progress_->finish(progress_sample());
+  DemOutputWriter& writer = *writer_;
+  writer.put("/run/end_step", report_.end_step);
+  // Of the whole shearing phase (every step moves every sphere), resumed or not.
+  writer.put("/run/particle_steps", report_.end_step * static_cast<std::int64_t>(sim_->state().size()));
+  writer.put("/run/interrupted", static_cast<std::int64_t>(report_.interrupted));
+  writer.put("/run/complete", static_cast<std::int64_t>(!report_.interrupted));
+  writer.put("/run/stop_reason", std::string(report_.interrupted ? "interrupted" : ""));
+  writer.put("/run/stopped_steady", static_cast<std::int64_t>(report_.stopped_steady));
+  put_overlap_summary(writer, sim_->run_watch());
+  if (monitor_) monitor_->write(writer);
+  writer.commit();
+  if (dump_) dump_->commit();
+  if (log_) {
+    const OverlapWatch& w = sim_->run_watch();
+    *log_ << "granseg dem: largest overlap " << 100.0 * w.largest << " % of the smaller diameter (step " << w.step
+          << "); " << w.steps_above_warning << " of " << w.steps << " steps above the warning level "
+          << 100.0 * sim_->config().stability.overlap_warning << " %\n";
+    *log_ << "granseg dem: wrote " << request_.target.string() << " (checkpoint " << checkpoint_ << ")\n";
+  }
+}
+
+DemRunReport CaseRun::run() {
   // Files a killed run left under temporary names (AtomicOutput) are of no use: what it had
   // finished is in its last checkpoint.
-  for (const std::string& path : {request.target.string(), checkpoint, dump_path}) remove_stale_partials(path, log);
-  if (!request.resume.empty()) {
-    const Json stored = read_stamped_case(H5File::open_read(request.resume));
-    require_same_physics(stored, request.resolved_case, request.resume);
-    const Json::json_pointer run("/dem/run");
-    if (log && stored.contains(run) && request.resolved_case.contains(run) &&
-        stored.at(run) != request.resolved_case.at(run))
-      *log << "granseg dem: the run length changes from " << stored.at(run).dump() << " (checkpoint) to "
-           << request.resolved_case.at(run).dump() << "\n";
-  }
-
+  for (const std::string& path : {request_.target.string(), checkpoint_, dump_path_}) remove_stale_partials(path, log_);
+  check_resume();
   // The run's own steady judgement needs the SI scalars and C_L profiles; a resumed run judges
   // the whole run (its restored records first).
-  const bool monitored = out.scalar_interval > 0.0 && out.profiles.enabled() &&
-                         out.profiles.fields.test(static_cast<std::size_t>(CgField::c));
-  if (request.scene.run.until_steady && !monitored)
+  const bool monitored = out_.scalar_interval > 0.0 && out_.profiles.enabled() &&
+                         out_.profiles.fields.test(static_cast<std::size_t>(CgField::c));
+  if (request_.scene.run.until_steady && !monitored)
     throw InputError(
         "/dem/run/until_steady: needs scalar output (/dem/output/scalars/interval > 0) and C_L profiles "
         "(/dem/output/profiles with field c)");
-  std::optional<SteadyMonitor> monitor;
-  if (monitored) monitor.emplace(request.scene.walls.velocity);
-
-  std::unique_ptr<Simulation> sim;
-  report.resumed = !request.resume.empty();
-  if (!report.resumed) {
-    sim = std::make_unique<Simulation>(request.scene, request.seed);
-    if (log) *log << "granseg dem: settling " << sim->state().size() << " spheres\n";
-    report.settle = sim->settle(request.stop);
-    if (report.settle.interrupted)
-      throw RunError("interrupted while settling (t = " + std::to_string(report.settle.time) +
-                     "), before any shear output or checkpoint");
-    if (log)
-      *log << "granseg dem: settled after t = " << report.settle.time << " (" << report.settle.steps
-           << " steps, max speed " << report.settle.max_speed
-           << (report.settle.converged ? ")\n" : ", NOT converged: settle/max_time reached)\n");
-  } else {
-    sim = std::make_unique<Simulation>(Simulation::resume(request.resume, request.scene));
-    if (log) *log << "granseg dem: resumed from " << request.resume << " at t = " << sim->time() << "\n";
-  }
-  report.threads = sim->threads();
-  report.flowing = sim->state().n_flowing;
-
-  Frame frame;
-  sim->fill_frame(frame, false);
-  const CellGeometry cell0 = frame.cell;
-  const double fresh_top = cell0.z_top + out.headroom;
-  const double z_top = report.resumed ? grid_top_from(request.resume, fresh_top, log) : fresh_top;
-  const CgGrid z_grid = CgGrid::with_spacing(cell0.z_bottom, z_top, out.bin_width);
-  const CgGrid y_grid = CgGrid::with_spacing(0.0, cell0.width, out.width_profiles.bin_width);
-  const CgGrid map_y = CgGrid::with_spacing(0.0, cell0.width, out.map.y_bin_width);
-  const CgGrid map_z = CgGrid::with_spacing(cell0.z_bottom, z_top, out.map.z_bin_width);
-
-  DemOutputWriter writer(request.target, request.resolved_case, request.seed);
-  // A resumed run starts its file with the records of the run so far (kept in the checkpoint),
-  // when they were made with the same output settings; otherwise its file starts here.
-  bool records_restored = false;
-  if (report.resumed) {
-    const H5File saved = H5File::open_read(request.resume);
-    const std::string differs = first_output_difference(read_stamped_case(saved), request.resolved_case);
-    if (differs.empty()) records_restored = writer.restore_records(saved);
-    if (!records_restored && log)
-      *log << "granseg dem: warning: " << request.resume
-           << (differs.empty() ? " holds no records (written by an earlier granseg)"
-                               : " was written with other output settings (" + differs + ")")
-           << "; " << request.target.string() << " holds the records from t = " << sim->time() << " on\n";
-  }
-  // The run's own steady judgement sees the whole run: the restored records first.
-  if (monitor && records_restored) monitor->restore(writer);
-  writer.put("/run/threads", static_cast<std::int64_t>(sim->threads()));
-  writer.put("/run/dt", sim->dt());
-  writer.put("/run/collision_time", sim->constants().collision_time);
-  writer.put("/run/resumed_from", request.resume);
-  if (!records_restored) writer.put("/run/first_step", sim->step_count());
-  if (!report.resumed) {
-    writer.put("/run/settle/time", report.settle.time);
-    writer.put("/run/settle/steps", report.settle.steps);
-    writer.put("/run/settle/converged", static_cast<std::int64_t>(report.settle.converged));
-  }
-  std::optional<LammpsDumpWriter> dump;
-  if (out.lammps_dump_interval > 0.0) dump.emplace(dump_path);
-  std::optional<DisplacementTracker> tracker;
-  if (out.displacements.enabled())
-    tracker.emplace(CgGrid::with_spacing(cell0.z_bottom, z_top, out.displacements.bin_width), out.displacements.lags,
-                    out.displacements.sample_interval);
-  if (tracker && report.resumed) {
-    // The windows that straddle the checkpoint continue (and the sums since the last written
-    // record), so the resumed run writes the sums of the uninterrupted one.
-    const std::optional<DisplacementTrackerState> saved = read_displacement_tracker(H5File::open_read(request.resume));
-    const bool continued = saved && tracker->same_settings(*saved);
-    if (continued)
-      tracker->restore(*saved, request.resume);
-    else if (log)
-      *log << "granseg dem: warning: " << request.resume
-           << (saved ? " holds displacement windows of other bins, lags or sample interval"
-                     : " holds no displacement windows (written by an earlier granseg or without displacement output)")
-           << "; displacement windows restart at t = " << sim->time() << "\n";
-    writer.put("/run/displacements_continued", static_cast<std::int64_t>(continued));
-  } else if (tracker) {
-    writer.put("/run/displacements_continued", std::int64_t{1});  // nothing to continue: as if continued
-  }
-
-  const double dt = sim->dt();
-  Schedule scalars{out.scalar_interval, dt};
-  Schedule profiles{out.profiles.enabled() ? out.profiles.interval : 0.0, dt};
-  Schedule width{out.width_profiles.enabled() ? out.width_profiles.interval : 0.0, dt};
-  Schedule map{out.map.enabled() ? out.map.interval : 0.0, dt};
-  Schedule snapshots{out.snapshots.interval, dt};
-  Schedule samples{tracker ? out.displacements.sample_interval : 0.0, dt};
-  Schedule sums{tracker ? out.displacements.interval : 0.0, dt};
-  Schedule checkpoints{out.checkpoint_interval, dt};
-  Schedule dumps{out.lammps_dump_interval, dt};
-  Schedule steady_checks{
-      request.scene.run.until_steady ? request.scene.run.steady_check / std::abs(request.scene.walls.velocity) : 0.0,
-      dt};
-  const std::vector<Schedule*> frame_outputs{&scalars, &profiles, &width, &map, &snapshots, &samples, &sums, &dumps};
-  report.first_step = sim->step_count();
-  for (Schedule* s : frame_outputs) {
-    s->start_at(report.first_step);
-    if (records_restored) s->passed(report.first_step);  // the checkpoint holds this step's records
-  }
-  checkpoints.start_at(report.first_step);
-  steady_checks.start_at(report.first_step + 1);
-  const std::int64_t end_step = static_cast<std::int64_t>(std::ceil(sim->run_end_time() / dt - 1e-9));
-  report.end_time = sim->run_end_time();
-
-  const std::int64_t particle_steps0 = sim->particle_steps();
-  const double end_time = report.end_time;
-  const double fraction0 = end_time > 0.0 ? std::min(1.0, sim->time() / end_time) : 1.0;
-  std::optional<ProgressLine> progress;
-  if (log) progress.emplace(*log, log == &std::cerr && stderr_is_terminal(), out.progress_seconds, fraction0);
-  double si = 0.0;
-  auto progress_sample = [&] {
-    return ProgressSample{sim->time(), sim->shear_displacement(), si, sim->particle_steps() - particle_steps0,
-                          end_time > 0.0 ? std::min(1.0, sim->time() / end_time) : 1.0};
-  };
-  // Chunks short enough for a lively progress line and a prompt reaction to `stop`.
-  const std::int64_t chunk = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(0.5 / dt)));
-  std::int64_t last_checkpoint = report.resumed ? report.first_step : -1;
-  std::string last_checkpoint_path = report.resumed ? request.resume : "";  // the resumed run's own until it saves one
-  auto save_checkpoint = [&] {
-    sim->save_checkpoint(checkpoint, request.resolved_case, [&](H5File& into) {
-      into.write_scalar(grid_top_dataset, z_top);
-      if (tracker) write_displacement_tracker(into, tracker->state());
-      writer.save_records(into);
-    });
-    last_checkpoint = sim->step_count();
-    last_checkpoint_path = checkpoint;
-  };
+  if (monitored) monitor_.emplace(request_.scene.walls.velocity);
+  start_simulation();
+  make_grids();
+  open_records();
+  start_displacements();
+  start_schedules();
   const auto wall_start = std::chrono::steady_clock::now();
-  int overlap_warnings = 0;
-  std::string unstable;  // why the engine stopped, when it did
-
   try {
-    while (true) {
-      const std::int64_t step = sim->step_count();
-      bool need_frame = false;
-      for (Schedule* s : frame_outputs) need_frame |= s->due(step);
-      if (need_frame) {
-        const bool contacts = (profiles.due(step) && cg_needs_contacts(out.profiles.fields)) ||
-                              (width.due(step) && cg_needs_contacts(out.width_profiles.fields));
-        sim->fill_frame(frame, contacts);
-        const double t = frame.time;
-        if (scalars.due(step)) {
-          const CellScalars cs = compute_cell_scalars(frame);
-          si = cs.si;
-          if (monitor) monitor->add_si(t, si);
-          auto named = named_scalars(cs);
-          for (auto& force : wall_force_scalars(*sim)) named.push_back(force);
-          for (auto& overlap : overlap_scalars(*sim)) named.push_back(overlap);
-          writer.write_scalars(step, t, named);
-          if (log) warn_overlap(*log, *sim, overlap_warnings);
-          sim->reset_interval_watch();
-        }
-        if (profiles.due(step)) {
-          const CgProfile profile = coarse_grain_profile(frame, CgAxis::z, z_grid, out.cg, out.profiles.fields);
-          if (monitor) monitor->add_profile(t, profile);
-          writer.write_profile("profiles", profile, step, t);
-        }
-        if (width.due(step)) {
-          const auto [lo, hi] = out.width_profiles.z_range;
-          const auto range = hi > lo ? std::make_pair(frame.cell.z_bottom + lo, frame.cell.z_bottom + hi)
-                                     : std::make_pair(frame.cell.z_bottom, frame.cell.z_top);
-          writer.write_profile("width_profiles",
-                               coarse_grain_profile(frame, CgAxis::y, y_grid, out.cg, out.width_profiles.fields, range),
-                               step, t);
-        }
-        if (map.due(step)) writer.write_map(coarse_grain_map(frame, map_y, map_z, out.cg, out.map.fields), step, t);
-        if (snapshots.due(step)) writer.write_snapshot(frame, out.snapshots.walls);
-        if (samples.due(step) && !tracker->sampled_at(step)) tracker->sample(frame);  // resumed: done before
-        if (sums.due(step) && step > report.first_step) writer.write_displacements(step, t, tracker->take());
-        if (dumps.due(step)) dump->write(frame);
-      }
-      if (checkpoints.due(step) && last_checkpoint != step) save_checkpoint();
-      for (Schedule* s : frame_outputs) s->passed(step);
-      checkpoints.passed(step);
-      if (step >= end_step) break;
-      if (steady_checks.due(step)) {
-        steady_checks.passed(step);
-        if (monitor->assess().steady) {
-          report.stopped_steady = true;
-          break;
-        }
-      }
-      if (request.stop && request.stop->load()) {
-        report.interrupted = true;
-        break;
-      }
-      std::int64_t next = std::min(end_step, step + chunk);
-      for (Schedule* s : frame_outputs)
-        if (s->enabled()) next = std::min(next, s->next_step());
-      if (checkpoints.enabled()) next = std::min(next, checkpoints.next_step());
-      if (steady_checks.enabled()) next = std::min(next, steady_checks.next_step());
-      try {
-        sim->step(next - step);
-      } catch (const RunError& e) {
-        unstable = e.what();  // the state is broken: no checkpoint of it, no record at this step
-        break;
-      }
-      if (progress) progress->update(progress_sample());
-    }
-    if (!unstable.empty()) {
-      // The records written so far are kept, in a file marked incomplete, beside the last
-      // checkpoint (written before the instability, so intact).
-      writer.put("/run/end_step", sim->step_count());
-      writer.put("/run/particle_steps", sim->step_count() * static_cast<std::int64_t>(sim->state().size()));
-      writer.put("/run/interrupted", std::int64_t{0});
-      writer.put("/run/complete", std::int64_t{0});
-      writer.put("/run/stop_reason", unstable);
-      put_overlap_summary(writer, sim->run_watch());
-      writer.commit();
-      const std::string kept = last_checkpoint >= 0 ? "; the last checkpoint " + last_checkpoint_path + " (step " +
-                                                          std::to_string(last_checkpoint) + ") is intact"
-                                                    : "; no checkpoint was written yet";
-      throw RunError(unstable + "; the records up to there are in " + request.target.string() +
-                     " (marked incomplete: /run/complete = 0, /run/stop_reason)" + kept);
-    }
-    // The checkpoint first: it keeps the sums since the last record, which a continuation writes
-    // in its next record, as the uninterrupted run does.
-    if (last_checkpoint != sim->step_count()) save_checkpoint();
-    // Windows sampled since the last write would otherwise be lost to this file.
-    if (tracker && sums.enabled()) {
-      DisplacementSums rest = tracker->take();
-      double windows = 0.0;
-      for (double c : rest.count) windows += c;
-      if (windows > 0.0) writer.write_displacements(sim->step_count(), sim->time(), rest);
-    }
+    shear();
+    if (!unstable_.empty()) fail_unstable();
+    close_shearing();
   } catch (const RunError& e) {
-    if (!unstable.empty()) throw;
-    const std::string kept = last_checkpoint >= 0 ? "; the last checkpoint " + last_checkpoint_path + " (step " +
-                                                        std::to_string(last_checkpoint) + ") is intact"
-                                                  : "; no checkpoint was written yet";
-    throw RunError(std::string(e.what()) + kept + "; no output file was written");
+    if (!unstable_.empty()) throw;
+    throw RunError(std::string(e.what()) + checkpoint_kept() + "; no output file was written");
   }
-  report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  report.end_step = sim->step_count();
-  report.end_time = sim->time();  // earlier than the run length when stopped as steady or interrupted
-  report.particle_steps = sim->particle_steps() - particle_steps0;
-  if (progress) progress->finish(progress_sample());
-  writer.put("/run/end_step", report.end_step);
-  // Of the whole shearing phase (every step moves every sphere), resumed or not.
-  writer.put("/run/particle_steps", report.end_step * static_cast<std::int64_t>(sim->state().size()));
-  writer.put("/run/interrupted", static_cast<std::int64_t>(report.interrupted));
-  writer.put("/run/complete", static_cast<std::int64_t>(!report.interrupted));
-  writer.put("/run/stop_reason", std::string(report.interrupted ? "interrupted" : ""));
-  writer.put("/run/stopped_steady", static_cast<std::int64_t>(report.stopped_steady));
-  put_overlap_summary(writer, sim->run_watch());
-  if (monitor) monitor->write(writer);
-  writer.commit();
-  if (dump) dump->commit();
-  if (log) {
-    const OverlapWatch& w = sim->run_watch();
-    *log << "granseg dem: largest overlap " << 100.0 * w.largest << " % of the smaller diameter (step " << w.step
-         << "); " << w.steps_above_warning << " of " << w.steps << " steps above the warning level "
-         << 100.0 * sim->config().stability.overlap_warning << " %\n";
-    *log << "granseg dem: wrote " << request.target.string() << " (checkpoint " << checkpoint << ")\n";
-  }
-  return report;
+  finish(wall_start);
+  return report_;
 }
+
+}  // namespace
+
+DemRunReport run_dem_case(const DemRunRequest& request) { return CaseRun(request).run(); }
 
 }  // namespace granseg::dem
