@@ -82,7 +82,9 @@ class VectorPair {
   }
 };
 
-TEST(SundialsKernels, VectorOperationsMatchTheLibraryBitForBit) {
+// Each TEST below is one family of the vector operations CVODE uses, on a fresh VectorPair.
+
+TEST(SundialsKernels, LinearSumAndScalingOperationsMatchTheLibraryBitForBit) {
   Context context;
   VectorPair pair(context);
   const std::vector<double> coefficients = {1.0, -1.0, 0.5, -0.5, 2.25, 0.0};
@@ -140,6 +142,11 @@ TEST(SundialsKernels, VectorOperationsMatchTheLibraryBitForBit) {
         },
         "Compare" + c);
   }
+}
+
+TEST(SundialsKernels, ElementwiseProductsQuotientsAndAbsMatchTheLibraryBitForBit) {
+  Context context;
+  VectorPair pair(context);
   pair.expect_same(
       [](auto& v) {
         N_VProd(v[0], v[1], v[2]);
@@ -170,6 +177,11 @@ TEST(SundialsKernels, VectorOperationsMatchTheLibraryBitForBit) {
         return 0.0;
       },
       "Inv");
+}
+
+TEST(SundialsKernels, ReductionsAndNormsMatchTheLibraryBitForBit) {
+  Context context;
+  VectorPair pair(context);
   pair.expect_same([](auto& v) { return N_VDotProd(v[0], v[1]); }, "DotProd");
   pair.expect_same([](auto& v) { return N_VMaxNorm(v[0]); }, "MaxNorm");
   pair.expect_same([](auto& v) { return N_VWrmsNorm(v[0], v[1]); }, "WrmsNorm");
@@ -183,9 +195,15 @@ TEST(SundialsKernels, VectorOperationsMatchTheLibraryBitForBit) {
   pair.expect_same([](auto& v) { return N_VMaxNormLocal(v[0]); }, "MaxNormLocal");
   pair.expect_same([](auto& v) { return N_VMinLocal(v[0]); }, "MinLocal");
   pair.expect_same([](auto& v) { return N_VL1NormLocal(v[0]); }, "L1NormLocal");
+}
 
-  // Fused and array operations (the library's serial vector runs its fallbacks for these).
-  std::vector<double> c = {1.0, -0.75, -1.0, 3.5, 1.0};
+// The fused and array operations: the library's serial vector runs its fallbacks for these.
+const std::vector<double> fused_coefficients = {1.0, -0.75, -1.0, 3.5, 1.0};
+
+TEST(SundialsKernels, FusedOperationsMatchTheLibraryBitForBit) {
+  Context context;
+  VectorPair pair(context);
+  std::vector<double> c = fused_coefficients;
   for (int terms = 1; terms <= 5; ++terms) {
     const std::string t = " terms " + std::to_string(terms);
     pair.expect_same(
@@ -217,6 +235,15 @@ TEST(SundialsKernels, VectorOperationsMatchTheLibraryBitForBit) {
           return 0.0;
         },
         "ScaleAddMulti Z=Y" + t);
+  }
+}
+
+TEST(SundialsKernels, VectorArrayOperationsMatchTheLibraryBitForBit) {
+  Context context;
+  VectorPair pair(context);
+  std::vector<double> c = fused_coefficients;
+  for (int terms = 1; terms <= 2; ++terms) {
+    const std::string t = " terms " + std::to_string(terms);
     pair.expect_same(
         [&](auto& v) {
           N_Vector X[2] = {v[0], v[1]}, Z[2] = {v[2], v[3]};
