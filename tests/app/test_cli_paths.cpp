@@ -1,10 +1,9 @@
 // The app's one helper (app/cli_paths.hpp): output-file checks, shell quoting, source-tree lookup.
 #include "app/cli_paths.hpp"
 #include "common/errors.hpp"
+#include "tests/common/temp_folder_test.hpp"
 
 #include <gtest/gtest.h>
-
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -15,16 +14,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class CliPaths : public ::testing::Test {
+class CliPaths : public granseg::testing::TempFolderTest {
  protected:
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("granseg_cli_paths_" + std::to_string(::getpid()) + "_" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
-  fs::path dir;
+  CliPaths() : TempFolderTest("granseg_cli_paths_") {}
 };
 
 std::string error_of(const std::string& requested, const std::string& default_name) {

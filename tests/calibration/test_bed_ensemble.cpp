@@ -14,7 +14,7 @@
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"
-#include "temp_folder_test.hpp"
+#include "tests/common/temp_folder_test.hpp"
 #include "tiny_run_cache.hpp"
 
 #include <gtest/gtest.h>
@@ -123,7 +123,7 @@ void write_member(const fs::path& path, const Member& m) {
   f.write(base + "/count/time", m.sum_times);
 }
 
-class BedEnsemble : public testing::TempFolderTest {
+class BedEnsemble : public granseg::testing::TempFolderTest {
  protected:
   BedEnsemble() : TempFolderTest("granseg_bed_ensemble_") {}
   std::string member(const std::string& name, const Member& m) const {

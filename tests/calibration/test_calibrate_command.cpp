@@ -2,7 +2,7 @@
 // bad input gives exit 2, one message naming the file and line, and no closure file.
 #include "calibration/closure_file.hpp"
 #include "calibration/segregation_laws.hpp"
-#include "temp_folder_test.hpp"
+#include "tests/common/temp_folder_test.hpp"
 
 #include <gtest/gtest.h>
 
@@ -92,7 +92,7 @@ void write_dumps(const fs::path& dir, std::size_t steps, Flow flow = Flow::expon
   }
 }
 
-class CalibrateCommand : public testing::TempFolderTest {
+class CalibrateCommand : public granseg::testing::TempFolderTest {
  protected:
   CalibrateCommand() : TempFolderTest("granseg_calibrate_command_") {}
   void SetUp() override {

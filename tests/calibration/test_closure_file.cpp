@@ -1,5 +1,5 @@
 #include "calibration/closure_file.hpp"
-#include "temp_folder_test.hpp"
+#include "tests/common/temp_folder_test.hpp"
 
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
@@ -50,7 +50,7 @@ ClosureContent content() {
   return c;
 }
 
-class ClosureFile : public testing::TempFolderTest {
+class ClosureFile : public granseg::testing::TempFolderTest {
  protected:
   ClosureFile() : TempFolderTest("granseg_closure_test_") {}
 

@@ -12,7 +12,7 @@
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"
 #include "common/provenance.hpp"
-#include "temp_folder_test.hpp"
+#include "tests/common/temp_folder_test.hpp"
 #include "tiny_run_cache.hpp"
 
 #include <gtest/gtest.h>
@@ -163,7 +163,7 @@ double rms_of(const std::vector<double>& a, const std::vector<double>& b) {
   return std::sqrt(s / static_cast<double>(a.size()));
 }
 
-class CompareCommand : public testing::TempFolderTest {
+class CompareCommand : public granseg::testing::TempFolderTest {
  protected:
   CompareCommand() : TempFolderTest("granseg_compare_command_" + std::to_string(::getpid()) + "_") {}
   void write_json(const std::string& name, const Json& j) const { std::ofstream(dir / name) << j.dump(2); }

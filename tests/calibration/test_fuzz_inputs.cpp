@@ -8,7 +8,7 @@
 // exception, a crash, a sanitizer report under scripts/sanitize.sh) fails the test, and the input
 // is written to fuzz_findings/ beside the test program. Inputs that once failed are kept in
 // tests/fuzz/regressions/<parser>/ and replayed first.
-#include "temp_folder_test.hpp"
+#include "tests/common/temp_folder_test.hpp"
 #include "tests/fuzz/mutator.hpp"
 #include "tests/fuzz/parser_targets.hpp"
 #include "tiny_run_cache.hpp"
@@ -45,7 +45,7 @@ std::vector<std::string> regression_inputs(const std::string& parser) {
   return inputs;
 }
 
-class FuzzInputs : public calibration::testing::TempFolderTest {
+class FuzzInputs : public granseg::testing::TempFolderTest {
  protected:
   FuzzInputs() : TempFolderTest("granseg_fuzz_") {}
 

@@ -14,7 +14,7 @@
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"
-#include "temp_folder_test.hpp"
+#include "tests/common/temp_folder_test.hpp"
 
 #include <gtest/gtest.h>
 
@@ -165,7 +165,7 @@ void write_dem(const std::filesystem::path& path, const std::vector<double>& sum
   f.write(base + "/count/time", sum_times);
 }
 
-class DiffusionWindow : public testing::TempFolderTest {
+class DiffusionWindow : public granseg::testing::TempFolderTest {
  protected:
   DiffusionWindow() : TempFolderTest("granseg_diffusion_window") {}
 };

@@ -3,6 +3,7 @@
 // neither its report folder nor the hidden `.partial-*` temporary behind; `granseg dem` must stop
 // cleanly, keep its checkpoint, and continue from it with --resume.
 #include "common/h5file.hpp"
+#include "tests/common/temp_folder_test.hpp"
 #include "tiny_run_cache.hpp"
 
 #include <gtest/gtest.h>
@@ -38,15 +39,9 @@ Json quick_case(double shear_displacement) {
   return c;
 }
 
-class Interrupt : public ::testing::Test {
+class Interrupt : public granseg::testing::TempFolderTest {
  protected:
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("granseg_interrupt_" + std::to_string(::getpid()) + "_" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
+  Interrupt() : TempFolderTest("granseg_interrupt_") {}
 
   // Starts granseg with stdout/stderr in files of `dir`; returns its pid.
   pid_t start(const std::vector<std::string>& args) {
@@ -99,7 +94,6 @@ class Interrupt : public ::testing::Test {
     return found;
   }
 
-  fs::path dir;
   int finished_early = -1;
 };
 

@@ -1,5 +1,5 @@
 #include "calibration/lammps_dump_reader.hpp"
-#include "temp_folder_test.hpp"
+#include "tests/common/temp_folder_test.hpp"
 
 #include "common/errors.hpp"
 
@@ -14,7 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class DumpFiles : public testing::TempFolderTest {
+class DumpFiles : public granseg::testing::TempFolderTest {
  protected:
   DumpFiles() : TempFolderTest("granseg_dump_") {}
 

@@ -5,7 +5,7 @@
 #include "calibration/closure_file.hpp"
 #include "calibration/pipeline.hpp"
 #include "common/errors.hpp"
-#include "temp_folder_test.hpp"
+#include "tests/common/temp_folder_test.hpp"
 #include "tiny_run_cache.hpp"
 
 #include <gtest/gtest.h>
@@ -19,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::tiny_case;
 
-class Pipeline : public testing::TempFolderTest {
+class Pipeline : public granseg::testing::TempFolderTest {
  protected:
   Pipeline() : TempFolderTest("granseg_pipeline_") {}
 };

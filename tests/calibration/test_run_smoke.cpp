@@ -6,11 +6,10 @@
 #include "calibration/closure_file.hpp"
 #include "common/json_input.hpp"
 #include "continuum/case.hpp"
+#include "tests/common/temp_folder_test.hpp"
 #include "tiny_run_cache.hpp"
 
 #include <gtest/gtest.h>
-
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -26,17 +25,10 @@ using calibration::testing::CliResult;
 using calibration::testing::run_granseg;
 using calibration::testing::tiny_case;
 
-class RunSmoke : public ::testing::Test {
+class RunSmoke : public granseg::testing::TempFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("granseg_run_smoke_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  void write_case(const Json& c) { std::ofstream(dir_ / "case.json") << c.dump(2); }
-  fs::path dir_;
+  RunSmoke() : TempFolderTest("granseg_run_smoke_") {}
+  void write_case(const Json& c) { std::ofstream(dir / "case.json") << c.dump(2); }
 };
 
 TEST_F(RunSmoke, TinySceneGivesACompleteReport) {
@@ -79,10 +71,10 @@ TEST_F(RunSmoke, BadInputLeavesNoReportFolder) {
     Json bad = tiny_case();
     spoil(bad);
     write_case(bad);
-    const CliResult run = run_granseg(dir_, "run case.json -o report");
+    const CliResult run = run_granseg(dir, "run case.json -o report");
     EXPECT_EQ(run.status, 2) << run.err;
     for (const char* piece : message) EXPECT_NE(run.err.find(piece), std::string::npos) << piece << "\n" << run.err;
-    EXPECT_FALSE(fs::exists(dir_ / "report"));
+    EXPECT_FALSE(fs::exists(dir / "report"));
   };
   expect_refused([](Json& c) { c["report"]["fit_fraction"] = 1.5; }, {"/report/fit_fraction"});
   expect_refused(
@@ -92,17 +84,17 @@ TEST_F(RunSmoke, BadInputLeavesNoReportFolder) {
       {"/report/candidates/1", "did you mean"});
   expect_refused([](Json& c) { c["report"]["gradients"] = "adjoint"; }, {"/report/gradients", "finite_differences"});
   expect_refused([](Json& c) { c["dem"]["mixture"]["size_ratio"] = 0.5; }, {"/dem/mixture/size_ratio"});
-  for (const auto& entry : fs::directory_iterator(dir_))
+  for (const auto& entry : fs::directory_iterator(dir))
     EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();
 }
 
 // The shared run is redone when what made it changes: the plot script (an edited plot must be
-// drawn again), the scene, and not when nothing did. Checked on a copy of the script in dir_.
+// drawn again), the scene, and not when nothing did. Checked on a copy of the script in dir.
 TEST_F(RunSmoke, CachedRunIsKeyedByThePlotScriptAndTheScene) {
   const fs::path binary(GRANSEG_BINARY);
   const fs::path script = calibration::testing::plot_script();
   ASSERT_TRUE(fs::is_regular_file(script)) << script;
-  const fs::path copy = dir_ / "plot_report.py";
+  const fs::path copy = dir / "plot_report.py";
   fs::copy_file(script, copy);
   const std::string key = calibration::testing::tiny_run_key(binary, copy, tiny_case());
   EXPECT_EQ(calibration::testing::tiny_run_key(binary, copy, tiny_case()), key);

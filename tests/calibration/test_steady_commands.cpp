@@ -3,7 +3,7 @@
 // mixture, with the case overriding only what it may), their bad inputs (exit 2, the pointer and
 // both files named, no output), and `compare --steady` refusing a DEM run that is not steady.
 #include "common/h5file.hpp"
-#include "temp_folder_test.hpp"
+#include "tests/common/temp_folder_test.hpp"
 #include "tiny_run_cache.hpp"
 
 #include <gtest/gtest.h>
@@ -19,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::run_granseg;
 
-class SteadyCommands : public testing::TempFolderTest {
+class SteadyCommands : public granseg::testing::TempFolderTest {
  protected:
   SteadyCommands() : TempFolderTest("granseg_steady_commands_") {}
   void SetUp() override {

@@ -6,11 +6,11 @@
 #include "dem/lammps_export.hpp"
 #include "dem/scene_config.hpp"
 #include "dem/simulation.hpp"
+#include "tests/common/temp_folder_test.hpp"
 
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -49,27 +49,24 @@ struct CliRun {
   std::string out, err;
 };
 
-class ExportCommand : public ::testing::Test {
+class ExportCommand : public granseg::testing::TempFolderTest {
  protected:
+  ExportCommand() : TempFolderTest("granseg_test_export_cmd_") {}
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("granseg_test_export_cmd_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    std::ofstream(dir_ / "case.json") << small_case().dump(2);
+    TempFolderTest::SetUp();
+    std::ofstream(dir / "case.json") << small_case().dump(2);
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   CliRun granseg(const std::string& arguments) const {
     const std::string command =
-        "cd '" + dir_.string() + "' && '" + GRANSEG_BINARY + "' " + arguments + " > stdout.txt 2> stderr.txt";
+        "cd '" + dir.string() + "' && '" + GRANSEG_BINARY + "' " + arguments + " > stdout.txt 2> stderr.txt";
     const int raw = std::system(command.c_str());
     CliRun run;
     run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    run.out = read_text(dir_ / "stdout.txt");
-    run.err = read_text(dir_ / "stderr.txt");
-    fs::remove(dir_ / "stdout.txt");
-    fs::remove(dir_ / "stderr.txt");
+    run.out = read_text(dir / "stdout.txt");
+    run.err = read_text(dir / "stderr.txt");
+    fs::remove(dir / "stdout.txt");
+    fs::remove(dir / "stderr.txt");
     return run;
   }
 
@@ -87,12 +84,10 @@ class ExportCommand : public ::testing::Test {
 
   std::vector<std::string> entries() const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;
   }
-
-  fs::path dir_;
 };
 
 bool has_line(const std::string& text, const std::string& line) {
@@ -109,8 +104,8 @@ TEST_F(ExportCommand, UnsettledExportIsTheFillWithTheGivenRunThermoAndDump) {
   EXPECT_NE(run.out.find("unsettled fill"), std::string::npos) << run.out;
   EXPECT_EQ(run.err.find("settled in"), std::string::npos) << "no settling run with --unsettled:\n" << run.err;
   const LammpsScene fill = library_scene(false, 0);
-  EXPECT_EQ(read_text(dir_ / "deck" / "data.granseg"), lammps_data_file(fill, {}));
-  const std::string deck = read_text(dir_ / "deck" / "in.granseg");
+  EXPECT_EQ(read_text(dir / "deck" / "data.granseg"), lammps_data_file(fill, {}));
+  const std::string deck = read_text(dir / "deck" / "in.granseg");
   EXPECT_TRUE(has_line(deck, "variable steps index 123")) << deck;
   EXPECT_TRUE(has_line(deck, "variable thermo_every index 7")) << deck;
   EXPECT_TRUE(
@@ -129,7 +124,7 @@ TEST_F(ExportCommand, UnsettledExportIsTheFillWithTheGivenRunThermoAndDump) {
 TEST_F(ExportCommand, DefaultsAreTheCasesRunLengthNoDumpAndFolderLammpsName) {
   const CliRun run = granseg("dem export-lammps case.json --unsettled");
   ASSERT_EQ(run.status, 0) << run.err;
-  const fs::path folder = dir_ / "lammps_exp";
+  const fs::path folder = dir / "lammps_exp";
   ASSERT_TRUE(fs::is_regular_file(folder / "in.granseg")) << run.out;
   ASSERT_TRUE(fs::is_regular_file(folder / "data.granseg"));
   const std::string deck = read_text(folder / "in.granseg");
@@ -150,16 +145,16 @@ TEST_F(ExportCommand, SettledExportIsTheStateGransegSettles) {
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_NE(run.err.find("granseg: settled in t = "), std::string::npos) << run.err;
   EXPECT_NE(run.out.find(", settled)"), std::string::npos) << run.out;
-  const std::string data = read_text(dir_ / "settled" / "data.granseg");
+  const std::string data = read_text(dir / "settled" / "data.granseg");
   EXPECT_EQ(data, lammps_data_file(library_scene(true, 1), {}));
   EXPECT_NE(data, lammps_data_file(library_scene(false, 1), {})) << "the settled export is the fill";
 }
 
 TEST_F(ExportCommand, BadInputEndsInOneMessageExitTwoAndNoFolder) {
-  std::ofstream(dir_ / "taken") << "a file, not a folder\n";
+  std::ofstream(dir / "taken") << "a file, not a folder\n";
   Json typo = small_case();
   typo["dem"]["contact"]["stifness"] = 1000;
-  std::ofstream(dir_ / "typo.json") << typo.dump(2);
+  std::ofstream(dir / "typo.json") << typo.dump(2);
   const struct {
     std::string arguments;
     std::vector<std::string> needles;

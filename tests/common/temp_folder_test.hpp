@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-namespace granseg::calibration::testing {
+namespace granseg::testing {
 
 class TempFolderTest : public ::testing::Test {
  protected:
@@ -29,4 +29,4 @@ class TempFolderTest : public ::testing::Test {
   std::string prefix_;
 };
 
-}  // namespace granseg::calibration::testing
+}  // namespace granseg::testing
