@@ -27,15 +27,12 @@ namespace {
 namespace fs = std::filesystem;
 
 Json dump_case() {
-  return Json::parse(R"({"schema": 1, "name": "dump", "seed": 4,
-    "dem": {"box": {"length_x": 6, "width": 5},
-            "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 150, "start": "mixed"},
-            "contact": {"stiffness": 10000, "dt_fraction": 0.02},
-            "settle": {"min_time": 1, "max_time": 2},
-            "run": {"time": 0.6}, "threads": 1,
-            "output": {"profiles": {"interval": 0}, "width_profiles": {"interval": 0}, "scalars": {"interval": 0},
-                       "snapshots": {"interval": 0.2, "walls": true}, "displacements": {"interval": 0},
-                       "checkpoint": {"interval": 0}, "lammps_dump": {"interval": 0.2}}}})");
+  Json c = testing::tiny_cell_case("dump", 4);
+  c["dem"]["run"] = Json::parse(R"({"time": 0.6})");
+  c["dem"]["output"] = Json::parse(R"({"profiles": {"interval": 0}, "width_profiles": {"interval": 0},
+    "scalars": {"interval": 0}, "snapshots": {"interval": 0.2, "walls": true}, "displacements": {"interval": 0},
+    "checkpoint": {"interval": 0}, "lammps_dump": {"interval": 0.2}})");
+  return c;
 }
 
 // One block of a `dump custom` file: its time, step, box and per-atom rows by column name.

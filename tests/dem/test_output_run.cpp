@@ -25,25 +25,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("granseg_test_run_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch_dir() { return granseg::dem::testing::scratch_dir("granseg_test_run_"); }
 
 granseg::Json tiny_case(double run_time) {
-  return granseg::Json::parse(R"({"schema": 1, "name": "tiny", "seed": 3,
-    "dem": {"box": {"length_x": 6, "width": 5},
-            "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 150, "start": "mixed"},
-            "contact": {"stiffness": 10000, "dt_fraction": 0.02},
-            "settle": {"min_time": 1, "max_time": 2},
-            "run": {"time": )" +
-                              std::to_string(run_time) + R"(}, "threads": 1,
-            "output": {"profiles": {"interval": 0.2}, "scalars": {"interval": 0.1},
-                       "width_profiles": {"interval": 0.4}, "map": {"interval": 0.4},
-                       "snapshots": {"interval": 0.4},
-                       "displacements": {"sample_interval": 0.1, "lags": [1, 2], "interval": 0.4},
-                       "checkpoint": {"interval": 0}}}})");
+  granseg::Json c = granseg::dem::testing::tiny_cell_case("tiny", 3);
+  c["dem"]["run"] = granseg::Json::parse(R"({"time": )" + std::to_string(run_time) + "}");
+  c["dem"]["output"] = granseg::Json::parse(R"({"profiles": {"interval": 0.2}, "scalars": {"interval": 0.1},
+    "width_profiles": {"interval": 0.4}, "map": {"interval": 0.4}, "snapshots": {"interval": 0.4},
+    "displacements": {"sample_interval": 0.1, "lags": [1, 2], "interval": 0.4}, "checkpoint": {"interval": 0}})");
+  return c;
 }
 
 using granseg::dem::testing::run_case;

@@ -88,17 +88,13 @@ TEST(SteadyMonitor, ARisingSeriesIsNotSteady) {
 }
 
 granseg::Json tiny_steady_case(bool until_steady) {
-  return granseg::Json::parse(R"({"schema": 1, "name": "tiny_steady", "seed": 3,
-    "dem": {"box": {"length_x": 6, "width": 5},
-            "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 150, "start": "mixed"},
-            "contact": {"stiffness": 10000, "dt_fraction": 0.02},
-            "settle": {"min_time": 1, "max_time": 2},
-            "run": {"shear_displacement": 120, "until_steady": )" +
-                              std::string(until_steady ? "true" : "false") +
-                              R"(, "steady_check": 10}, "threads": 1,
-            "output": {"profiles": {"interval": 0.25, "fields": "c,vx,phi"}, "scalars": {"interval": 0.125},
-                       "width_profiles": {"interval": 0}, "snapshots": {"interval": 0},
-                       "displacements": {"sample_interval": 0}, "checkpoint": {"interval": 0}}}})");
+  granseg::Json c = granseg::dem::testing::tiny_cell_case("tiny_steady", 3);
+  c["dem"]["run"] = granseg::Json::parse(R"({"shear_displacement": 120, "until_steady": )" +
+                                         std::string(until_steady ? "true" : "false") + R"(, "steady_check": 10})");
+  c["dem"]["output"] = granseg::Json::parse(R"({"profiles": {"interval": 0.25, "fields": "c,vx,phi"},
+    "scalars": {"interval": 0.125}, "width_profiles": {"interval": 0}, "snapshots": {"interval": 0},
+    "displacements": {"sample_interval": 0}, "checkpoint": {"interval": 0}})");
+  return c;
 }
 
 using granseg::dem::testing::run_case;
