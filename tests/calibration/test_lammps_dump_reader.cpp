@@ -60,6 +60,13 @@ std::string step_text(long step, const std::string& columns = "id type radius x 
   return s.str();
 }
 
+// A standard step with the first `from` in its text replaced by `to`: one defect for the reader.
+std::string step_with(long step, const std::string& from, const std::string& to) {
+  std::string text = step_text(step);
+  text.replace(text.find(from), from.size(), to);
+  return text;
+}
+
 TEST_F(DumpFiles, ReadsStandardLayoutSortedById) {
   const auto path = write("a.dump", step_text(0) + step_text(100, "id type radius x y z vx vy vz", 0.5));
   const auto frames = read_lammps_dumps({path}, options());
@@ -160,21 +167,16 @@ TEST_F(DumpFiles, MissingColumn) {
 }
 
 TEST_F(DumpFiles, WrongAtomCount) {
-  std::string one = step_text(0);
-  one.replace(one.find("ATOMS\n4"), 7, "ATOMS\n5");
-  expect_error(write("w.dump", one + step_text(100)), 14, "wrong atom count");
+  expect_error(write("w.dump", step_with(0, "ATOMS\n4", "ATOMS\n5") + step_text(100)), 14, "wrong atom count");
 }
 
 TEST_F(DumpFiles, NonNumericField) {
-  std::string text = step_text(0);
-  text.replace(text.find("0.2 0 -0.02"), 3, "0.x");
-  expect_error(write("n.dump", text), 12, "\"0.x\"");
+  expect_error(write("n.dump", step_with(0, "0.2 0 -0.02", "0.x 0 -0.02")), 12, "\"0.x\"");
 }
 
 TEST_F(DumpFiles, FieldCountOnAnAtomLine) {
-  std::string text = step_text(0);
-  text.replace(text.find("1 3 0.5 0 5 0 2 0 0"), 19, "1 3 0.5 0 5 0 2 0");
-  expect_error(write("f.dump", text), 11, "expected 9 fields, got 8");
+  expect_error(write("f.dump", step_with(0, "1 3 0.5 0 5 0 2 0 0", "1 3 0.5 0 5 0 2 0")), 11,
+               "expected 9 fields, got 8");
 }
 
 TEST_F(DumpFiles, BoxThatDoesNotMatchTheCase) {
@@ -184,10 +186,8 @@ TEST_F(DumpFiles, BoxThatDoesNotMatchTheCase) {
 }
 
 TEST_F(DumpFiles, BoxThatDoesNotMatchTheOtherSteps) {
-  std::string second = step_text(100);
-  second.replace(second.find("0 11.25"), 7, "0 12.00");
   const auto a = write("b1.dump", step_text(0));
-  const auto b = write("b2.dump", second);
+  const auto b = write("b2.dump", step_with(100, "0 11.25", "0 12.00"));
   try {
     read_lammps_dumps({a, b}, options());
     FAIL();
@@ -198,21 +198,17 @@ TEST_F(DumpFiles, BoxThatDoesNotMatchTheOtherSteps) {
 }
 
 TEST_F(DumpFiles, TiltedBox) {
-  std::string text = step_text(0);
-  text.replace(text.find("BOX BOUNDS pp ff fm\n-10 10"), 26, "BOX BOUNDS xy xz yz pp ff fm\n-10 10 0.5");
-  expect_error(write("tilt.dump", text), 5, "triclinic");
+  const std::string tilted = step_with(0, "BOX BOUNDS pp ff fm\n-10 10", "BOX BOUNDS xy xz yz pp ff fm\n-10 10 0.5");
+  expect_error(write("tilt.dump", tilted), 5, "triclinic");
 }
 
 TEST_F(DumpFiles, TypeWithNoMapping) {
-  std::string text = step_text(0);
-  text.replace(text.find("4 2 0.75"), 8, "4 7 0.75");
-  expect_error(write("ty.dump", text), 12, "atom type 7 has no mapping");
+  expect_error(write("ty.dump", step_with(0, "4 2 0.75", "4 7 0.75")), 12, "atom type 7 has no mapping");
 }
 
 TEST_F(DumpFiles, DuplicateId) {
-  std::string text = step_text(0);
-  text.replace(text.find("2 3 0.5 0 5 10"), 14, "3 3 0.5 0 5 10");
-  expect_error(write("d.dump", text), 13, "duplicate atom id 3 (first at line 10)");
+  expect_error(write("d.dump", step_with(0, "2 3 0.5 0 5 10", "3 3 0.5 0 5 10")), 13,
+               "duplicate atom id 3 (first at line 10)");
 }
 
 TEST_F(DumpFiles, ItemOutOfOrderOrMissing) {
@@ -229,10 +225,8 @@ TEST_F(DumpFiles, TimestepsThatDoNotIncrease) {
 }
 
 TEST_F(DumpFiles, DifferentAtomSetsAcrossFiles) {
-  std::string other = step_text(100);
-  other.replace(other.find("4 2 0.75"), 8, "5 2 0.75");
   const auto a = write("s1.dump", step_text(0));
-  const auto b = write("s2.dump", other);
+  const auto b = write("s2.dump", step_with(100, "4 2 0.75", "5 2 0.75"));
   EXPECT_THROW(read_lammps_dumps({a, b}, options()), InputError);
 }
 
