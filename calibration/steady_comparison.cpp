@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace granseg::calibration {
 
@@ -49,6 +51,21 @@ double crossing(const std::vector<double>& x, const std::vector<double>& y, doub
     return y[k] == y[k - 1] ? x[k] : x[k - 1] + (level - y[k - 1]) / (y[k] - y[k - 1]) * (x[k] - x[k - 1]);
   }
   return std::numeric_limits<double>::quiet_NaN();
+}
+
+// One law's scalars by the names they have in comparison.h5 and in summary.json, so that the
+// two outputs list the same set.
+std::vector<std::pair<const char*, double>> law_scalars(const SteadyLawComparison& law) {
+  return {{"SI", law.SI},
+          {"SI_band", law.SI_band},
+          {"rms", law.rms},
+          {"SI_error", law.SI_error},
+          {"coverage", law.coverage},
+          {"band_mean_half_width", law.band_mean_half_width},
+          {"bottom_min", law.features.bottom_min},
+          {"peak", law.features.peak},
+          {"peak_z", law.features.peak_z},
+          {"dx95", law.dx95}};
 }
 
 }  // namespace
@@ -295,17 +312,7 @@ void write_steady_comparison(H5File& file, const SteadyComparison& cmp) {
     file.write(l + "band", law.band);
     file.write(l + "dx", law.dx);
     file.write(l + "SI_series", law.SI_series);
-    for (const auto& [name, value] :
-         std::vector<std::pair<const char*, double>>{{"SI", law.SI},
-                                                     {"SI_band", law.SI_band},
-                                                     {"rms", law.rms},
-                                                     {"SI_error", law.SI_error},
-                                                     {"coverage", law.coverage},
-                                                     {"band_mean_half_width", law.band_mean_half_width},
-                                                     {"bottom_min", law.features.bottom_min},
-                                                     {"peak", law.features.peak},
-                                                     {"peak_z", law.features.peak_z},
-                                                     {"dx95", law.dx95}})
+    for (const auto& [name, value] : law_scalars(law))
       if (std::isfinite(value)) file.write_scalar(l + name, value);
     std::string params;
     for (const auto& p : law.band_parameters) params += (params.empty() ? "" : "; ") + p;
@@ -327,18 +334,12 @@ Json steady_comparison_json(const SteadyComparison& cmp) {
               {"realisations", cmp.dem.realisations},
               {"errors", cmp.dem.errors}};
   Json laws = Json::object();
-  for (const SteadyLawComparison& law : cmp.laws)
-    laws[law.name] = {{"rms", law.rms},
-                      {"SI", law.SI},
-                      {"SI_band", law.SI_band},
-                      {"SI_error", law.SI_error},
-                      {"coverage", law.coverage},
-                      {"band_mean_half_width", law.band_mean_half_width},
-                      {"bottom_min", law.features.bottom_min},
-                      {"peak", law.features.peak},
-                      {"peak_z", law.features.peak_z},
-                      {"dx95", num(law.dx95)},
-                      {"band_parameters", law.band_parameters}};
+  for (const SteadyLawComparison& law : cmp.laws) {
+    // Non-finite values as null: what the JSON dump writes for them anyway.
+    Json entry = {{"band_parameters", law.band_parameters}};
+    for (const auto& [name, value] : law_scalars(law)) entry[name] = num(value);
+    laws[law.name] = entry;
+  }
   return {{"dem", dem}, {"laws", laws}};
 }
 
