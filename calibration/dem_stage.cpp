@@ -82,18 +82,12 @@ DemStageReport run_dem_stage(const dem::SceneConfig& scene, dem::DemOutputConfig
     std::filesystem::copy_file(abandoned, request.resume, std::filesystem::copy_options::overwrite_existing);
     std::cerr << "granseg run: taking over " << abandoned << ", left by a run that was killed\n";
   }
-  const dem::DemRunReport run = dem::run_dem_case(request);
+  dem::DemRunReport run = dem::run_dem_case(request);
   if (!abandoned.empty()) std::filesystem::remove(request.resume);  // its state is in the new checkpoint
   if (run.interrupted)
     throw RunError("interrupted by " + interrupt_signal_name() + " during the DEM stage (at step " +
                    std::to_string(run.end_step) + "); no report folder was written");
-  DemStageReport report;
-  report.settle = run.settle;
-  report.particle_steps = run.particle_steps;
-  report.flowing = run.flowing;
-  report.end_time = run.end_time;
-  report.threads = run.threads;
-  return report;
+  return run;
 }
 
 }  // namespace granseg::calibration

@@ -2,6 +2,7 @@
 // Stage 1 of the pipeline: one DEM realisation of the case, with the profile fields the
 // calibration reads switched on.
 #include "common/json_input.hpp"
+#include "dem/dem_run.hpp"
 #include "dem/output_config.hpp"
 #include "dem/scene_config.hpp"
 #include "dem/simulation.hpp"
@@ -12,13 +13,9 @@
 
 namespace granseg::calibration {
 
-struct DemStageReport {
-  dem::SettleReport settle;
-  std::int64_t particle_steps = 0;
-  std::size_t flowing = 0;
-  double end_time = 0.0;
-  int threads = 1;
-};
+// The stage reports what the DEM run reported; the report's DEM line reads its settle,
+// particle_steps, flowing, end_time and threads.
+using DemStageReport = dem::DemRunReport;
 
 // Builds, settles and shears the scene, writing the DEM output (profiles of every field the
 // calibration needs, scalars, displacement sums, snapshots) to `target` atomically. Progress
