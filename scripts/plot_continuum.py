@@ -101,6 +101,12 @@ def plot(z, t, c, series, title, prefix):
     written = []
     label = f" ({title})" if title else ""
 
+    def save(fig, suffix):
+        fig.tight_layout()
+        written.append(prefix + suffix)
+        fig.savefig(written[-1], dpi=120)
+        plt.close(fig)
+
     # Log time: the interesting dynamics of an exponential shear band spans decades, so frames at
     # t <= 0 (the initial state) are left out of the map and shown in the profile plot instead.
     positive = t > 0
@@ -117,10 +123,7 @@ def plot(z, t, c, series, title, prefix):
         ax.set_xlim(0, 1)
     ax.set_ylabel("height z")
     ax.set_title("c(z, t)" + label)
-    fig.tight_layout()
-    written.append(prefix + "_map.png")
-    fig.savefig(written[-1], dpi=120)
-    plt.close(fig)
+    save(fig, "_map.png")
 
     st, sv = series["SI"]
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -134,10 +137,7 @@ def plot(z, t, c, series, title, prefix):
     ax.set_xlabel("time t")
     ax.set_ylabel("SI = 2 (COM_L - COM_S) / H")
     ax.set_title("segregation index" + label)
-    fig.tight_layout()
-    written.append(prefix + "_si.png")
-    fig.savefig(written[-1], dpi=120)
-    plt.close(fig)
+    save(fig, "_si.png")
 
     fig, ax = plt.subplots(figsize=(4.5, 5.5))
     if t.size > 1:
@@ -148,10 +148,7 @@ def plot(z, t, c, series, title, prefix):
     ax.set_ylabel("height z")
     ax.set_title("final profile" + label)
     ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    written.append(prefix + "_profile.png")
-    fig.savefig(written[-1], dpi=120)
-    plt.close(fig)
+    save(fig, "_profile.png")
     return written
 
 

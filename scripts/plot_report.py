@@ -171,6 +171,13 @@ def load_comparison(path):
     return out
 
 
+def save(plt, fig, path):
+    """Every figure of the report: laid out, written at the report's resolution, closed."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def concentration_map(ax, dx, z, c, title):
     # Small particles dark red (c = 0), large dark blue (c = 1), light = mixed, as in the seed paper.
     mesh = ax.pcolormesh(dx, z, c.T, shading="nearest", cmap="RdBu", vmin=0.0, vmax=1.0)
@@ -207,9 +214,7 @@ def plot_si(plt, cmp, U, path):
     ax.set_xlabel("shear displacement dx = U t  [d_S]")
     ax.set_ylabel("SI = 2 (COM_L - COM_S) / H")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(plt, fig, path)
 
 
 def plot_final_profiles(plt, cmp, path):
@@ -226,9 +231,7 @@ def plot_final_profiles(plt, cmp, path):
     ax.set_xlabel("C_L/(C_L+C_S)")
     ax.set_ylabel("height z  [d_S]")
     ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(plt, fig, path)
 
 
 def plot_kinematics(plt, dem, z_offset, top, path):
@@ -252,9 +255,7 @@ def plot_kinematics(plt, dem, z_offset, top, path):
     axes[0].set_ylabel("height z above the bed bottom  [d_S]")
     axes[0].set_ylim(min(0.0, z[0]), top)
     fig.suptitle("DEM kinematic profiles, averaged over the run")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(plt, fig, path)
 
 
 def plot_fits(plt, fits, path):
@@ -276,9 +277,7 @@ def plot_fits(plt, fits, path):
         ax.set_ylabel(fit["y_label"])
         ax.set_title(fit["title"], fontsize=9)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(plt, fig, path)
 
 
 def plot_steady(plt, cmp, path):
@@ -299,9 +298,7 @@ def plot_steady(plt, cmp, path):
         bx.plot(e["dx"], e["SI_series"], "-" if law == cmp["preferred"] else "--", lw=1.0, label=law)
     bx.set_xlabel("shear displacement dx / d_S"); bx.set_ylabel("SI"); bx.set_title("SI(dx), DEM and predicted")
     bx.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(plt, fig, path)
 
 
 def main(argv):
