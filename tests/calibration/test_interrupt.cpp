@@ -17,6 +17,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -86,6 +87,14 @@ class Interrupt : public granseg::testing::TempFolderTest {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
   }
 
+  // Starts granseg with `args` and sends it `signal` once the DEM has printed its first progress
+  // line; the exit status as finish() gives it, or nothing when the run never got that far.
+  std::optional<int> interrupted(const std::vector<std::string>& args, int signal) {
+    const pid_t pid = start(args);
+    if (pid <= 0 || !wait_for_stderr(pid, "particle-steps/s", 120s) || ::kill(pid, signal) != 0) return std::nullopt;
+    return finish(pid);
+  }
+
   std::vector<std::string> partial_entries() const {
     std::vector<std::string> found;
     for (const auto& entry : fs::directory_iterator(dir))
@@ -99,11 +108,9 @@ class Interrupt : public granseg::testing::TempFolderTest {
 
 TEST_F(Interrupt, CtrlCDuringRunLeavesNoReportAndNoPartialFolder) {
   std::ofstream(dir / "case.json") << quick_case(30).dump(2);
-  const pid_t pid = start({"run", "case.json", "-o", "report", "--threads", "1"});
-  ASSERT_GT(pid, 0);
-  ASSERT_TRUE(wait_for_stderr(pid, "particle-steps/s", 120s)) << testing::read_text(dir / "stderr.txt");
-  ASSERT_EQ(::kill(pid, SIGINT), 0);
-  EXPECT_EQ(finish(pid), 3) << testing::read_text(dir / "stderr.txt");
+  const std::optional<int> status = interrupted({"run", "case.json", "-o", "report", "--threads", "1"}, SIGINT);
+  ASSERT_TRUE(status) << testing::read_text(dir / "stderr.txt");
+  EXPECT_EQ(*status, 3) << testing::read_text(dir / "stderr.txt");
   const std::string err = testing::read_text(dir / "stderr.txt");
   EXPECT_NE(err.find("interrupted by SIGINT during the DEM stage"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir / "report"));
@@ -112,11 +119,9 @@ TEST_F(Interrupt, CtrlCDuringRunLeavesNoReportAndNoPartialFolder) {
 
 TEST_F(Interrupt, SigtermDuringDemKeepsTheCheckpointAndResumes) {
   std::ofstream(dir / "case.json") << quick_case(8).dump(2);
-  const pid_t pid = start({"dem", "case.json", "-o", "out.h5", "--threads", "1"});
-  ASSERT_GT(pid, 0);
-  ASSERT_TRUE(wait_for_stderr(pid, "particle-steps/s", 120s)) << testing::read_text(dir / "stderr.txt");
-  ASSERT_EQ(::kill(pid, SIGTERM), 0);
-  EXPECT_EQ(finish(pid), 3) << testing::read_text(dir / "stderr.txt");
+  const std::optional<int> status = interrupted({"dem", "case.json", "-o", "out.h5", "--threads", "1"}, SIGTERM);
+  ASSERT_TRUE(status) << testing::read_text(dir / "stderr.txt");
+  EXPECT_EQ(*status, 3) << testing::read_text(dir / "stderr.txt");
   const std::string err = testing::read_text(dir / "stderr.txt");
   EXPECT_NE(err.find("interrupted by SIGTERM"), std::string::npos) << err;
   EXPECT_NE(err.find("--resume"), std::string::npos) << err;
