@@ -3,6 +3,7 @@
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"
 #include "common/provenance.hpp"
+#include "tests/common/temp_folder_test.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,12 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("granseg_test_common_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return testing::fresh_temp_dir("granseg_test_common_" + name); }
 
 TEST(H5File, WritesAndReadsDatasetsAndStrings) {
   const fs::path dir = fresh_dir("h5");

@@ -4,6 +4,7 @@
 // and a string is read only from a dataset or attribute of exactly one element.
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
+#include "tests/common/temp_folder_test.hpp"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -20,12 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("granseg_test_damaged_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return testing::fresh_temp_dir("granseg_test_damaged_" + name); }
 
 std::string read_bytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
