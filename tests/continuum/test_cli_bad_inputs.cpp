@@ -61,8 +61,9 @@ std::vector<std::string> sweep(std::vector<std::string> sets) {
   return args;
 }
 
-const std::vector<BadInput>& bad_inputs() {
-  static const std::vector<BadInput> cases = {
+// Bad case files and bad solve arguments.
+std::vector<BadInput> bad_case_inputs() {
+  return {
       {"MalformedJson",
        [](json) { return std::string("{\n  \"schema\": 1\n  \"name\": \"x\"\n}\n"); },
        solve,
@@ -179,6 +180,12 @@ const std::vector<BadInput>& bad_inputs() {
        [](json d) { return d.dump(2); },
        {"solve", "nowhere.json", "-o", "out.h5"},
        {"nowhere.json: cannot open"}},
+  };
+}
+
+// Bad --set arguments of sweep.
+std::vector<BadInput> bad_sweep_inputs() {
+  return {
       {"SweepSetWithoutEquals",
        [](json d) { return d.dump(2); },
        sweep({"/continuum/segregation/0/S"}),
@@ -228,6 +235,14 @@ const std::vector<BadInput>& bad_inputs() {
        sweep({"/continuum/segregation/0/S=0.1,0.2"}),
        {"/continuum/R", "got 0.5"}},
   };
+}
+
+const std::vector<BadInput>& bad_inputs() {
+  static const std::vector<BadInput> cases = [] {
+    std::vector<BadInput> all = bad_case_inputs();
+    for (auto& bad : bad_sweep_inputs()) all.push_back(std::move(bad));
+    return all;
+  }();
   return cases;
 }
 
