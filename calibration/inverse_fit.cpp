@@ -107,7 +107,8 @@ double to_theta(ParameterDomain d, double v) {
 
 // Parameter k of the law at values v, nudged both ways, as a perturbation in the fit variable
 // theta_k: the continuum then returns dc/dtheta_k. The nudge stays inside the parameter's domain;
-// its size does not matter where the closures are linear in the parameter (all laws here).
+// its size (1e-4 of the value) does not matter where the closures are linear in the parameter,
+// and gives a relative error of about 1e-8 where they are not (LawParameter::linear false).
 // None where v does not move with theta (a logit saturated at 0 or 1): that column of the
 // Jacobian is 0.
 std::optional<continuum::ClosurePerturbation> perturbation_in_theta(const continuum::ContinuumCase& base,

@@ -44,8 +44,9 @@ class DiscreteModel {
   void jacobian(const double* c, double* lower, double* diag, double* upper) const;
   // The closure derivative from two cases that differ only in closure parameters, taken at
   // x + span/2 (plus) and x - span/2 (minus): central differences of q0, K and alpha. Exact to
-  // round-off when they are linear in x, as every segregation and diffusion term and the
-  // asymmetry factor are in each of their parameters (pressure weakening is not: second order).
+  // round-off when they are linear in x, as the term table flags each parameter
+  // (ParameterInfo::linear: all but the inertial term's I_0) and the asymmetry factor's alpha
+  // are; second order in the span otherwise (I_0, pressure weakening).
   // InputError when the cases are not on this model's grid and diffusion law.
   ClosureDerivative closure_derivative(const ContinuumCase& plus, const ContinuumCase& minus, double span) const;
   // d(dc/dt)/dx_k at state c for every derivative k, into out[k * size() + i]: the flux's chain

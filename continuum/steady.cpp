@@ -339,7 +339,7 @@ namespace {
 
 // The closure scales at heights z as duals: value from the case, derivative k + 1 (0 is the
 // shift s) from the perturbation pair's central difference, exact to round-off where q0 and K
-// are linear in the parameter, as every segregation and diffusion term is.
+// are linear in the parameter (ParameterInfo::linear), second order in the span otherwise.
 struct DualScales {
   std::vector<SteadyDual> q0, K;
   SteadyDual alpha;
