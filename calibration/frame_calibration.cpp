@@ -1,6 +1,7 @@
 #include "calibration/frame_calibration.hpp"
 
 #include "common/errors.hpp"
+#include "common/linear_interpolation.hpp"
 #include "common/provenance.hpp"
 #include "continuum/closures.hpp"
 #include "dem/coarse_grain.hpp"
@@ -16,16 +17,6 @@ namespace {
 
 using dem::CgField;
 
-// Linear interpolation held at the end values. Not common/linear_interpolation.hpp: this one
-// rounds y0 + s (y1 - y0) with s = (u - x0) / (x1 - x0), and the closure values depend on those bits.
-double interpolate(const std::vector<double>& x, const std::vector<double>& y, double u) {
-  if (u <= x.front()) return y.front();
-  if (u >= x.back()) return y.back();
-  const auto k = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), u) - x.begin());
-  const double s = (u - x[k - 1]) / (x[k] - x[k - 1]);
-  return y[k - 1] + s * (y[k] - y[k - 1]);
-}
-
 // The diffusion profile from the frames' displacements, and the two laws fitted to it.
 void calibrate_frame_diffusion(const std::vector<dem::Frame>& frames, const FrameCalibrationSettings& s, double z_lo,
                                double z_hi, const std::vector<double>& gdot, const std::vector<double>& T,
@@ -39,9 +30,9 @@ void calibrate_frame_diffusion(const std::vector<dem::Frame>& frames, const Fram
   std::vector<double> g_d, T_d, dbar_d;
   for (auto& zc : out.diffusion.z) {
     zc -= z_lo;
-    g_d.push_back(interpolate(out.z, gdot, zc));
-    T_d.push_back(interpolate(out.z, T, zc));
-    const double cc = interpolate(out.z, c_mean, zc);
+    g_d.push_back(interpolate_clamped_by_fraction(out.z, gdot.data(), zc));
+    T_d.push_back(interpolate_clamped_by_fraction(out.z, T.data(), zc));
+    const double cc = interpolate_clamped_by_fraction(out.z, c_mean.data(), zc);
     dbar_d.push_back(s.d_S * (cc * s.R + (1.0 - cc)));
   }
   out.diffusion_laws = fit_diffusion_laws(out.diffusion, g_d, T_d, dbar_d);
@@ -186,7 +177,8 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
   }
   std::vector<double> gdot(nb);
   for (std::size_t b = 0; b < nb; ++b)
-    gdot[b] = interpolate(out.kinematics.shear_rate.z, out.kinematics.shear_rate.value, out.z[b]);
+    gdot[b] =
+        interpolate_clamped_by_fraction(out.kinematics.shear_rate.z, out.kinematics.shear_rate.value.data(), out.z[b]);
   const std::vector<double> dgdot = smoothed_derivative(out.z, gdot, 2);
 
   // The inertial-number term's I with the bed's mean diameter, as the continuum takes it.

@@ -1,6 +1,7 @@
 #include "calibration/inverse_fit.hpp"
 
 #include "common/errors.hpp"
+#include "common/linear_interpolation.hpp"
 #include "continuum/model.hpp"
 #include "continuum/solver.hpp"
 #include "continuum/terms.hpp"
@@ -13,18 +14,6 @@
 namespace granseg::calibration {
 
 namespace {
-
-// Linear interpolation of (x, y) at u, held constant beyond the ends. Not common/
-// linear_interpolation.hpp: this one rounds y0 + s (y1 - y0) with s = (u - x0) / (x1 - x0), and
-// the fitted closure values depend on those bits.
-double interpolate(const std::vector<double>& x, const double* y, double u) {
-  if (u <= x.front()) return y[0];
-  if (u >= x.back()) return y[x.size() - 1];
-  const auto it = std::upper_bound(x.begin(), x.end(), u);
-  const std::size_t k = static_cast<std::size_t>(it - x.begin());
-  const double s = (u - x[k - 1]) / (x[k] - x[k - 1]);
-  return y[k - 1] + s * (y[k] - y[k - 1]);
-}
 
 // The continuum run from observed record 0, on the observed z at the observed times of records
 // [0, last]. With perturbations it also fills `derivatives` ([k][last + 1][bins]): the CVODES
@@ -39,7 +28,7 @@ std::vector<double> predict_with(continuum::TransientSolver& solver, const conti
   std::vector<double> c0(grid.size());
   double mass = 0.0;
   for (std::size_t i = 0; i < grid.size(); ++i) {
-    c0[i] = std::clamp(interpolate(data.z, data.row(0), grid.centres[i]), 0.0, 1.0);
+    c0[i] = std::clamp(interpolate_clamped_by_fraction(data.z, data.row(0), grid.centres[i]), 0.0, 1.0);
     mass += grid.widths[i] * c0[i];
   }
   spec.initial.kind = continuum::InitialSpec::Kind::cells;
@@ -55,13 +44,15 @@ std::vector<double> predict_with(continuum::TransientSolver& solver, const conti
   const std::size_t bins = data.bins();
   std::vector<double> out((last + 1) * bins);
   for (std::size_t k = 0; k <= last; ++k)
-    for (std::size_t b = 0; b < bins; ++b) out[k * bins + b] = interpolate(result.z, result.profile(k), data.z[b]);
+    for (std::size_t b = 0; b < bins; ++b)
+      out[k * bins + b] = interpolate_clamped_by_fraction(result.z, result.profile(k), data.z[b]);
   if (derivatives) {
     derivatives->assign(perturbations.size() * (last + 1) * bins, 0.0);
     for (std::size_t j = 0; j < perturbations.size(); ++j)
       for (std::size_t k = 0; k <= last; ++k)
         for (std::size_t b = 0; b < bins; ++b)
-          (*derivatives)[(j * (last + 1) + k) * bins + b] = interpolate(result.z, result.sensitivity(j, k), data.z[b]);
+          (*derivatives)[(j * (last + 1) + k) * bins + b] =
+              interpolate_clamped_by_fraction(result.z, result.sensitivity(j, k), data.z[b]);
   }
   return out;
 }

@@ -35,5 +35,18 @@ TEST(LinearInterpolation, KeepsItsOperationOrder) {
   EXPECT_EQ(interpolate_clamped({0.0, x1}, {0.1, y1}, x), expected);
 }
 
+// The fraction-first variant: the same interpolant (the end values beyond the table, the node
+// values at the nodes), rounded as y0 + s (y1 - y0), which the same inputs tell apart.
+TEST(LinearInterpolation, TheFractionFirstVariantKeepsItsOwnOrder) {
+  const double x1 = 1.0 / 3.0 + 0.5, y1 = 0.1 + 12 * 0.1, x = 0.01;
+  const std::vector<double> xs{0.0, x1}, ys{0.1, y1};
+  const double fraction_first = 0.1 + (x - 0.0) / (x1 - 0.0) * (y1 - 0.1);
+  EXPECT_EQ(interpolate_clamped_by_fraction(xs, ys.data(), x), fraction_first);
+  EXPECT_NE(interpolate_clamped_by_fraction(xs, ys.data(), x), interpolate_clamped(xs, ys, x));
+  EXPECT_EQ(interpolate_clamped_by_fraction(xs, ys.data(), -1.0), 0.1);
+  EXPECT_EQ(interpolate_clamped_by_fraction(xs, ys.data(), 5.0), y1);
+  EXPECT_EQ(interpolate_clamped_by_fraction(xs, ys.data(), x1), y1);
+}
+
 }  // namespace
 }  // namespace granseg
