@@ -43,7 +43,7 @@ if [[ "$kind" == thread ]]; then
   cmake --build "$build" -j"$(nproc)" --target granseg "${tsan_programs[@]}"
 else
   # The command and the test programs: the benchmarks are never run by the suite.
-  cmake --build "$build" -j"$(nproc)" --target granseg test_common test_continuum test_dem test_calibration
+  cmake --build "$build" -j"$(nproc)" --target granseg test_common test_continuum test_dem test_calibration test_app
 fi
 
 rm -rf "$reports" && mkdir -p "$reports"
