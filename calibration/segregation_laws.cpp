@@ -53,21 +53,12 @@ void add_parameter(SegregationLaw& law, const continuum::ParameterInfo& p, bool 
   law.parameters.push_back({p.name, p.unit, fit_domain(p), p.linear, &p, neutral_start});
 }
 
-void add_needs(continuum::FieldNeeds& to, const continuum::FieldNeeds& n) {
-  to.shear_rate |= n.shear_rate;
-  to.shear_rate_gradient |= n.shear_rate_gradient;
-  to.temperature |= n.temperature;
-  to.pressure |= n.pressure;
-  to.solid_fraction |= n.solid_fraction;
-  to.inertial_number |= n.inertial_number;
-}
-
 SegregationLaw resolve(const CandidateRow& row) {
   SegregationLaw law{row.name, row.help, {}, row.asymmetry, {}, {}};
   for (std::size_t t = 0; t < row.terms.size(); ++t) {
     const auto& term = continuum::find_segregation_term(row.terms[t], std::string("candidate ") + row.name);
     law.terms.push_back(&term);
-    add_needs(law.needs, term.needs);
+    continuum::add_field_needs(law.needs, term.needs);
     for (const auto& p : term.parameters) add_parameter(law, p, t > 0 && fit_domain(p) == ParameterDomain::any);
   }
   if (row.asymmetry) add_parameter(law, continuum::asymmetry_parameter(), false);

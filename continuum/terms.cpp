@@ -121,23 +121,24 @@ std::string list_terms() {
   return out.str();
 }
 
+void add_field_needs(FieldNeeds& to, const FieldNeeds& n) {
+  to.shear_rate |= n.shear_rate;
+  to.shear_rate_gradient |= n.shear_rate_gradient;
+  to.temperature |= n.temperature;
+  to.pressure |= n.pressure;
+  to.solid_fraction |= n.solid_fraction;
+  to.inertial_number |= n.inertial_number;
+}
+
 FieldNeeds required_fields(const ContinuumCase& spec) {
   FieldNeeds needs;
-  const auto add = [&needs](const FieldNeeds& n) {
-    needs.shear_rate |= n.shear_rate;
-    needs.shear_rate_gradient |= n.shear_rate_gradient;
-    needs.temperature |= n.temperature;
-    needs.pressure |= n.pressure;
-    needs.solid_fraction |= n.solid_fraction;
-    needs.inertial_number |= n.inertial_number;
-  };
   for (const auto& term : spec.segregation) {
     for (const auto& info : segregation_terms()) {
-      if (term.name == info.name) add(info.needs);
+      if (term.name == info.name) add_field_needs(needs, info.needs);
     }
   }
   for (const auto& info : diffusion_terms()) {
-    if (spec.diffusion.name == info.name) add(info.needs);
+    if (spec.diffusion.name == info.name) add_field_needs(needs, info.needs);
   }
   if (spec.factors.pressure_reference) needs.pressure = true;
   // Derived fields pull in what they are computed from.

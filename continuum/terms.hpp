@@ -29,6 +29,9 @@ struct FieldNeeds {
 // One parameter of a term or factor. The case file reads it with `range` and `default_value`;
 // calibration fits it in the domain that `range` implies (positive, unit interval or free) from
 // `fit_start`, and reports it in `unit`.
+// to |= n, field by field: the fields a sum of closures needs.
+void add_field_needs(FieldNeeds& to, const FieldNeeds& n);
+
 struct ParameterInfo {
   const char* name;
   const char* unit;

@@ -15,12 +15,6 @@ const std::vector<TangentialSubModel>& tangential_sub_models() {
   return table;
 }
 
-std::vector<std::string> tangential_sub_model_names() {
-  std::vector<std::string> names;
-  for (const auto& model : tangential_sub_models()) names.emplace_back(model.name);
-  return names;
-}
-
 const TangentialSubModel& find_tangential_sub_model(const std::string& name, const std::string& pointer) {
   return find_named(tangential_sub_models(), name, "contact sub-model", pointer);
 }

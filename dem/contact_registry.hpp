@@ -19,8 +19,6 @@ struct TangentialSubModel {
 
 // Every tangential sub-model granseg knows.
 const std::vector<TangentialSubModel>& tangential_sub_models();
-// Their names (for help texts and errors).
-std::vector<std::string> tangential_sub_model_names();
 // The sub-model called `name`; InputError naming `pointer`, the value, the choices and the
 // closest name ("did you mean") when unknown.
 const TangentialSubModel& find_tangential_sub_model(const std::string& name, const std::string& pointer);
