@@ -28,13 +28,7 @@ void Simulation::prepare_thread_buffers() {
   if (static_cast<int>(thread_force_.size()) != nt) {
     thread_force_.assign(nt, {});
     thread_torque_.assign(nt, {});
-    thread_worst_.assign(nt, 0.0);
-    thread_side_low_.assign(nt, 0.0);
-    thread_side_high_.assign(nt, 0.0);
-    thread_worst_i_.assign(nt, -1);
-    thread_worst_j_.assign(nt, -1);
-    thread_non_finite_.assign(nt, -1);
-    thread_drift2_.assign(nt, 0.0);
+    thread_tally_.assign(nt, ThreadTally{});
     pair_worst_.assign(nt, 0.0);
     pair_worst_i_.assign(nt, -1);
     pair_worst_j_.assign(nt, -1);
@@ -95,7 +89,7 @@ void Simulation::pair_pass_with(int t) {
   out.force = thread_force_[t].data();
   out.torque = thread_torque_[t].data();
   thread_kernel_[t].run<friction>(in, begin, end, out);
-  // Kept apart from thread_worst_ (which reduce_pass completes): after the step's last barrier
+  // Kept apart from thread_tally_ (which reduce_pass completes): after the step's last barrier
   // one thread still reads those while the others may already be in the next pair pass.
   pair_worst_[t] = out.worst_ratio;
   pair_worst_i_[t] = out.worst_i;
@@ -215,13 +209,14 @@ void Simulation::reduce_pass_with(int t, bool kick, bool next_first_half) {
       }
     }
   }
-  thread_worst_[t] = worst;
-  thread_worst_i_[t] = wa;
-  thread_worst_j_[t] = wb;
-  thread_side_low_[t] = low;
-  thread_side_high_[t] = high;
-  thread_non_finite_[t] = first_bad;
-  if (next_first_half) thread_drift2_[t] = drift2;
+  ThreadTally& tally = thread_tally_[t];
+  tally.worst = worst;
+  tally.worst_i = wa;
+  tally.worst_j = wb;
+  tally.side_low = low;
+  tally.side_high = high;
+  tally.non_finite = first_bad;
+  if (next_first_half) tally.drift2 = drift2;
 }
 
 void Simulation::finish_forces() {
@@ -230,14 +225,15 @@ void Simulation::finish_forces() {
   non_finite_ = -1;
   wall_forces_ = WallForces{};
   for (int t = 0; t < threads_; ++t) {
-    if (thread_worst_[t] > max_overlap_ratio_) {
-      max_overlap_ratio_ = thread_worst_[t];
-      worst_i_ = thread_worst_i_[t];
-      worst_j_ = thread_worst_j_[t];
+    const ThreadTally& tally = thread_tally_[t];
+    if (tally.worst > max_overlap_ratio_) {
+      max_overlap_ratio_ = tally.worst;
+      worst_i_ = tally.worst_i;
+      worst_j_ = tally.worst_j;
     }
-    wall_forces_.side_low_y += thread_side_low_[t];
-    wall_forces_.side_high_y += thread_side_high_[t];
-    if (non_finite_ < 0) non_finite_ = thread_non_finite_[t];
+    wall_forces_.side_low_y += tally.side_low;
+    wall_forces_.side_high_y += tally.side_high;
+    if (non_finite_ < 0) non_finite_ = tally.non_finite;
   }
   for (std::size_t i = state_.bottom_begin(); i < state_.top_begin(); ++i) wall_forces_.bottom += state_.force[i];
   wall_forces_.top_z = lid_.contact_force;

@@ -79,7 +79,7 @@ void Simulation::first_half_grains(int t) {
   for (std::size_t i = rb; i < re; ++i)
     drift2 = std::max(drift2, half_kick_and_drift(x[i], v[i], w[i], f[i], tq[i], half * inv_m[i], half * inv_i[i], dt,
                                                   ref ? ref + i : nullptr));
-  thread_drift2_[t] = drift2;
+  thread_tally_[t].drift2 = drift2;
 }
 
 std::pair<std::size_t, std::size_t> Simulation::reduce_share(int t) const {
@@ -122,7 +122,7 @@ void Simulation::first_half_top() {
 
 double Simulation::largest_drift2() const {
   double drift2 = std::max(bottom_drift2_, top_drift2_);
-  for (int t = 0; t < threads_; ++t) drift2 = std::max(drift2, thread_drift2_[t]);
+  for (int t = 0; t < threads_; ++t) drift2 = std::max(drift2, thread_tally_[t].drift2);
   return drift2;
 }
 
@@ -144,7 +144,7 @@ void Simulation::integrate_second_half() {
 bool Simulation::unstable_in_threads() const {
   const double limit = config_.stability.overlap_abort;
   for (int t = 0; t < threads_; ++t)
-    if (thread_worst_[t] > limit || thread_non_finite_[t] >= 0) return true;
+    if (thread_tally_[t].worst > limit || thread_tally_[t].non_finite >= 0) return true;
   return !std::isfinite(lid_.z + lid_.velocity);
 }
 
@@ -395,16 +395,8 @@ void Simulation::fill_frame(Frame& frame, bool with_contacts) const {
     return meff * (fn * nrm + ft);
   };
   auto record = [&](std::size_t i, std::int32_t j, Vec3 force, Vec3 branch) {
-    ContactRecord c;
-    c.i = static_cast<std::int32_t>(state_.id[i]);
-    c.j = j;
-    c.fx = force.x;
-    c.fy = force.y;
-    c.fz = force.z;
-    c.bx = branch.x;
-    c.by = branch.y;
-    c.bz = branch.z;
-    frame.contacts.push_back(c);
+    frame.contacts.push_back(
+        {static_cast<std::int32_t>(state_.id[i]), j, force.x, force.y, force.z, branch.x, branch.y, branch.z});
   };
   const double mu = config_.contact.friction;
   for (std::size_t i = 0; i < n; ++i) {

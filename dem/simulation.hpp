@@ -218,10 +218,18 @@ class Simulation {
     std::vector<int> side;  // 0: wall y = 0, 1: wall y = W
   };
   std::vector<SideWallScratch> thread_walls_;
-  std::vector<double> thread_worst_, thread_side_low_, thread_side_high_, thread_drift2_;
+  // What one thread found in its share of reduce_pass, merged by finish_forces. One cache line a
+  // thread, so the threads' writes at the end of the pass do not share a line.
+  struct alignas(64) ThreadTally {
+    double worst = 0.0;  // largest overlap ratio, between grains worst_i and worst_j
+    std::int64_t worst_i = -1, worst_j = -1;
+    double side_low = 0.0, side_high = 0.0;  // y forces on the side walls
+    std::int64_t non_finite = -1;            // first grain with a non-finite state, or -1
+    double drift2 = 0.0;                     // largest squared drift since the list was built
+  };
+  std::vector<ThreadTally> thread_tally_;
   std::vector<double> pair_worst_;
   std::vector<std::int64_t> pair_worst_i_, pair_worst_j_;
-  std::vector<std::int64_t> thread_worst_i_, thread_worst_j_, thread_non_finite_;
   std::mt19937_64 rng_;
   Phase phase_ = Phase::settling;
   double time_ = 0.0;
