@@ -5,6 +5,7 @@
 #include "calibration/closure_case.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "continuum/case.hpp"
 #include "continuum/output.hpp"
 #include "continuum/solver.hpp"
@@ -12,7 +13,6 @@
 
 #include <sys/wait.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -93,7 +93,7 @@ void run_solve(const SolveOptions& options) {
     if (options.case_path.empty()) return;
   }
   if (options.case_path.empty()) throw InputError("solve: give a case file (granseg solve CASE.json)");
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   Json closure;
   CaseDocument doc = calibration::load_case_with_closure(options.case_path, options.closure, closure);
   const continuum::ContinuumCase spec = continuum::parse_continuum_case(doc.block("continuum"));
@@ -102,8 +102,7 @@ void run_solve(const SolveOptions& options) {
   Json resolved = doc.resolved();
   if (!options.closure.empty()) resolved["closure"] = calibration::closure_provenance(closure, options.closure);
   continuum::write_continuum_output(output.string(), result, resolved, doc.seed());
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  print_summary(doc.name(), spec, result, wall, output);
+  print_summary(doc.name(), spec, result, stopwatch.seconds(), output);
   if (options.plot) run_plot_script(output);
 }
 

@@ -7,13 +7,13 @@
 #include "calibration/closure_case.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "continuum/case.hpp"
 #include "continuum/sweep.hpp"
 #include "continuum/sweep_set.hpp"
 
 #include <algorithm>
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -50,7 +50,7 @@ void print_summary(const continuum::SweepResult& result, int threads, double wal
 }
 
 void run_sweep_command(const SweepOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   Json closure;
   CaseDocument doc = calibration::load_case_with_closure(options.case_path, options.closure, closure);
   // The base case itself must be valid: its errors are clearer than those of a varied point.
@@ -68,8 +68,7 @@ void run_sweep_command(const SweepOptions& options) {
   if (!options.closure.empty())
     result.resolved_base["closure"] = calibration::closure_provenance(closure, options.closure);
   continuum::write_sweep_output(output.string(), result, doc.seed());
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  print_summary(result, options.threads, wall, output);
+  print_summary(result, options.threads, stopwatch.seconds(), output);
 }
 
 }  // namespace

@@ -161,12 +161,10 @@ std::vector<Realisation> realisation_plan(std::uint64_t seed, long count) {
 void StageClock::start(const std::string& stage) {
   if (log_) *log_ << "granseg run: " << stage << "\n";
   stage_ = stage;
-  t0_ = std::chrono::steady_clock::now();
+  stopwatch_.restart();
 }
 
-void StageClock::stop() {
-  times_.push_back({stage_, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count()});
-}
+void StageClock::stop() { times_.push_back({stage_, stopwatch_.seconds()}); }
 
 Analysis analyse_dem_outputs(const PipelineCase& pc, const fs::path& folder, const std::vector<Realisation>& dem_files,
                              StageClock& clock) {

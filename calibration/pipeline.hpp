@@ -16,10 +16,10 @@
 #include "calibration/report_settings.hpp"
 #include "calibration/run_report.hpp"
 #include "common/case_document.hpp"
+#include "common/stopwatch.hpp"
 #include "dem/output_config.hpp"
 #include "dem/scene_config.hpp"
 
-#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -69,7 +69,7 @@ class StageClock {
  private:
   std::ostream* log_;
   std::string stage_;
-  std::chrono::steady_clock::time_point t0_;
+  Stopwatch stopwatch_;
   std::vector<StageTime> times_;
 };
 

@@ -5,12 +5,12 @@
 // U_i a quadrature of q/D, and the mass is a monotone function of s alone (safeguarded Newton).
 // Otherwise the ODE is shot from the lowest centre with RK4 and s is found by bracketing.
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "continuum/closures.hpp"
 #include "continuum/solver.hpp"
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 
 namespace granseg::continuum {
@@ -319,7 +319,7 @@ bool independent_of_c(const ContinuumCase& spec) {
 }  // namespace
 
 ContinuumResult solve_steady(const ContinuumCase& spec) {
-  const auto started = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   ContinuumCase as_steady = spec;
   as_steady.mode = ContinuumCase::Mode::steady;
   check_continuum_case(as_steady);
@@ -331,7 +331,7 @@ ContinuumResult solve_steady(const ContinuumCase& spec) {
   }
   ContinuumResult result;
   fill_result(result, std::move(grid), std::move(c));
-  result.stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.stats.wall_seconds = stopwatch.seconds();
   return result;
 }
 
@@ -417,7 +417,7 @@ ContinuumResult solve_steady(const ContinuumCase& spec, const std::vector<Closur
     if (!(p.span != 0.0) || !std::isfinite(p.span))
       throw InputError("steady sensitivities: the span must be finite and non-zero");
   }
-  const auto started = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   ContinuumResult result = solve_steady(spec);
   const Grid grid = make_grid(spec.grid, spec.H);
   const std::size_t n = grid.size(), count = perturbations.size();
@@ -459,7 +459,7 @@ ContinuumResult solve_steady(const ContinuumCase& spec, const std::vector<Closur
       result.sensitivities[k * n + i] = dc;
     }
   }
-  result.stats.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.stats.wall_seconds = stopwatch.seconds();
   return result;
 }
 

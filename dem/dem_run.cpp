@@ -3,6 +3,7 @@
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
 #include "common/output_stamp.hpp"
+#include "common/stopwatch.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/coarse_grain.hpp"
 #include "dem/dem_output.hpp"
@@ -19,7 +20,6 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
@@ -155,7 +155,7 @@ class CaseRun {
   void save_checkpoint();
   [[noreturn]] void fail_unstable();
   void close_shearing();
-  void finish(std::chrono::steady_clock::time_point wall_start);
+  void finish(const Stopwatch& wall);
   std::string checkpoint_kept() const;
   ProgressSample progress_sample() const;
 
@@ -462,8 +462,8 @@ void CaseRun::close_shearing() {
   }
 }
 
-void CaseRun::finish(std::chrono::steady_clock::time_point wall_start) {
-  report_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+void CaseRun::finish(const Stopwatch& wall) {
+  report_.wall_seconds = wall.seconds();
   report_.end_step = sim_->step_count();
   report_.end_time = sim_->time();  // earlier than the run length when stopped as steady or interrupted
   report_.particle_steps = sim_->particle_steps() - particle_steps0_;
@@ -508,7 +508,7 @@ DemRunReport CaseRun::run() {
   open_records();
   start_displacements();
   start_schedules();
-  const auto wall_start = std::chrono::steady_clock::now();
+  const Stopwatch wall;
   try {
     shear();
     if (!unstable_.empty()) fail_unstable();
@@ -517,7 +517,7 @@ DemRunReport CaseRun::run() {
     if (!unstable_.empty()) throw;
     throw RunError(std::string(e.what()) + checkpoint_kept() + "; no output file was written");
   }
-  finish(wall_start);
+  finish(wall);
   return report_;
 }
 

@@ -29,14 +29,10 @@ std::string format_progress(const ProgressSample& s, double elapsed, double frac
 bool stderr_is_terminal() { return isatty(STDERR_FILENO) == 1; }
 
 ProgressLine::ProgressLine(std::ostream& out, bool in_place, double plain_seconds, double fraction_at_start)
-    : out_(&out),
-      in_place_(in_place),
-      plain_seconds_(plain_seconds),
-      fraction_at_start_(fraction_at_start),
-      start_(std::chrono::steady_clock::now()) {}
+    : out_(&out), in_place_(in_place), plain_seconds_(plain_seconds), fraction_at_start_(fraction_at_start) {}
 
 void ProgressLine::emit(const ProgressSample& sample, bool final_line) {
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double elapsed = stopwatch_.seconds();
   std::string line = format_progress(sample, elapsed, fraction_at_start_);
   if (in_place_) {
     // Pad to the previous width so a shorter line leaves no stale characters behind.
@@ -54,7 +50,7 @@ void ProgressLine::update(const ProgressSample& sample) {
     emit(sample, false);
     return;
   }
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double elapsed = stopwatch_.seconds();
   if (elapsed - last_plain_ < plain_seconds_) return;
   last_plain_ = elapsed;
   emit(sample, false);

@@ -3,7 +3,8 @@
 //   t 125.0  dx 250.0  SI -0.9712  4.1e+07 particle-steps/s  62.5 %  ETA 00:03:12
 // On a terminal it is rewritten in place (\r) at every update; otherwise (a log file, a CI job)
 // it is written as plain lines, at most one per `plain_seconds` of wall time, so logs stay short.
-#include <chrono>
+#include "common/stopwatch.hpp"
+
 #include <cstdint>
 #include <iosfwd>
 #include <string>
@@ -38,7 +39,7 @@ class ProgressLine {
   bool in_place_;
   double plain_seconds_;
   double fraction_at_start_;
-  std::chrono::steady_clock::time_point start_;
+  Stopwatch stopwatch_;
   double last_plain_ = -1e300;
   std::size_t last_width_ = 0;
   void emit(const ProgressSample& sample, bool final_line);

@@ -7,6 +7,7 @@
 //   bench_continuum CASE.json [--set POINTER=VALUE ...] [--repeats N] [--records]
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "continuum/case.hpp"
 #include "continuum/model.hpp"
 #include "continuum/solver.hpp"
@@ -17,7 +18,6 @@
 #include <time.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <string>
@@ -73,9 +73,9 @@ int run(int argc, char** argv) {
   granseg::continuum::ContinuumResult result;
   for (int k = 0; k < repeats; ++k) {
     const double cpu_start = thread_cpu_seconds();
-    const auto wall_start = std::chrono::steady_clock::now();
+    const granseg::Stopwatch wall;
     result = granseg::continuum::solve(spec);
-    walls.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+    walls.push_back(wall.seconds());
     cpus.push_back(thread_cpu_seconds() - cpu_start);
   }
 

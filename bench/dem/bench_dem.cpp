@@ -20,12 +20,12 @@
 // the wall clock includes the time spent waiting for a core, the CPU time does not.
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "dem/lammps_export.hpp"
 #include "dem/scene_config.hpp"
 #include "dem/simulation.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -100,10 +100,6 @@ Arguments parse_arguments(int argc, char** argv) {
   return a;
 }
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 int run(const Arguments& args) {
   granseg::CaseDocument doc = granseg::CaseDocument::load(args.case_path);
   const granseg::dem::SceneConfig config = granseg::dem::parse_scene_config(doc.block("dem"));
@@ -113,14 +109,14 @@ int run(const Arguments& args) {
   if (cached) {
     std::printf("pre-sheared state read from %s (dx = %.2f d_S)\n", args.state_cache.c_str(), sim.shear_displacement());
   } else {
-    const auto settle_start = std::chrono::steady_clock::now();
+    const granseg::Stopwatch settle_clock;
     const auto settled = sim.settle();
     std::printf("settled: t = %.2f in %.1f s wall (%lld steps, max speed %.3g%s)\n", settled.time,
-                seconds_since(settle_start), static_cast<long long>(settled.steps), settled.max_speed,
+                settle_clock.seconds(), static_cast<long long>(settled.steps), settled.max_speed,
                 settled.converged ? "" : ", NOT converged");
-    const auto shear_start = std::chrono::steady_clock::now();
+    const granseg::Stopwatch shear_clock;
     sim.advance_to_shear(args.preshear);
-    std::printf("pre-sheared to dx = %.2f d_S in %.1f s wall\n", sim.shear_displacement(), seconds_since(shear_start));
+    std::printf("pre-sheared to dx = %.2f d_S in %.1f s wall\n", sim.shear_displacement(), shear_clock.seconds());
     if (!args.state_cache.empty()) sim.save_checkpoint(args.state_cache, doc.resolved());
   }
   if (!args.export_folder.empty()) {
@@ -138,11 +134,11 @@ int run(const Arguments& args) {
   std::vector<double> rates;
   for (int r = 0; r < args.repeats; ++r) {
     const auto builds_before = sim.neighbours().build_count();
-    const auto start = std::chrono::steady_clock::now();
+    const granseg::Stopwatch wall;
     const std::clock_t cpu_start = std::clock();
     sim.step(args.steps);
     const double cpu_per_thread = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC / sim.threads();
-    const double seconds = seconds_since(start);
+    const double seconds = wall.seconds();
     rates.push_back(spheres * static_cast<double>(args.steps) / seconds * 1e-6);
     std::printf(
         "chunk %d: %lld steps in %.3f s: %.3f M particle-steps/s (%lld list builds, %zu listed pairs; "
