@@ -27,32 +27,32 @@ FieldNeeds needs_inertial() { return {true, false, false, true, true, true}; }
 
 const std::vector<SegregationTermInfo>& segregation_terms() {
   static const std::vector<SegregationTermInfo> table = {
-      {"shear_rate",
-       "q = S gdot (Fan et al. 2014, Schlick et al. 2015)",
-       {{"S", "d_S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S}},
-       needs_shear(),
+      {{"shear_rate",
+        "q = S gdot (Fan et al. 2014, Schlick et al. 2015)",
+        {{"S", "d_S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S}},
+        needs_shear()},
        [](const double* p, const PointKinematics& k) { return shear_rate_segregation(p[0], k.gdot); }},
-      {"temperature",
-       "q = S_T sqrt(T) (seed paper: omega collapses with sqrt(T))",
-       {{"S_T", "1", "velocity per sqrt(T); either sign", Range::any(), nullptr, temperature_start_S_T}},
-       needs_temperature(),
+      {{"temperature",
+        "q = S_T sqrt(T) (seed paper: omega collapses with sqrt(T))",
+        {{"S_T", "1", "velocity per sqrt(T); either sign", Range::any(), nullptr, temperature_start_S_T}},
+        needs_temperature()},
        [](const double* p, const PointKinematics& k) { return temperature_segregation(p[0], k.T); }},
-      {"kinematic",
-       "q = S gdot [1 + kappa l_p dln(gdot)/dz], l_p = p/(phi rho g) (Jing et al. 2021); pushes large "
-       "particles down where l_p > lambda/kappa",
-       {{"S", "d_S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S},
-        {"kappa", "1", "kinematic over gravity factor, default f_k(R)/f_g(R)", Range::non_negative(),
-         jing_default_kappa}},
-       needs_kinematic(),
+      {{"kinematic",
+        "q = S gdot [1 + kappa l_p dln(gdot)/dz], l_p = p/(phi rho g) (Jing et al. 2021); pushes large "
+        "particles down where l_p > lambda/kappa",
+        {{"S", "d_S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S},
+         {"kappa", "1", "kinematic over gravity factor, default f_k(R)/f_g(R)", Range::non_negative(),
+          jing_default_kappa}},
+        needs_kinematic()},
        [](const double* p, const PointKinematics& k) {
          return kinematic_segregation(p[0], p[1], k.gdot, k.dgdot_dz, k.head);
        }},
-      {"inertial",
-       "q = S gdot I / (I + I_0): the shear-rate law, weakened where the flow is quasi-static (I << I_0)",
-       {{"S", "d_S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S},
-        {"I_0", "1", "inertial number below which segregation weakens", Range::positive(), nullptr, inertial_start_I_0,
-         false}},
-       needs_inertial(),
+      {{"inertial",
+        "q = S gdot I / (I + I_0): the shear-rate law, weakened where the flow is quasi-static (I << I_0)",
+        {{"S", "d_S", "segregation length, default 0.26 d_S ln R", Range::non_negative(), shear_default_S},
+         {"I_0", "1", "inertial number below which segregation weakens", Range::positive(), nullptr, inertial_start_I_0,
+          false}},
+        needs_inertial()},
        [](const double* p, const PointKinematics& k) { return inertial_segregation(p[0], p[1], k.gdot, k.I); }},
   };
   return table;
@@ -60,16 +60,16 @@ const std::vector<SegregationTermInfo>& segregation_terms() {
 
 const std::vector<DiffusionTermInfo>& diffusion_terms() {
   static const std::vector<DiffusionTermInfo> table = {
-      {"shear_rate",
-       "D = A gdot dbar^2 (Utter & Behringer 2004, Fan et al. 2014)",
-       {{"A", "1", "dimensionless diffusivity", Range::positive(), default_A}},
-       needs_shear(),
+      {{"shear_rate",
+        "D = A gdot dbar^2 (Utter & Behringer 2004, Fan et al. 2014)",
+        {{"A", "1", "dimensionless diffusivity", Range::positive(), default_A}},
+        needs_shear()},
        [](const double* p, const PointKinematics& k) { return p[0] * k.gdot; },
        2},
-      {"temperature",
-       "D = B dbar sqrt(T) (kinetic-theory scaling, Artoni et al. 2021)",
-       {{"B", "1", "dimensionless diffusivity", Range::positive(), nullptr}},
-       needs_temperature(),
+      {{"temperature",
+        "D = B dbar sqrt(T) (kinetic-theory scaling, Artoni et al. 2021)",
+        {{"B", "1", "dimensionless diffusivity", Range::positive(), nullptr}},
+        needs_temperature()},
        [](const double* p, const PointKinematics& k) { return p[0] * std::sqrt(k.T); },
        1},
   };

@@ -26,12 +26,12 @@ struct FieldNeeds {
   bool inertial_number = false;  // from gdot, p and phi
 };
 
-// One parameter of a term or factor. The case file reads it with `range` and `default_value`;
-// calibration fits it in the domain that `range` implies (positive, unit interval or free) from
-// `fit_start`, and reports it in `unit`.
 // to |= n, field by field: the fields a sum of closures needs.
 void add_field_needs(FieldNeeds& to, const FieldNeeds& n);
 
+// One parameter of a term or factor. The case file reads it with `range` and `default_value`;
+// calibration fits it in the domain that `range` implies (positive, unit interval or free) from
+// `fit_start`, and reports it in `unit`.
 struct ParameterInfo {
   const char* name;
   const char* unit;
@@ -48,21 +48,22 @@ struct ParameterInfo {
   double start(double d_S, double R) const { return fit_start ? fit_start(d_S, R) : default_value(d_S, R); }
 };
 
-struct SegregationTermInfo {
+// What every row of the two term tables has: the name a case file uses, the help that
+// `--list-terms` prints, the parameters, and the fields the term reads.
+struct TermInfo {
   const char* name;
   const char* help;
   std::vector<ParameterInfo> parameters;
   FieldNeeds needs;
+};
+
+struct SegregationTermInfo : TermInfo {
   double (*q)(const double* parameters, const PointKinematics& point);
 };
 
-struct DiffusionTermInfo {
-  const char* name;
-  const char* help;
-  std::vector<ParameterInfo> parameters;
-  FieldNeeds needs;
+struct DiffusionTermInfo : TermInfo {
   double (*coefficient)(const double* parameters, const PointKinematics& point);
-  int dbar_exponent;
+  int dbar_exponent;  // D = coefficient * dbar^dbar_exponent
 };
 
 const std::vector<SegregationTermInfo>& segregation_terms();
