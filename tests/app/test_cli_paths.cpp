@@ -1,6 +1,7 @@
 // The app's one helper (app/cli_paths.hpp): output-file checks, shell quoting, source-tree lookup.
 #include "app/cli_paths.hpp"
 #include "common/errors.hpp"
+#include "tests/common/input_error_of.hpp"
 #include "tests/common/temp_folder_test.hpp"
 
 #include <gtest/gtest.h>
@@ -14,18 +15,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class CliPaths : public granseg::testing::TempFolderTest {
- protected:
-  CliPaths() : TempFolderTest("granseg_cli_paths_") {}
-};
+class CliPaths : public granseg::testing::TempFolderTest {};
 
 std::string error_of(const std::string& requested, const std::string& default_name) {
-  try {
-    checked_output_file(requested, default_name);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::input_error_of([&] { checked_output_file(requested, default_name); });
 }
 
 TEST_F(CliPaths, AnOutputFileNeedsAnExistingFolderAndMustNotBeAFolder) {

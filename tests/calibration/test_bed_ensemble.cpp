@@ -125,7 +125,6 @@ void write_member(const fs::path& path, const Member& m) {
 
 class BedEnsemble : public granseg::testing::TempFolderTest {
  protected:
-  BedEnsemble() : TempFolderTest("granseg_bed_ensemble_") {}
   std::string member(const std::string& name, const Member& m) const {
     write_member(dir / name, m);
     return (dir / name).string();

@@ -94,7 +94,6 @@ void write_dumps(const fs::path& dir, std::size_t steps, Flow flow = Flow::expon
 
 class CalibrateCommand : public granseg::testing::TempFolderTest {
  protected:
-  CalibrateCommand() : TempFolderTest("granseg_calibrate_command_") {}
   void SetUp() override {
     TempFolderTest::SetUp();
     write_dumps(dir, 10);

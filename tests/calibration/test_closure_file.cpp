@@ -52,8 +52,6 @@ ClosureContent content() {
 
 class ClosureFile : public granseg::testing::TempFolderTest {
  protected:
-  ClosureFile() : TempFolderTest("granseg_closure_test_") {}
-
   // The edited closure must fail validation with a message naming `pointer`.
   void expect_invalid(const std::function<void(Json&)>& edit, const std::string& pointer) {
     Json c = make_closure_json(content());

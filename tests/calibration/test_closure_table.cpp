@@ -6,6 +6,7 @@
 #include "continuum/closures.hpp"
 #include "continuum/kinematics.hpp"
 #include "continuum/model.hpp"
+#include "shear_band_bed.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,22 +16,8 @@
 namespace granseg::calibration {
 namespace {
 
-// A bed with every kinematic field the terms read: an exponential shear band with a floor, a
-// temperature that is a power of it, hydrostatic pressure under a load.
-continuum::ContinuumCase bed_case() {
-  continuum::ContinuumCase spec;
-  spec.H = 20.0;
-  spec.R = 1.5;
-  spec.grid.cells = 20;
-  spec.kinematics.shear_rate = continuum::ShearRateSpec{};
-  spec.kinematics.pressure = continuum::PressureSpec{};
-  spec.kinematics.pressure->load = 5.0;
-  spec.kinematics.solid_fraction = continuum::SolidFractionSpec{};
-  spec.kinematics.temperature =
-      continuum::TemperatureSpec{continuum::TemperatureSpec::Kind::power_of_shear, 0.7, 1.5, {}};
-  spec.diffusion = {"shear_rate", {0.042}};
-  return spec;
-}
+// A bed with every kinematic field the terms read, 20 d deep under a load of 5.
+continuum::ContinuumCase bed_case() { return testing::shear_band_bed(20.0, 20, 5.0); }
 
 // Distinct values per parameter, inside each one's domain, so that a swapped slot shows.
 std::vector<double> trial_values(const SegregationLaw& law) {

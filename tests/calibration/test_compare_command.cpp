@@ -167,7 +167,6 @@ double rms_of(const std::vector<double>& a, const std::vector<double>& b) {
 
 class CompareCommand : public granseg::testing::TempFolderTest {
  protected:
-  CompareCommand() : TempFolderTest("granseg_compare_command_" + std::to_string(::getpid()) + "_") {}
   void write_json(const std::string& name, const Json& j) const { std::ofstream(dir / name) << j.dump(2); }
   // Exit 2, the message holds every fragment, and no output (nor a temporary of it) is left.
   void expect_input_error(const std::string& args, const std::vector<std::string>& fragments,

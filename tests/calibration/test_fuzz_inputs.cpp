@@ -47,8 +47,6 @@ std::vector<std::string> regression_inputs(const std::string& parser) {
 
 class FuzzInputs : public granseg::testing::TempFolderTest {
  protected:
-  FuzzInputs() : TempFolderTest("granseg_fuzz_") {}
-
   // Feeds the kept regressions, the corpus itself and `count` mutants to `target`. Returns how many
   // inputs were rejected (with a message); a finding fails the test and stops it.
   std::size_t run(const std::string& parser, const std::vector<std::string>& corpus,

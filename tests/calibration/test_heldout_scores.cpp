@@ -165,10 +165,7 @@ void write_dem(const std::filesystem::path& path, const std::vector<double>& sum
   f.write(base + "/count/time", sum_times);
 }
 
-class DiffusionWindow : public granseg::testing::TempFolderTest {
- protected:
-  DiffusionWindow() : TempFolderTest("granseg_diffusion_window") {}
-};
+class DiffusionWindow : public granseg::testing::TempFolderTest {};
 
 TEST_F(DiffusionWindow, SumsWrittenAfterTheFitWindowAreNotUsed) {
   const BedScene scene;

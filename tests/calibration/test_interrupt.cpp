@@ -42,8 +42,6 @@ Json quick_case(double shear_displacement) {
 
 class Interrupt : public granseg::testing::TempFolderTest {
  protected:
-  Interrupt() : TempFolderTest("granseg_interrupt_") {}
-
   // Starts granseg with stdout/stderr in files of `dir`; returns its pid.
   pid_t start(const std::vector<std::string>& args) {
     std::vector<std::string> argv_text{GRANSEG_BINARY};

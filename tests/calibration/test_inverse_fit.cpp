@@ -3,6 +3,7 @@
 #include "calibration/held_out.hpp"
 #include "common/errors.hpp"
 #include "continuum/model.hpp"
+#include "shear_band_bed.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,27 +13,10 @@
 namespace granseg::calibration {
 namespace {
 
-// A shear band over a 25 d bed: gdot = 0.5 exp(-z/3) + 1e-3, D = 0.042 gdot dbar^2, hydrostatic
-// pressure (for the kinematic law's pressure head), a temperature, 40 cells.
+// The shear band over a 25 d bed under a load of 10, 40 cells, c_mean = 0.5 (the default), solved
+// tightly so that the synthetic data's own error is far below the noise.
 continuum::ContinuumCase base_case() {
-  continuum::ContinuumCase spec;
-  spec.H = 25.0;
-  spec.R = 1.5;
-  spec.c_mean = 0.5;
-  spec.grid.cells = 40;
-  continuum::ShearRateSpec shear;
-  shear.gamma0 = 0.5;
-  shear.length = 3.0;
-  shear.floor = 1e-3;
-  spec.kinematics.shear_rate = shear;
-  continuum::PressureSpec pressure;
-  pressure.load = 10.0;
-  spec.kinematics.pressure = pressure;
-  spec.kinematics.solid_fraction = continuum::SolidFractionSpec{};
-  // T = 0.7 gdot^1.5, for the laws with a temperature term (the others never evaluate it).
-  spec.kinematics.temperature =
-      continuum::TemperatureSpec{continuum::TemperatureSpec::Kind::power_of_shear, 0.7, 1.5, {}};
-  spec.diffusion = {"shear_rate", {0.042}};
+  continuum::ContinuumCase spec = testing::shear_band_bed(25.0, 40, 10.0);
   spec.solver.rtol = 1e-7;
   spec.solver.atol = 1e-10;
   return spec;

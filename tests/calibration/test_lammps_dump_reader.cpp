@@ -16,8 +16,6 @@ namespace fs = std::filesystem;
 
 class DumpFiles : public granseg::testing::TempFolderTest {
  protected:
-  DumpFiles() : TempFolderTest("granseg_dump_") {}
-
   std::string write(const std::string& name, const std::string& text) {
     const auto path = (dir / name).string();
     std::ofstream(path) << text;

@@ -19,10 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::tiny_case;
 
-class Pipeline : public granseg::testing::TempFolderTest {
- protected:
-  Pipeline() : TempFolderTest("granseg_pipeline_") {}
-};
+class Pipeline : public granseg::testing::TempFolderTest {};
 
 Json without(Json j, const char* key) {
   j.erase(key);

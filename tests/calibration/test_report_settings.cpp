@@ -2,6 +2,7 @@
 // resolved block the closure file records, and one clear message per bad key.
 #include "calibration/report_settings.hpp"
 #include "common/errors.hpp"
+#include "tests/common/input_error_of.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,12 +15,7 @@ namespace {
 // The message of reading `block`, or "" when it reads.
 std::string error_of(const Json& block) {
   Json resolved;
-  try {
-    read_report_settings(block, resolved);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::input_error_of([&] { read_report_settings(block, resolved); });
 }
 
 void expect_refused(const Json& block, std::initializer_list<const char*> pieces) {

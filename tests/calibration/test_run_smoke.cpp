@@ -27,7 +27,6 @@ using calibration::testing::tiny_case;
 
 class RunSmoke : public granseg::testing::TempFolderTest {
  protected:
-  RunSmoke() : TempFolderTest("granseg_run_smoke_") {}
   void write_case(const Json& c) { std::ofstream(dir / "case.json") << c.dump(2); }
 };
 

@@ -21,7 +21,6 @@ using testing::run_granseg;
 
 class SteadyCommands : public granseg::testing::TempFolderTest {
  protected:
-  SteadyCommands() : TempFolderTest("granseg_steady_commands_") {}
   void SetUp() override {
     TempFolderTest::SetUp();
     tiny = testing::tiny_run();

@@ -20,19 +20,17 @@ inline std::filesystem::path fresh_temp_dir(const std::string& name) {
   return dir;
 }
 
+// The folder is granseg_<suite>_<test>_<pid>, so a fixture needs no constructor of its own.
 class TempFolderTest : public ::testing::Test {
  protected:
-  explicit TempFolderTest(std::string prefix) : prefix_(std::move(prefix)) {}
   void SetUp() override {
-    dir = fresh_temp_dir(prefix_ + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+    const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir = fresh_temp_dir("granseg_" + std::string(test->test_suite_name()) + "_" + test->name() + "_" +
                          std::to_string(::getpid()));
   }
   void TearDown() override { std::filesystem::remove_all(dir); }
 
   std::filesystem::path dir;
-
- private:
-  std::string prefix_;
 };
 
 }  // namespace granseg::testing

@@ -4,6 +4,7 @@
 // and a string is read only from a dataset or attribute of exactly one element.
 #include "common/errors.hpp"
 #include "common/h5file.hpp"
+#include "tests/common/input_error_of.hpp"
 #include "tests/common/temp_folder_test.hpp"
 
 #include <gtest/gtest.h>
@@ -33,14 +34,7 @@ void write_bytes(const fs::path& path, const std::string& bytes) {
       .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
-std::string message_of(const std::function<void()>& read) {
-  try {
-    read();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string message_of(const std::function<void()>& read) { return testing::input_error_of(read); }
 
 // A dimension of 1000 elements rewritten to 2^40 in the dataspace message: 8 TB of doubles that
 // the file does not hold. Before the storage check, read_doubles sized a vector by it

@@ -1,6 +1,7 @@
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 #include "common/json_input.hpp"
+#include "tests/common/input_error_of.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,17 +10,7 @@
 namespace granseg {
 namespace {
 
-// The message of the InputError that `f` throws (fails the test when nothing is thrown).
-template <class F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
+using testing::input_error_of;
 
 TEST(JsonReader, ReadsValuesAndRecordsDefaults) {
   const Json source = Json::parse(R"({"A": 0.5, "n": 3, "name": "x", "flag": true})");

@@ -51,7 +51,6 @@ struct CliRun {
 
 class ExportCommand : public granseg::testing::TempFolderTest {
  protected:
-  ExportCommand() : TempFolderTest("granseg_test_export_cmd_") {}
   void SetUp() override {
     TempFolderTest::SetUp();
     std::ofstream(dir / "case.json") << small_case().dump(2);

@@ -4,6 +4,7 @@
 #include "dem/output_config.hpp"
 #include "dem/progress.hpp"
 #include "test_cg_frames.hpp"
+#include "tests/common/input_error_of.hpp"
 
 #include <gtest/gtest.h>
 
@@ -23,12 +24,7 @@ DemOutputConfig config_of(const std::string& dem_block) {
 }
 
 std::string error_of(const std::string& dem_block) {
-  try {
-    config_of(dem_block);
-  } catch (const granseg::InputError& e) {
-    return e.what();
-  }
-  return "";
+  return granseg::testing::input_error_of([&] { config_of(dem_block); });
 }
 
 }  // namespace
