@@ -41,6 +41,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 import scipy_reference as ref  # noqa: E402
+from table_rows import print_row  # noqa: E402
 
 ANCHOR_CASE = os.path.join(ROOT, "cases", "continuum", "anchor.json")
 TIMES = [1e2, 1e3, 1e4, 1e5]
@@ -167,15 +168,13 @@ def main(argv):
     for n in cells:
         for rtol in rtols:
             r = granseg_run(driver, n, rtol, rtol * ATOL_OVER_RTOL, args.repeats)
-            if "failed" in r:
-                print(f"{n:>6} {rtol:>7.0e} FAILED: {r['failed']}")
-                rows.append(r)
-                continue
-            r["error_by_time"] = rms_by_time(r.pop("profiles"), R)
-            r["error"] = max(r["error_by_time"])
+            if "failed" not in r:
+                r["error_by_time"] = rms_by_time(r.pop("profiles"), R)
+                r["error"] = max(r["error_by_time"])
             rows.append(r)
-            print(f"{n:>6} {rtol:>7.0e} " + " ".join(f"{e:>9.2e}" for e in r["error_by_time"]) +
-                  f" {r['error']:>9.2e} {r['cpu'] * 1e3:>8.3f} {r['steps']:>6} {r['mass_drift']:>8.1e}")
+            print_row(f"{n:>6} {rtol:>7.0e}", r,
+                      lambda r: " ".join(f"{e:>9.2e}" for e in r["error_by_time"]) +
+                      f" {r['error']:>9.2e} {r['cpu'] * 1e3:>8.3f} {r['steps']:>6} {r['mass_drift']:>8.1e}")
 
     # 3. SciPy
     print("\nSciPy solve_ivp (process CPU, median of repeats)")
@@ -189,13 +188,12 @@ def main(argv):
                     r.pop("z")
                     if not r["success"]:
                         r["failed"] = r.pop("message")
-                        print(f"{method:>6} {jacobian:>9} {scheme:>9} {n:>6} {rtol:>7.0e} FAILED: {r['failed']}")
                     else:
                         r["error_by_time"] = rms_by_time(profiles, R)
                         r["error"] = max(r["error_by_time"])
-                        print(f"{method:>6} {jacobian:>9} {scheme:>9} {n:>6} {rtol:>7.0e} {r['error']:>9.2e} "
-                              f"{r['cpu'] * 1e3:>8.1f} {r['nfev']:>6}")
                     rows.append(r)
+                    print_row(f"{method:>6} {jacobian:>9} {scheme:>9} {n:>6} {rtol:>7.0e}", r,
+                              lambda r: f"{r['error']:>9.2e} {r['cpu'] * 1e3:>8.1f} {r['nfev']:>6}")
 
     granseg_rows = [r for r in rows if r["solver"] == "granseg"]
     scipy_rows = [r for r in rows if r["solver"] != "granseg"]

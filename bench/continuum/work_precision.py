@@ -46,6 +46,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 import scipy_reference as ref  # noqa: E402
+from table_rows import print_row  # noqa: E402
 
 ANCHOR_CASE = os.path.join(ROOT, "cases", "continuum", "anchor.json")
 CELLS = [50, 100, 200, 400, 800, 1600]
@@ -201,21 +202,16 @@ def main(argv):
         for rtol in rtols:
             r = run_driver(driver, n, args.repeats, rtol=rtol)
             rows.append(r)
-            if "failed" in r:
-                print(f"{n:>6} {rtol:>8.0e} FAILED: {r['failed']}")
-                continue
-            print(f"{n:>6} {rtol:>8.0e} {r['error']:>10.2e} {r['wall'] * 1e3:>9.3f} {r['cpu'] * 1e3:>8.3f} "
-                  f"{r['steps']:>6} {r['nfev']:>6} {r['mass_drift']:>10.1e}")
+            print_row(f"{n:>6} {rtol:>8.0e}", r,
+                      lambda r: f"{r['error']:>10.2e} {r['wall'] * 1e3:>9.3f} {r['cpu'] * 1e3:>8.3f} "
+                      f"{r['steps']:>6} {r['nfev']:>6} {r['mass_drift']:>10.1e}")
 
     print("\ngranseg steady mode")
     print(f"{'cells':>6} {'max/RMS error':>14} {'wall ms':>9} {'cpu ms':>8}")
     for n in cells:
         r = run_driver(driver, n, max(args.repeats, 11), steady=True)
         rows.append(r)
-        if "failed" in r:
-            print(f"{n:>6} FAILED: {r['failed']}")
-            continue
-        print(f"{n:>6} {r['error']:>14.2e} {r['wall'] * 1e3:>9.4f} {r['cpu'] * 1e3:>8.4f}")
+        print_row(f"{n:>6}", r, lambda r: f"{r['error']:>14.2e} {r['wall'] * 1e3:>9.4f} {r['cpu'] * 1e3:>8.4f}")
 
     print("\ntextbook scheme: RMS error of its exact discrete steady state (no time stepping), observed order")
     order_rows = ref.textbook_order()
@@ -229,11 +225,9 @@ def main(argv):
             for rtol in ([1e-4, 1e-6] if args.quick else SCIPY_RTOLS):
                 r = run_scipy(scheme, n, rtol, args.scipy_repeats)
                 rows.append(r)
-                if "failed" in r:
-                    print(f"{n:>6} {rtol:>8.0e} FAILED: {r['failed']}")
-                    continue
-                print(f"{n:>6} {rtol:>8.0e} {r['error']:>10.2e} {r['wall'] * 1e3:>9.1f} {r['cpu'] * 1e3:>8.1f} "
-                      f"{r['nfev']:>6} {r['njev']:>5}")
+                print_row(f"{n:>6} {rtol:>8.0e}", r,
+                          lambda r: f"{r['error']:>10.2e} {r['wall'] * 1e3:>9.1f} {r['cpu'] * 1e3:>8.1f} "
+                          f"{r['nfev']:>6} {r['njev']:>5}")
 
     granseg_rows = [r for r in rows if r["solver"] == "granseg_cvode"]
     steady_rows = [r for r in rows if r["solver"] == "granseg_steady"]

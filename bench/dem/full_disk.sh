@@ -5,10 +5,7 @@
 # disk filled still opens and resumes (elsewhere).
 #
 #   bench/dem/full_disk.sh [BUILD_DIR] [SIZE]      (defaults: <repo>/build, 600k)
-set -euo pipefail
-here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-build="${1:-$root/build}"
+source "$(dirname "${BASH_SOURCE[0]}")/bench_paths.sh"  # strict mode; here, root, build
 size="${2:-600k}"
 granseg="$build/granseg"
 mnt="$(mktemp -d /tmp/granseg_full_disk.XXXXXX)"

@@ -10,10 +10,7 @@
 #   env: OUT (folder for outputs and logs, default /tmp/granseg_long_run), LENGTH (shear
 #        displacement, overrides the case's run length)
 # Takes a few minutes per run; run it in the background with its output in a file.
-set -euo pipefail
-here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-build="${1:-$root/build}"
+source "$(dirname "${BASH_SOURCE[0]}")/bench_paths.sh"  # strict mode; here, root, build
 case_file="${2:-$root/cases/steady/shallow_h8_R1.5_M1_mixed.json}"
 shift $(( $# > 2 ? 2 : $# )) || true
 threads=("$@")

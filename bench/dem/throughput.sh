@@ -12,10 +12,7 @@
 #   bench/dem/throughput.sh [BUILD_DIR]        (default BUILD_DIR: <repo>/build)
 #   env: STEPS (per chunk, default 2000), REPEATS (default 5), LMP_STEPS (default 4000),
 #        PRESHEAR (default 10), PIN_CPU (default 1; empty: no pinning)
-set -euo pipefail
-here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-build="${1:-$root/build}"
+source "$(dirname "${BASH_SOURCE[0]}")/bench_paths.sh"  # strict mode; here, root, build
 steps="${STEPS:-2000}"
 repeats="${REPEATS:-5}"
 lmp_steps="${LMP_STEPS:-4000}"
