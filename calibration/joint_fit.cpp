@@ -1,0 +1,380 @@
+#include "calibration/joint_fit.hpp"
+
+#include "calibration/segregation_laws.hpp"
+#include "common/errors.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+namespace granseg::calibration {
+
+namespace {
+
+// The fit variables of inverse_fit.cpp (ln for positive parameters, logit for those in (0, 1)),
+// so that no trial step leaves the continuum's valid range; the same three maps as there.
+double to_natural(ParameterDomain d, double theta) {
+  if (d == ParameterDomain::positive) return std::exp(theta);
+  if (d == ParameterDomain::unit_interval) return 1.0 / (1.0 + std::exp(-theta));
+  return theta;
+}
+
+double natural_derivative(ParameterDomain d, double theta) {
+  const double v = to_natural(d, theta);
+  if (d == ParameterDomain::positive) return v;
+  if (d == ParameterDomain::unit_interval) return v * (1.0 - v);
+  return 1.0;
+}
+
+double to_theta(ParameterDomain d, double v) {
+  if (d == ParameterDomain::positive) return std::log(std::max(v, 1e-12));
+  if (d == ParameterDomain::unit_interval) {
+    const double u = std::clamp(v, 1e-6, 1.0 - 1e-6);
+    return std::log(u / (1.0 - u));
+  }
+  return v;
+}
+
+std::string number(double v) {
+  std::ostringstream out;
+  out.precision(6);
+  out << v;
+  return out.str();
+}
+
+bool same_ratio(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
+
+// A model's parameters: the velocity-scale parameters first (s; or one S per R; or s and b),
+// then the law's other parameters, shared by every mixture.
+struct Parameterisation {
+  JointModel model = JointModel::s_ln_R;
+  const SegregationLaw* law = nullptr;
+  std::vector<std::string> names, units;
+  std::vector<ParameterDomain> domains;
+  std::vector<double> start;   // natural variables
+  std::vector<double> ratios;  // S_per_R: the R of each S, in order
+  std::size_t scale_count = 0;
+
+  // The law's values for a mixture at (R, M); none where the model has no S for this R.
+  std::optional<std::vector<double>> values(double R, double M, const std::vector<double>& g) const {
+    std::vector<double> v(law->parameters.size());
+    switch (model) {
+      case JointModel::s_ln_R:
+        v[0] = g[0] * std::log(R);
+        break;
+      case JointModel::s_ln_R_M:
+        v[0] = g[0] * std::log(R) * std::pow(M, g[1]);
+        break;
+      case JointModel::S_per_R: {
+        const auto it = std::find_if(ratios.begin(), ratios.end(), [&](double r) { return same_ratio(r, R); });
+        if (it == ratios.end()) return std::nullopt;
+        v[0] = g[static_cast<std::size_t>(it - ratios.begin())];
+        break;
+      }
+    }
+    for (std::size_t k = 1; k < v.size(); ++k) v[k] = g[scale_count + k - 1];
+    return v;
+  }
+  void add(const std::string& name, const std::string& unit, ParameterDomain domain, double value) {
+    names.push_back(name);
+    units.push_back(unit);
+    domains.push_back(domain);
+    start.push_back(value);
+  }
+};
+
+double mean_of(const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  return sum / static_cast<double>(v.size());
+}
+
+// Start values: the mixtures' own values (their inverse fits, else the published defaults)
+// averaged, the scale as S / ln R where the model has s, per R for S_per_R; b starts at 0.
+Parameterisation parameterise(const std::vector<JointMixture>& mixtures, JointModel model) {
+  Parameterisation par;
+  par.model = model;
+  par.law = &find_segregation_law(mixtures.front().law, "law");
+  const SegregationLaw& law = *par.law;
+  std::vector<std::vector<double>> starts;
+  for (const auto& m : mixtures) starts.push_back(m.start ? *m.start : law_start(law, m.base.d_S, m.R));
+  const LawParameter& scale = law.parameters[0];
+  if (model == JointModel::S_per_R) {
+    for (const auto& m : mixtures)
+      if (std::none_of(par.ratios.begin(), par.ratios.end(), [&](double r) { return same_ratio(r, m.R); }))
+        par.ratios.push_back(m.R);
+    std::sort(par.ratios.begin(), par.ratios.end());
+    for (double R : par.ratios) {
+      std::vector<double> at_R;
+      for (std::size_t i = 0; i < mixtures.size(); ++i)
+        if (same_ratio(mixtures[i].R, R)) at_R.push_back(starts[i][0]);
+      par.add(std::string(scale.name) + "(R=" + number(R) + ")", scale.unit, scale.domain, mean_of(at_R));
+    }
+  } else {
+    std::vector<double> per_log_ratio;
+    for (std::size_t i = 0; i < mixtures.size(); ++i) per_log_ratio.push_back(starts[i][0] / std::log(mixtures[i].R));
+    par.add("s", scale.unit, scale.domain, mean_of(per_log_ratio));
+    if (model == JointModel::s_ln_R_M) par.add("b", "1", ParameterDomain::any, 0.0);
+  }
+  par.scale_count = par.names.size();
+  for (std::size_t k = 1; k < law.parameters.size(); ++k) {
+    std::vector<double> column;
+    for (const auto& s : starts) column.push_back(s[k]);
+    par.add(law.parameters[k].name, law.parameters[k].unit, law.parameters[k].domain, mean_of(column));
+  }
+  return par;
+}
+
+std::size_t residual_count(const std::vector<JointMixture>& mixtures) {
+  std::size_t n = 0;
+  for (const auto& m : mixtures) n += (m.window_records() - 1) * m.observed.bins();
+  return n;
+}
+
+// Every mixture's fit-window residuals (prediction minus DEM, records 1..), mixture after mixture;
+// each mixture's RSS into `rss` when given.
+void joint_residuals(const std::vector<JointMixture>& mixtures, const Parameterisation& par,
+                     const std::vector<double>& g, std::vector<double>& r, std::vector<double>* rss = nullptr) {
+  std::size_t offset = 0;
+  if (rss) rss->assign(mixtures.size(), 0.0);
+  for (std::size_t j = 0; j < mixtures.size(); ++j) {
+    const JointMixture& m = mixtures[j];
+    const std::vector<double> values = *par.values(m.R, m.mass_ratio, g);
+    const std::size_t last = m.window_records() - 1;
+    const std::size_t bins = m.observed.bins();
+    const std::vector<double> predicted = predict_observed(par.law->continuum_case(m.base, values), m.observed, last);
+    for (std::size_t i = bins; i < (last + 1) * bins; ++i) {
+      r[offset] = predicted[i] - m.observed.c[i];
+      if (rss) (*rss)[j] += r[offset] * r[offset];
+      ++offset;
+    }
+  }
+}
+
+// The least-squares fit of a parameterisation from `start` (natural variables); values and
+// errors in the natural variables.
+FitResult fit_parameterised(const std::vector<JointMixture>& mixtures, const Parameterisation& par,
+                            const std::vector<double>& start, const JointFitSettings& settings) {
+  const std::size_t p = par.names.size();
+  const std::size_t n = residual_count(mixtures);
+  std::vector<double> theta0(p);
+  for (std::size_t k = 0; k < p; ++k) theta0[k] = to_theta(par.domains[k], start[k]);
+  const auto natural = [&](const std::vector<double>& theta) {
+    std::vector<double> g(p);
+    for (std::size_t k = 0; k < p; ++k) g[k] = to_natural(par.domains[k], theta[k]);
+    return g;
+  };
+  const auto residual = [&](const std::vector<double>& theta, std::vector<double>& r) {
+    joint_residuals(mixtures, par, natural(theta), r);
+  };
+  NonlinearOptions options = settings.solver;
+  // As in the inverse fit: difference steps well above the continuum's rtol noise.
+  double rtol = 0.0;
+  for (const auto& m : mixtures) rtol = std::max(rtol, m.base.solver.rtol);
+  const double noise_step = 30.0 * std::sqrt(rtol);
+  options.fd_step = std::max(options.fd_step, noise_step);
+  options.jacobian_step = std::max(options.jacobian_step, noise_step);
+  if (par.model == JointModel::s_ln_R_M) options.may_vanish.push_back("b");  // no composition effect is a result
+  double mean = 0.0;
+  for (const auto& m : mixtures)
+    for (std::size_t i = m.observed.bins(); i < m.window_records() * m.observed.bins(); ++i)
+      mean += m.observed.c[i] / static_cast<double>(n);
+  options.total_sum_of_squares = 0.0;
+  for (const auto& m : mixtures)
+    for (std::size_t i = m.observed.bins(); i < m.window_records() * m.observed.bins(); ++i)
+      options.total_sum_of_squares += (m.observed.c[i] - mean) * (m.observed.c[i] - mean);
+  FitOptions judge = options;  // relative errors judged in the natural variables below
+  options.max_relative_error = std::numeric_limits<double>::infinity();
+  const std::string model = std::string("joint fit of ") + par.law->name + " across " +
+                            std::to_string(mixtures.size()) + " mixtures: " + joint_model_formula(par.model);
+  FitResult fit = nonlinear_fit(residual, n, theta0, par.names, par.units, model, options);
+  std::vector<double> dv(p);
+  for (std::size_t k = 0; k < p; ++k) {
+    const double theta = fit.parameters[k].value;
+    dv[k] = natural_derivative(par.domains[k], theta);
+    fit.parameters[k].value = to_natural(par.domains[k], theta);
+    fit.parameters[k].standard_error *= dv[k];
+  }
+  for (std::size_t a = 0; a < p; ++a)
+    for (std::size_t b = 0; b < p; ++b) fit.covariance[a * p + b] *= dv[a] * dv[b];
+  if (fit.identifiable) judge_identifiability(fit, 1.0, judge);
+  return fit;
+}
+
+std::vector<double> fitted_values(const FitResult& fit) {
+  std::vector<double> g;
+  for (const auto& p : fit.parameters) g.push_back(p.value);
+  return g;
+}
+
+bool all_finite(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+// Mixture `left` predicted by the model refitted on the others, from the full fit's values.
+HeldOutMixture predict_left_out(const std::vector<JointMixture>& mixtures, std::size_t left, JointModel model,
+                                const FitResult& full, const JointFitSettings& settings) {
+  const JointMixture& m = mixtures[left];
+  HeldOutMixture out;
+  out.mixture = m.name;
+  std::vector<JointMixture> others;
+  for (std::size_t j = 0; j < mixtures.size(); ++j)
+    if (j != left) others.push_back(mixtures[j]);
+  const Parameterisation par = parameterise(others, model);
+  std::vector<double> start = par.start;
+  for (std::size_t k = 0; k < par.names.size(); ++k)
+    for (const auto& fp : full.parameters)
+      if (fp.name == par.names[k] && std::isfinite(fp.value)) start[k] = fp.value;
+  if (!par.values(m.R, m.mass_ratio, start)) {
+    out.reason = "no other mixture at R = " + number(m.R);
+    return out;
+  }
+  const FitResult refit = fit_parameterised(others, par, start, settings);
+  if (!refit.identifiable) {
+    out.reason = "the fit on the other mixtures is not identifiable: " + refit.reason;
+    return out;
+  }
+  out.values = *par.values(m.R, m.mass_ratio, fitted_values(refit));
+  const std::size_t last = m.window_records() - 1;
+  const std::size_t bins = m.observed.bins();
+  try {
+    const auto predicted = predict_observed(par.law->continuum_case(m.base, out.values), m.observed, last);
+    double rss = 0.0;
+    for (std::size_t i = bins; i < (last + 1) * bins; ++i)
+      rss += (predicted[i] - m.observed.c[i]) * (predicted[i] - m.observed.c[i]);
+    out.rms = std::sqrt(rss / static_cast<double>(last * bins));
+    out.predicted = std::isfinite(out.rms);
+    if (!out.predicted) out.reason = "the prediction is not finite";
+  } catch (const RunError& e) {
+    out.reason = std::string("the prediction failed: ") + e.what();
+  }
+  return out;
+}
+
+}  // namespace
+
+const std::vector<JointModel>& joint_models() {
+  static const std::vector<JointModel> models = {JointModel::s_ln_R, JointModel::S_per_R, JointModel::s_ln_R_M};
+  return models;
+}
+
+const char* joint_model_name(JointModel model) {
+  switch (model) {
+    case JointModel::s_ln_R:
+      return "s_ln_R";
+    case JointModel::S_per_R:
+      return "S_per_R";
+    case JointModel::s_ln_R_M:
+      return "s_ln_R_M";
+  }
+  return "?";
+}
+
+const char* joint_model_formula(JointModel model) {
+  switch (model) {
+    case JointModel::s_ln_R:
+      return "S = s ln R, the other parameters shared";
+    case JointModel::S_per_R:
+      return "one S per R, the other parameters shared";
+    case JointModel::s_ln_R_M:
+      return "S = s ln R M^b, the other parameters shared";
+  }
+  return "?";
+}
+
+JointFit fit_joint(const std::vector<JointMixture>& mixtures, JointModel model, const JointFitSettings& settings) {
+  check_poolable(mixtures);
+  const Parameterisation par = parameterise(mixtures, model);
+  JointFit out;
+  out.model = model;
+  out.law = par.law->name;
+  out.fit = fit_parameterised(mixtures, par, par.start, settings);
+  const std::vector<double> g = fitted_values(out.fit);
+  for (const auto& m : mixtures) {
+    out.mixtures.push_back(m.name);
+    out.mixture_values.push_back(*par.values(m.R, m.mass_ratio, g));
+  }
+  if (all_finite(g)) {
+    try {
+      std::vector<double> r(residual_count(mixtures)), rss;
+      joint_residuals(mixtures, par, g, r, &rss);
+      for (std::size_t j = 0; j < mixtures.size(); ++j) {
+        const auto& m = mixtures[j];
+        out.mixture_rms.push_back(
+            std::sqrt(rss[j] / static_cast<double>((m.window_records() - 1) * m.observed.bins())));
+      }
+      out.rms = std::sqrt(out.fit.rss / static_cast<double>(r.size()));
+    } catch (const RunError& e) {
+      out.fit.identifiable = false;
+      out.fit.reason = std::string("the run at the fitted values failed: ") + e.what();
+      out.mixture_rms.clear();
+    }
+  }
+  if (!out.fit.identifiable || !settings.held_out) return out;
+  double sum = 0.0;
+  for (std::size_t j = 0; j < mixtures.size(); ++j) {
+    out.held_out.push_back(predict_left_out(mixtures, j, model, out.fit, settings));
+    if (out.held_out.back().predicted) {
+      ++out.held_out_count;
+      sum += out.held_out.back().rms * out.held_out.back().rms;
+    }
+  }
+  if (out.held_out_count > 0) out.held_out_rms = std::sqrt(sum / static_cast<double>(out.held_out_count));
+  return out;
+}
+
+std::vector<JointFit> fit_joint_models(const std::vector<JointMixture>& mixtures, const JointFitSettings& settings) {
+  check_poolable(mixtures);
+  std::vector<JointFit> fits;
+  for (JointModel model : joint_models()) fits.push_back(fit_joint(mixtures, model, settings));
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& f : fits)
+    if (f.fit.identifiable) best = std::min(best, f.fit.aic);
+  for (auto& f : fits)
+    f.delta_aic =
+        f.fit.identifiable && std::isfinite(best) ? f.fit.aic - best : std::numeric_limits<double>::infinity();
+  return fits;
+}
+
+Json JointFit::to_json() const {
+  const auto finite_or_null = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  const SegregationLaw& l = find_segregation_law(law, "law");
+  Json per_mixture = Json::array();
+  for (std::size_t j = 0; j < mixtures.size(); ++j) {
+    Json values = Json::object();
+    for (std::size_t k = 0; k < l.parameters.size(); ++k)
+      values[l.parameters[k].name] = finite_or_null(mixture_values[j][k]);
+    Json entry = {{"name", mixtures[j]}, {"values", values}};
+    if (j < mixture_rms.size()) entry["rms"] = finite_or_null(mixture_rms[j]);
+    per_mixture.push_back(entry);
+  }
+  Json held = Json::array();
+  for (const auto& h : held_out) {
+    Json entry = {{"name", h.mixture}, {"predicted", h.predicted}};
+    if (h.predicted) {
+      entry["rms"] = h.rms;
+      Json values = Json::object();
+      for (std::size_t k = 0; k < l.parameters.size(); ++k) values[l.parameters[k].name] = h.values[k];
+      entry["values"] = values;
+    } else {
+      entry["reason"] = h.reason;
+    }
+    held.push_back(entry);
+  }
+  Json out = {{"model", joint_model_name(model)},
+              {"formula", joint_model_formula(model)},
+              {"law", law},
+              {"fit", fit.to_json()},
+              {"rms", finite_or_null(rms)},
+              {"delta_aic", finite_or_null(delta_aic)},
+              {"mixtures", per_mixture}};
+  if (!held_out.empty())
+    out["held_out"] = {{"count", held_out_count},
+                       {"rms", held_out_count > 0 ? Json(held_out_rms) : Json(nullptr)},
+                       {"mixtures", held}};
+  return out;
+}
+
+}  // namespace granseg::calibration
