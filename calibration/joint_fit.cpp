@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 namespace granseg::calibration {
 
@@ -213,34 +214,13 @@ bool all_finite(const std::vector<double>& v) {
   return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
 }
 
-// Mixture `left` predicted by the model refitted on the others, from the full fit's values.
-HeldOutMixture predict_left_out(const std::vector<JointMixture>& mixtures, std::size_t left, JointModel model,
-                                const FitResult& full, const JointFitSettings& settings) {
-  const JointMixture& m = mixtures[left];
-  HeldOutMixture out;
-  out.mixture = m.name;
-  std::vector<JointMixture> others;
-  for (std::size_t j = 0; j < mixtures.size(); ++j)
-    if (j != left) others.push_back(mixtures[j]);
-  const Parameterisation par = parameterise(others, model);
-  std::vector<double> start = par.start;
-  for (std::size_t k = 0; k < par.names.size(); ++k)
-    for (const auto& fp : full.parameters)
-      if (fp.name == par.names[k] && std::isfinite(fp.value)) start[k] = fp.value;
-  if (!par.values(m.R, m.mass_ratio, start)) {
-    out.reason = "no other mixture at R = " + number(m.R);
-    return out;
-  }
-  const FitResult refit = fit_parameterised(others, par, start, settings);
-  if (!refit.identifiable) {
-    out.reason = "the fit on the other mixtures is not identifiable: " + refit.reason;
-    return out;
-  }
-  out.values = *par.values(m.R, m.mass_ratio, fitted_values(refit));
+// The C_L RMS of mixture m over its fit window at out.values (predicted false, with the reason,
+// when the run fails).
+void score_prediction(const SegregationLaw& law, const JointMixture& m, HeldOutMixture& out) {
   const std::size_t last = m.window_records() - 1;
   const std::size_t bins = m.observed.bins();
   try {
-    const auto predicted = predict_observed(par.law->continuum_case(m.base, out.values), m.observed, last);
+    const auto predicted = predict_observed(law.continuum_case(m.base, out.values), m.observed, last);
     double rss = 0.0;
     for (std::size_t i = bins; i < (last + 1) * bins; ++i)
       rss += (predicted[i] - m.observed.c[i]) * (predicted[i] - m.observed.c[i]);
@@ -249,6 +229,79 @@ HeldOutMixture predict_left_out(const std::vector<JointMixture>& mixtures, std::
     if (!out.predicted) out.reason = "the prediction is not finite";
   } catch (const RunError& e) {
     out.reason = std::string("the prediction failed: ") + e.what();
+  }
+}
+
+struct TrainedPredictions {
+  FitResult fit;
+  std::vector<HeldOutMixture> predictions;
+};
+
+// The model fitted on `train` alone (from `from`'s values where the parameter names match), then
+// every mixture of `test` predicted from its own first profile. A test mixture the model has no S
+// for is reported as "no <trained> mixture at R = ..."; no fit runs when no test mixture can be
+// predicted.
+TrainedPredictions fit_and_predict(const std::vector<JointMixture>& train, const std::vector<JointMixture>& test,
+                                   JointModel model, const FitResult* from, const JointFitSettings& settings,
+                                   const std::string& trained) {
+  const Parameterisation par = parameterise(train, model);
+  std::vector<double> start = par.start;
+  if (from)
+    for (std::size_t k = 0; k < par.names.size(); ++k)
+      for (const auto& fp : from->parameters)
+        if (fp.name == par.names[k] && std::isfinite(fp.value)) start[k] = fp.value;
+  TrainedPredictions out;
+  bool any = false;
+  for (const auto& m : test) {
+    out.predictions.push_back({});
+    out.predictions.back().mixture = m.name;
+    if (par.values(m.R, m.mass_ratio, start))
+      any = true;
+    else
+      out.predictions.back().reason = "no " + trained + " mixture at R = " + number(m.R);
+  }
+  if (!any) return out;
+  out.fit = fit_parameterised(train, par, start, settings);
+  const std::vector<double> g = fitted_values(out.fit);
+  for (std::size_t j = 0; j < test.size(); ++j) {
+    HeldOutMixture& h = out.predictions[j];
+    if (!h.reason.empty()) continue;
+    if (!out.fit.identifiable) {
+      h.reason = "the fit on the " + trained + " mixtures is not identifiable: " + out.fit.reason;
+      continue;
+    }
+    h.values = *par.values(test[j].R, test[j].mass_ratio, g);
+    score_prediction(*par.law, test[j], h);
+  }
+  return out;
+}
+
+// sqrt(mean rms^2) over the predicted mixtures, and their count.
+std::pair<double, std::size_t> pooled_rms(const std::vector<HeldOutMixture>& predictions) {
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (const auto& h : predictions)
+    if (h.predicted) {
+      ++count;
+      sum += h.rms * h.rms;
+    }
+  return {count > 0 ? std::sqrt(sum / static_cast<double>(count)) : 0.0, count};
+}
+
+Json predictions_json(const std::string& law_name, const std::vector<HeldOutMixture>& predictions) {
+  const SegregationLaw& law = find_segregation_law(law_name, "law");
+  Json out = Json::array();
+  for (const auto& h : predictions) {
+    Json entry = {{"name", h.mixture}, {"predicted", h.predicted}};
+    if (h.predicted) {
+      entry["rms"] = h.rms;
+      Json values = Json::object();
+      for (std::size_t k = 0; k < law.parameters.size(); ++k) values[law.parameters[k].name] = h.values[k];
+      entry["values"] = values;
+    } else {
+      entry["reason"] = h.reason;
+    }
+    out.push_back(entry);
   }
   return out;
 }
@@ -313,15 +366,14 @@ JointFit fit_joint(const std::vector<JointMixture>& mixtures, JointModel model, 
     }
   }
   if (!out.fit.identifiable || !settings.held_out) return out;
-  double sum = 0.0;
   for (std::size_t j = 0; j < mixtures.size(); ++j) {
-    out.held_out.push_back(predict_left_out(mixtures, j, model, out.fit, settings));
-    if (out.held_out.back().predicted) {
-      ++out.held_out_count;
-      sum += out.held_out.back().rms * out.held_out.back().rms;
-    }
+    std::vector<JointMixture> others;
+    for (std::size_t i = 0; i < mixtures.size(); ++i)
+      if (i != j) others.push_back(mixtures[i]);
+    auto trained = fit_and_predict(others, {mixtures[j]}, model, &out.fit, settings, "other");
+    out.held_out.push_back(std::move(trained.predictions.front()));
   }
-  if (out.held_out_count > 0) out.held_out_rms = std::sqrt(sum / static_cast<double>(out.held_out_count));
+  std::tie(out.held_out_rms, out.held_out_count) = pooled_rms(out.held_out);
   return out;
 }
 
@@ -350,19 +402,6 @@ Json JointFit::to_json() const {
     if (j < mixture_rms.size()) entry["rms"] = finite_or_null(mixture_rms[j]);
     per_mixture.push_back(entry);
   }
-  Json held = Json::array();
-  for (const auto& h : held_out) {
-    Json entry = {{"name", h.mixture}, {"predicted", h.predicted}};
-    if (h.predicted) {
-      entry["rms"] = h.rms;
-      Json values = Json::object();
-      for (std::size_t k = 0; k < l.parameters.size(); ++k) values[l.parameters[k].name] = h.values[k];
-      entry["values"] = values;
-    } else {
-      entry["reason"] = h.reason;
-    }
-    held.push_back(entry);
-  }
   Json out = {{"model", joint_model_name(model)},
               {"formula", joint_model_formula(model)},
               {"law", law},
@@ -373,7 +412,38 @@ Json JointFit::to_json() const {
   if (!held_out.empty())
     out["held_out"] = {{"count", held_out_count},
                        {"rms", held_out_count > 0 ? Json(held_out_rms) : Json(nullptr)},
-                       {"mixtures", held}};
+                       {"mixtures", predictions_json(law, held_out)}};
+  return out;
+}
+
+JointTransfer transfer_joint(const std::vector<JointMixture>& train, const std::vector<JointMixture>& test,
+                             JointModel model, const JointFitSettings& settings) {
+  if (train.empty() || test.empty())
+    throw InputError("joint transfer: need training and predicted mixtures, got " + std::to_string(train.size()) +
+                     " and " + std::to_string(test.size()));
+  std::vector<JointMixture> all = train;
+  all.insert(all.end(), test.begin(), test.end());
+  check_poolable(all);
+  JointTransfer out;
+  out.model = model;
+  out.law = train.front().law;
+  for (const auto& m : train) out.train.push_back(m.name);
+  auto trained = fit_and_predict(train, test, model, nullptr, settings, "training");
+  out.fit = std::move(trained.fit);
+  out.predictions = std::move(trained.predictions);
+  std::tie(out.rms, out.count) = pooled_rms(out.predictions);
+  return out;
+}
+
+Json JointTransfer::to_json() const {
+  Json out = {{"model", joint_model_name(model)},
+              {"formula", joint_model_formula(model)},
+              {"law", law},
+              {"train", train},
+              {"count", count},
+              {"rms", count > 0 ? Json(rms) : Json(nullptr)},
+              {"mixtures", predictions_json(law, predictions)}};
+  if (!fit.parameters.empty()) out["fit"] = fit.to_json();
   return out;
 }
 

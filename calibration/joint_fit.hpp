@@ -13,7 +13,8 @@
 // residuals, different parameter counts). The held-out score leaves one mixture out, refits the
 // model on the rest (from the full fit's values) and predicts the mixture left out over its fit
 // window from its own first profile; a model that cannot predict it (S_per_R with no other mixture
-// at its R) says so instead of scoring it.
+// at its R) says so instead of scoring it. Transfer (transfer_joint) is the same with a group held
+// out: fitted on some mixtures (the three at R = 1.5), it predicts the others (the three at R = 2).
 #include "calibration/joint_mixture.hpp"
 #include "calibration/least_squares.hpp"
 #include "common/json_input.hpp"
@@ -58,10 +59,28 @@ struct JointFit {
   Json to_json() const;
 };
 
+// Transfer: the model fitted on the `train` mixtures alone predicts each `test` mixture over its
+// fit window (the R = 1.5 -> R = 2 and back). S_per_R cannot predict an R it was not
+// trained on and says so per mixture.
+struct JointTransfer {
+  JointModel model = JointModel::s_ln_R;
+  std::string law;
+  FitResult fit;  // on the training mixtures (empty when no test mixture can be predicted)
+  std::vector<std::string> train;
+  std::vector<HeldOutMixture> predictions;  // one per test mixture, in order
+  std::size_t count = 0;                    // mixtures predicted
+  double rms = 0.0;                         // sqrt(mean rms^2) over those (0 when none)
+  // {"model", "formula", "law", "train", "count", "rms", "mixtures" [, "fit"]}; no NaN.
+  Json to_json() const;
+};
+
 // One model; check_poolable first (InputError naming the mixture).
 JointFit fit_joint(const std::vector<JointMixture>& mixtures, JointModel model, const JointFitSettings& settings = {});
 // Every model of joint_models(), with delta AIC.
 std::vector<JointFit> fit_joint_models(const std::vector<JointMixture>& mixtures,
                                        const JointFitSettings& settings = {});
+// check_poolable on train and test together; InputError when either is empty.
+JointTransfer transfer_joint(const std::vector<JointMixture>& train, const std::vector<JointMixture>& test,
+                             JointModel model, const JointFitSettings& settings = {});
 
 }  // namespace granseg::calibration

@@ -143,5 +143,27 @@ TEST(JointFit, PerRatioModelSaysWhichMixtureItCannotPredict) {
   EXPECT_FALSE(j["held_out"]["mixtures"][2].contains("rms"));
 }
 
+// Trained on the two R = 1.5 mixtures, s ln R predicts the two R = 2 ones about as well as the
+// noise allows; one S per R has nothing to say about R = 2.
+TEST(JointFit, TransferFromROneAndAHalfToTwo) {
+  const auto mixtures = log_ratio_mixtures([](double R) { return 0.25 * std::log(R); });
+  const std::vector<JointMixture> train(mixtures.begin(), mixtures.begin() + 2),
+      test(mixtures.begin() + 2, mixtures.end());
+  ASSERT_EQ(train[1].R, 1.5);
+  ASSERT_EQ(test[0].R, 2.0);
+  const JointTransfer log_ratio = transfer_joint(train, test, JointModel::s_ln_R);
+  ASSERT_TRUE(log_ratio.fit.identifiable) << log_ratio.fit.reason;
+  EXPECT_EQ(log_ratio.count, 2u);
+  EXPECT_LT(log_ratio.rms, 0.0065);  // the noise is 0.005
+  EXPECT_NEAR(log_ratio.predictions[0].values[0], 0.25 * std::log(2.0), 3 * log_ratio.fit.error("s") * std::log(2.0));
+  std::cout << "transfer R = 1.5 -> 2, s_ln_R: rms " << log_ratio.rms << ", s " << log_ratio.fit.value("s") << " +- "
+            << log_ratio.fit.error("s") << "\n";
+  const JointTransfer per_ratio = transfer_joint(train, test, JointModel::S_per_R);
+  EXPECT_EQ(per_ratio.count, 0u);
+  EXPECT_NE(per_ratio.predictions[1].reason.find("no training mixture at R = 2"), std::string::npos);
+  EXPECT_TRUE(per_ratio.to_json()["rms"].is_null());
+  EXPECT_THROW(transfer_joint(train, {}, JointModel::s_ln_R), InputError);
+}
+
 }  // namespace
 }  // namespace granseg::calibration
