@@ -349,6 +349,7 @@ JointFit fit_joint(const std::vector<JointMixture>& mixtures, JointModel model, 
     out.mixtures.push_back(m.name);
     out.mixture_values.push_back(*par.values(m.R, m.mass_ratio, g));
   }
+  out.rms = std::numeric_limits<double>::quiet_NaN();  // written as null unless the fit ran
   if (all_finite(g)) {
     try {
       std::vector<double> r(residual_count(mixtures)), rss;

@@ -49,7 +49,7 @@ struct JointFit {
   std::vector<std::string> mixtures;
   std::vector<std::vector<double>> mixture_values;  // the law's values per mixture at the fit
   std::vector<double> mixture_rms;                  // C_L RMS over each mixture's fit window
-  double rms = 0.0;                                 // over every residual of the fit
+  double rms = 0.0;                                 // over every residual of the fit (NaN: no fit)
   double delta_aic = 0.0;                           // AIC minus the best identifiable model's
   std::vector<HeldOutMixture> held_out;             // empty when not asked for
   std::size_t held_out_count = 0;                   // mixtures predicted
