@@ -29,13 +29,15 @@ std::string format(double x) {
   return text;
 }
 
+// Whether the profile on z reaches the row's height or has a cell in its window.
+bool readable(const PaperFeature& f, const std::vector<double>& z) {
+  if (f.statistic == FeatureStatistic::value_at) return f.z_lo >= z.front() && f.z_lo <= z.back();
+  return std::any_of(z.begin(), z.end(), [&](double x) { return x >= f.z_lo && x <= f.z_hi; });
+}
+
+// The row read off c(z); the caller has checked that it is readable.
 Reading read(const PaperFeature& f, const std::vector<double>& z, const std::vector<double>& c) {
-  if (f.statistic == FeatureStatistic::value_at) {
-    if (f.z_lo < z.front() || f.z_lo > z.back())
-      throw InputError(std::string("paper feature '") + f.name + "': the height " + format(f.z_lo) +
-                       " d lies outside the profile (" + format(z.front()) + " to " + format(z.back()) + " d)");
-    return {interpolate_clamped(z, c, f.z_lo), f.z_lo};
-  }
+  if (f.statistic == FeatureStatistic::value_at) return {interpolate_clamped(z, c, f.z_lo), f.z_lo};
   Reading r;
   double sum = 0.0, sum_z = 0.0;
   std::size_t count = 0;
@@ -48,9 +50,6 @@ Reading read(const PaperFeature& f, const std::vector<double>& z, const std::vec
     sum_z += z[i];
     ++count;
   }
-  if (count == 0)
-    throw InputError(std::string("paper feature '") + f.name + "': no cell of the profile (" + format(z.front()) +
-                     " to " + format(z.back()) + " d) lies in its window " + describe_feature(f));
   if (f.statistic == FeatureStatistic::mean) r = {sum / static_cast<double>(count), sum_z / static_cast<double>(count)};
   return r;
 }
@@ -105,9 +104,15 @@ std::vector<MeasuredFeature> measure_paper_features(double M, const std::vector<
   std::vector<MeasuredFeature> out;
   for (const PaperFeature& row : paper_feature_table()) {
     if (row.mass_ratio != any_mixture && std::abs(M - row.mass_ratio) > 0.01 * row.mass_ratio) continue;
-    const Reading r = read(row, z, c);
     MeasuredFeature m;
     m.row = &row;
+    if (!readable(row, z)) {
+      m.readable = false;
+      m.value_within = m.position_within = false;
+      out.push_back(m);
+      continue;
+    }
+    const Reading r = read(row, z, c);
     m.value = r.value;
     m.z = r.z;
     if (!lower.empty()) m.half_width = 0.5 * std::abs(read(row, z, upper).value - read(row, z, lower).value);

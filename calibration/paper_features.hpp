@@ -36,6 +36,9 @@ inline constexpr double feature_position_tolerance = 2.0;
 
 struct MeasuredFeature {
   const PaperFeature* row = nullptr;
+  // False where the profile does not reach the row's window (a bed shallower than the paper's);
+  // the other members are then unset and `value_within` false.
+  bool readable = true;
   double value = 0.0;
   double z = 0.0;           // where the minimum or maximum lies (value_at: the height; mean: the cells' mean height)
   double half_width = 0.0;  // half the spread of the feature over the band's edges; 0 without a band
@@ -46,8 +49,8 @@ struct MeasuredFeature {
 
 // Every row that applies to mass ratio `M` (within 1 % of the row's), read off c(z) on cell
 // centres z (d_S, increasing, from the bottom wall). `lower` and `upper` (empty, or one value per
-// cell) are the band's edges. InputError when the windows lie outside the profile or the sizes
-// disagree.
+// cell) are the band's edges. A row whose window the profile does not reach is returned
+// unreadable. InputError when the sizes disagree.
 std::vector<MeasuredFeature> measure_paper_features(double M, const std::vector<double>& z,
                                                     const std::vector<double>& c, const std::vector<double>& lower = {},
                                                     const std::vector<double>& upper = {});

@@ -107,21 +107,26 @@ TEST(PaperFeatures, TheM3PlateauIsAMeanAndTheTopLayerToo) {
   EXPECT_NEAR(find(all, "top_layer").value, 1.0, 1e-12);
 }
 
-TEST(PaperFeatures, BadProfilesAreRefusedByName) {
+TEST(PaperFeatures, BadProfilesAreRefusedAndWindowsOutsideTheBedAreUnreadable) {
   const Profile p = paper_like_M1();
   std::vector<double> short_c(p.c.begin(), p.c.end() - 1);
   EXPECT_NE(testing::input_error_of([&] { measure_paper_features(1.0, p.z, short_c); }).find("values on"),
             std::string::npos);
   EXPECT_NE(testing::input_error_of([&] { measure_paper_features(1.0, p.z, p.c, p.c, {}); }).find("both edges"),
             std::string::npos);
-  // A profile that starts at 10 d has no cell in the bottom window.
+  // A profile that starts at 10 d has no cell in the bottom windows.
   const Profile high = through({10.0, 25.0}, {0.2, 0.9});
   std::vector<double> z, c;
   for (std::size_t i = 0; i < high.z.size(); ++i)
     if (high.z[i] > 10.0) z.push_back(high.z[i]), c.push_back(high.c[i]);
-  const std::string message = testing::input_error_of([&] { measure_paper_features(1.0, z, c); });
-  EXPECT_NE(message.find("paper feature 'bottom_minimum'"), std::string::npos) << message;
-  EXPECT_NE(message.find("min C_L over 0 d to 3 d"), std::string::npos) << message;
+  const auto all = measure_paper_features(1.0, z, c);
+  EXPECT_FALSE(find(all, "bottom_minimum").readable);
+  EXPECT_FALSE(find(all, "bottom_minimum").value_within);
+  EXPECT_FALSE(find(all, "lower_peak").readable);
+  EXPECT_TRUE(find(all, "at_13d").readable);
+  EXPECT_TRUE(find(all, "upper_maximum").readable);
+  EXPECT_EQ(describe_feature(*find(all, "bottom_minimum").row), "min C_L over 0 d to 3 d");
+  EXPECT_EQ(describe_feature(*find(all, "upper_maximum").row), "max C_L over 18 d to top");
 }
 
 }  // namespace
