@@ -16,11 +16,6 @@
 
 namespace granseg::calibration {
 
-namespace {
-
-Json table_json(const continuum::Table& t) { return {{"kind", "table"}, {"z", t.z}, {"value", t.value}}; }
-
-// A table covering [0, H] exactly (the continuum requires it), values clamped to [lo, hi].
 continuum::Table bed_table(const std::vector<double>& zs, const std::vector<double>& vs, double H, double lo,
                            double hi) {
   continuum::Table t;
@@ -31,6 +26,10 @@ continuum::Table bed_table(const std::vector<double>& zs, const std::vector<doub
   for (double z : t.z) t.value.push_back(std::clamp(interpolate_clamped(zs, vs, z), lo, hi));
   return t;
 }
+
+namespace {
+
+Json table_json(const continuum::Table& t) { return {{"kind", "table"}, {"z", t.z}, {"value", t.value}}; }
 
 PlottedFit proportional_law(const std::string& name, const std::string& title, const std::string& x_label,
                             const std::vector<double>& x, const std::vector<double>& y, const std::string& parameter,

@@ -90,6 +90,10 @@ std::vector<PredictionCandidate> prediction_candidates(const Calibration& cal);
 // prediction runs with), the local regressions, the fit window, the bed and the preferred law's
 // runnable continuum block go under "fits".
 Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolved_settings);
+// A table covering [0, H] exactly (the continuum requires it) from values on heights zs, clamped
+// to [lo, hi]: how a fitted kinematic profile becomes a continuum input table.
+continuum::Table bed_table(const std::vector<double>& zs, const std::vector<double>& vs, double H, double lo,
+                           double hi);
 // A continuum block (continuum/CASE.md) for a candidate: the closure as a runnable case.
 Json continuum_block(const continuum::ContinuumCase& spec);
 

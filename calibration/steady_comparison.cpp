@@ -2,6 +2,7 @@
 
 #include "calibration/inverse_fit.hpp"
 #include "calibration/segregation_laws.hpp"
+#include "calibration/steady_band.hpp"
 #include "common/errors.hpp"
 #include "common/linear_interpolation.hpp"
 #include "continuum/model.hpp"
@@ -65,7 +66,9 @@ std::vector<std::pair<const char*, double>> law_scalars(const SteadyLawCompariso
           {"bottom_min", law.features.bottom_min},
           {"peak", law.features.peak},
           {"peak_z", law.features.peak_z},
-          {"dx95", law.dx95}};
+          {"dx95", law.dx95},
+          {"total_coverage", law.total_coverage},
+          {"total_band_mean_half_width", law.total_band_mean_half_width}};
 }
 
 }  // namespace
@@ -178,6 +181,157 @@ BandParameters band_parameters(const Json& closure, const PredictionCandidate& l
   return out;
 }
 
+namespace {
+
+// The steady profile of one law with its parameter band (the covariance pushed through the
+// steady solve's derivatives) and, given the DEM's steady-window kinematics, the drift.
+SteadyLawComparison steady_law(const PredictionCandidate& law, const Json& closure, double c_mean,
+                               const continuum::Grid& grid, const std::optional<continuum::KinematicsSpec>& late) {
+  SteadyLawComparison lc;
+  lc.name = law.name;
+  const Json* fit = fit_of(closure, law.name);
+  lc.identifiable = !(fit && fit->contains("quality") && (*fit)["quality"].contains("identifiable") &&
+                      (*fit)["quality"]["identifiable"].is_boolean() && !(*fit)["quality"]["identifiable"].get<bool>());
+  continuum::ContinuumCase spec = law.spec;
+  spec.mode = continuum::ContinuumCase::Mode::steady;
+  spec.c_mean = c_mean;
+  spec.initial = {};  // the steady state keeps only the mass
+  BandParameters band = band_parameters(closure, law);
+  for (auto& p : band.perturbations) {
+    for (continuum::ContinuumCase* side : {&p.plus, &p.minus}) {
+      side->mode = spec.mode;
+      side->c_mean = spec.c_mean;
+      side->initial = spec.initial;
+    }
+  }
+  const continuum::ContinuumResult r = continuum::solve_steady(spec, band.perturbations);
+  lc.c = r.profiles;
+  lc.SI = r.SI.front();
+  const double H = spec.H;
+  const std::size_t n = r.cells(), k = band.names.size();
+  std::vector<double> dsi(k);
+  for (std::size_t p = 0; p < k; ++p) dsi[p] = si_derivative(grid, lc.c.data(), r.sensitivities.data() + p * n, H);
+  lc.band.assign(n, 0.0);
+  double si_var = 0.0;
+  for (std::size_t p = 0; p < k; ++p)
+    for (std::size_t q = 0; q < k; ++q) {
+      const double cov = band.covariance[p * k + q];
+      si_var += dsi[p] * cov * dsi[q];
+      for (std::size_t i = 0; i < n; ++i) lc.band[i] += r.sensitivities[p * n + i] * cov * r.sensitivities[q * n + i];
+    }
+  for (double& b : lc.band) b = 2.0 * std::sqrt(std::max(b, 0.0));
+  lc.SI_band = 2.0 * std::sqrt(std::max(si_var, 0.0));
+  lc.band_parameters = band.names;
+  for (const auto& s : band.skipped) lc.band_parameters.push_back("not in band: " + s);
+  if (late) {
+    continuum::ContinuumCase moved = spec;
+    moved.kinematics = *late;
+    const continuum::ContinuumResult m = continuum::solve_steady(moved, {});
+    lc.drift.resize(n);
+    for (std::size_t i = 0; i < n; ++i) lc.drift[i] = m.profiles[i] - lc.c[i];
+  }
+  return lc;
+}
+
+// The transient from the DEM's first profile: SI on the DEM's records, then on to 20 times the
+// run's length for dx_95 when the model relaxes more slowly than the DEM.
+void add_transient(const PredictionCandidate& law, const BedData& bed, const continuum::Grid& grid,
+                   SteadyLawComparison& lc) {
+  continuum::ContinuumCase transient = law.spec;
+  transient.mode = continuum::ContinuumCase::Mode::transient;
+  transient.initial.kind = continuum::InitialSpec::Kind::cells;
+  transient.initial.cells = bed_profile_on_cells(bed, 0, grid.centres);
+  double m0 = 0.0;
+  for (std::size_t i = 0; i < grid.size(); ++i) m0 += grid.widths[i] * transient.initial.cells[i];
+  transient.c_mean = std::clamp(m0 / transient.H, 1e-6, 1.0 - 1e-6);
+  const double t0 = bed.times.front(), span = bed.times.back() - t0;
+  std::vector<double> outputs;
+  for (std::size_t r2 = 1; r2 < bed.records(); ++r2) outputs.push_back(bed.times[r2] - t0);
+  for (int j = 1; j <= 40; ++j) outputs.push_back(span * std::pow(20.0, j / 40.0));
+  transient.time.t_end = outputs.back();
+  transient.time.outputs = outputs;
+  transient.time.stop_tolerance = 0.0;
+  const continuum::ContinuumResult tr = continuum::solve_transient(transient);
+  std::vector<double> dx_all, si_all;
+  for (std::size_t r2 = 0; r2 < tr.records(); ++r2) {
+    dx_all.push_back(bed.U * (t0 + tr.times[r2]));
+    si_all.push_back(tr.SI[r2]);
+    if (r2 < bed.records()) {
+      lc.dx.push_back(dx_all.back());
+      lc.SI_series.push_back(si_all.back());
+    }
+  }
+  lc.dx95 = crossing(dx_all, si_all, si_all.front() + 0.95 * (lc.SI - si_all.front()));
+}
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+// The scores of one law's profile and band(s) against the DEM's steady profile on the cells.
+void score(const SteadyComparison& out, double H, SteadyLawComparison& lc) {
+  const std::size_t n = lc.c.size();
+  double ss = 0.0;
+  for (std::size_t i = 0; i < n; ++i) ss += (lc.c[i] - out.dem_c[i]) * (lc.c[i] - out.dem_c[i]);
+  lc.rms = std::sqrt(ss / static_cast<double>(n));
+  lc.SI_error = (lc.SI - out.dem_SI) / out.dem_SI;
+  lc.coverage = band_coverage(lc.c, out.dem_c, lc.band);
+  lc.band_mean_half_width = mean_of(lc.band);
+  lc.total_band = combined_band(lc.band, lc.law_sd, lc.drift);
+  lc.total_coverage = band_coverage(lc.c, out.dem_c, lc.total_band);
+  lc.total_band_mean_half_width = mean_of(lc.total_band);
+  lc.features = profile_features(out.z, lc.c, H);
+}
+
+// The law-choice spread over the identifiable laws into every law's whole band, and their
+// equal-weight average as a prediction of its own (steady_comparison.hpp).
+void add_law_average(const continuum::Grid& grid, double H, SteadyComparison& out) {
+  std::vector<std::vector<double>> profiles, bands, drifts, series;
+  std::vector<double> si, si_bands;
+  for (const SteadyLawComparison& lc : out.laws)
+    if (lc.identifiable) {
+      out.average_members.push_back(lc.name);
+      profiles.push_back(lc.c);
+      bands.push_back(lc.band);
+      if (!lc.drift.empty()) drifts.push_back(lc.drift);
+      series.push_back(lc.SI_series);
+      si.push_back(lc.SI);
+      si_bands.push_back(lc.SI_band);
+    }
+  if (profiles.empty()) return;
+  const std::vector<double> equal(profiles.size(), 1.0);
+  const WeightedSpread spread = weighted_spread(profiles, equal);
+  for (SteadyLawComparison& lc : out.laws) {
+    lc.law_sd = spread.sd;
+    score(out, H, lc);
+  }
+  SteadyLawComparison avg;
+  avg.name = "law_average";
+  avg.c = spread.mean;
+  avg.band = weighted_spread(bands, equal).mean;
+  if (drifts.size() == profiles.size()) avg.drift = weighted_spread(drifts, equal).mean;
+  avg.law_sd = spread.sd;
+  avg.SI = continuum::segregation_index(grid, avg.c.data()).SI;
+  // SI's band: the members' mean parameter band with twice the spread of their SI.
+  double si_var = 0.0, si_band = 0.0;
+  for (std::size_t j = 0; j < si.size(); ++j) {
+    si_var += (si[j] - mean_of(si)) * (si[j] - mean_of(si)) / static_cast<double>(si.size());
+    si_band += si_bands[j] / static_cast<double>(si.size());
+  }
+  avg.SI_band = std::sqrt(si_band * si_band + 4.0 * si_var);
+  avg.dx = out.laws.front().dx;
+  avg.SI_series = weighted_spread(series, equal).mean;
+  avg.dx95 = crossing(avg.dx, avg.SI_series, avg.SI_series.front() + 0.95 * (avg.SI - avg.SI_series.front()));
+  avg.band_parameters = {"mean parameter band of: "};
+  for (const auto& m : out.average_members) avg.band_parameters.front() += m + " ";
+  score(out, H, avg);
+  out.average = std::move(avg);
+}
+
+}  // namespace
+
 SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, const Json& closure,
                                 const ClosurePredictions& predictions) {
   const SteadyAssessment& a = dem.assessment;
@@ -206,85 +360,39 @@ SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, c
   out.dem_SI = continuum::segregation_index(grid, out.dem_c.data()).SI;
   out.dem_SI_error = a.value_error;
   out.dem_features = profile_features(out.z, out.dem_c, H);
+  const double c_mean = std::clamp(mass / H, 1e-6, 1.0 - 1e-6);
+  const auto late = steady_window_kinematics(dem, H, predictions.candidates.front().spec.kinematics);
+  out.drift_source = late ? "steady-window kinematics"
+                          : "not in band: the steady state lacks one of vx, shear_rate, T, p, phi, or the closure "
+                            "a kinematic table";
   for (const PredictionCandidate& law : predictions.candidates) {
-    SteadyLawComparison lc;
-    lc.name = law.name;
-    continuum::ContinuumCase spec = law.spec;
-    spec.mode = continuum::ContinuumCase::Mode::steady;
-    spec.c_mean = std::clamp(mass / spec.H, 1e-6, 1.0 - 1e-6);
-    spec.initial = {};  // the steady state keeps only the mass
-    BandParameters band = band_parameters(closure, law);
-    for (auto& p : band.perturbations) {
-      for (continuum::ContinuumCase* side : {&p.plus, &p.minus}) {
-        side->mode = spec.mode;
-        side->c_mean = spec.c_mean;
-        side->initial = spec.initial;
-      }
-    }
-    const continuum::ContinuumResult r = continuum::solve_steady(spec, band.perturbations);
-    lc.c = r.profiles;
-    lc.SI = r.SI.front();
-    const std::size_t n = r.cells(), k = band.names.size();
-    std::vector<double> dsi(k);
-    for (std::size_t p = 0; p < k; ++p) dsi[p] = si_derivative(grid, lc.c.data(), r.sensitivities.data() + p * n, H);
-    lc.band.assign(n, 0.0);
-    double si_var = 0.0;
-    for (std::size_t p = 0; p < k; ++p)
-      for (std::size_t q = 0; q < k; ++q) {
-        const double cov = band.covariance[p * k + q];
-        si_var += dsi[p] * cov * dsi[q];
-        for (std::size_t i = 0; i < n; ++i) lc.band[i] += r.sensitivities[p * n + i] * cov * r.sensitivities[q * n + i];
-      }
-    for (double& b : lc.band) b = 2.0 * std::sqrt(std::max(b, 0.0));
-    lc.SI_band = 2.0 * std::sqrt(std::max(si_var, 0.0));
-    lc.band_parameters = band.names;
-    for (const auto& s : band.skipped) lc.band_parameters.push_back("not in band: " + s);
-
-    // The transient from the DEM's first profile: SI on the DEM's records, then on to 20 times
-    // the run's length for dx_95 when the model relaxes more slowly than the DEM.
-    continuum::ContinuumCase transient = law.spec;
-    transient.mode = continuum::ContinuumCase::Mode::transient;
-    transient.initial.kind = continuum::InitialSpec::Kind::cells;
-    transient.initial.cells = bed_profile_on_cells(bed, 0, grid.centres);
-    double m0 = 0.0;
-    for (std::size_t i = 0; i < grid.size(); ++i) m0 += grid.widths[i] * transient.initial.cells[i];
-    transient.c_mean = std::clamp(m0 / transient.H, 1e-6, 1.0 - 1e-6);
-    const double t0 = bed.times.front(), span = bed.times.back() - t0;
-    std::vector<double> outputs;
-    for (std::size_t r2 = 1; r2 < bed.records(); ++r2) outputs.push_back(bed.times[r2] - t0);
-    for (int j = 1; j <= 40; ++j) outputs.push_back(span * std::pow(20.0, j / 40.0));
-    transient.time.t_end = outputs.back();
-    transient.time.outputs = outputs;
-    transient.time.stop_tolerance = 0.0;
-    const continuum::ContinuumResult tr = continuum::solve_transient(transient);
-    std::vector<double> dx_all, si_all;
-    for (std::size_t r2 = 0; r2 < tr.records(); ++r2) {
-      dx_all.push_back(bed.U * (t0 + tr.times[r2]));
-      si_all.push_back(tr.SI[r2]);
-      if (r2 < bed.records()) {
-        lc.dx.push_back(dx_all.back());
-        lc.SI_series.push_back(si_all.back());
-      }
-    }
-    lc.dx95 = crossing(dx_all, si_all, si_all.front() + 0.95 * (lc.SI - si_all.front()));
-
-    double ss = 0.0, half = 0.0;
-    std::size_t inside = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double d = lc.c[i] - out.dem_c[i];
-      ss += d * d;
-      half += lc.band[i];
-      if (std::fabs(d) <= lc.band[i]) ++inside;
-    }
-    lc.rms = std::sqrt(ss / static_cast<double>(n));
-    lc.SI_error = (lc.SI - out.dem_SI) / out.dem_SI;
-    lc.coverage = static_cast<double>(inside) / static_cast<double>(n);
-    lc.band_mean_half_width = half / static_cast<double>(n);
-    lc.features = profile_features(out.z, lc.c, H);
+    SteadyLawComparison lc = steady_law(law, closure, c_mean, grid, late);
+    add_transient(law, bed, grid, lc);
+    score(out, H, lc);
     out.laws.push_back(std::move(lc));
   }
+  add_law_average(grid, H, out);
   return out;
 }
+
+namespace {
+
+void write_law(H5File& file, const std::string& l, const SteadyLawComparison& law) {
+  file.write(l + "c", law.c);
+  file.write(l + "band", law.band);
+  file.write(l + "dx", law.dx);
+  file.write(l + "SI_series", law.SI_series);
+  for (const auto& [name, v] :
+       {std::pair{"law_sd", &law.law_sd}, {"drift", &law.drift}, {"total_band", &law.total_band}})
+    if (!v->empty()) file.write(l + name, *v);
+  for (const auto& [name, value] : law_scalars(law))
+    if (std::isfinite(value)) file.write_scalar(l + name, value);
+  std::string params;
+  for (const auto& p : law.band_parameters) params += (params.empty() ? "" : "; ") + p;
+  file.write_string(l + "band_parameters", params);
+}
+
+}  // namespace
 
 void write_steady_comparison(H5File& file, const SteadyComparison& cmp) {
   const std::string g = "/comparison/steady/";
@@ -306,18 +414,14 @@ void write_steady_comparison(H5File& file, const SteadyComparison& cmp) {
   file.write_scalar(g + "dem/realisations", static_cast<std::int64_t>(cmp.dem.realisations));
   file.write(g + "dem/dx", cmp.dem.dx);
   file.write(g + "dem/SI_series", cmp.dem.SI);
-  for (const SteadyLawComparison& law : cmp.laws) {
-    const std::string l = g + "laws/" + law.name + "/";
-    file.write(l + "c", law.c);
-    file.write(l + "band", law.band);
-    file.write(l + "dx", law.dx);
-    file.write(l + "SI_series", law.SI_series);
-    for (const auto& [name, value] : law_scalars(law))
-      if (std::isfinite(value)) file.write_scalar(l + name, value);
-    std::string params;
-    for (const auto& p : law.band_parameters) params += (params.empty() ? "" : "; ") + p;
-    file.write_string(l + "band_parameters", params);
+  for (const SteadyLawComparison& law : cmp.laws) write_law(file, g + "laws/" + law.name + "/", law);
+  if (cmp.average) {
+    write_law(file, g + "average/", *cmp.average);
+    std::string members;
+    for (const auto& m : cmp.average_members) members += (members.empty() ? "" : " ") + m;
+    file.write_string(g + "average/members", members);
   }
+  file.write_string(g + "drift_source", cmp.drift_source);
 }
 
 Json steady_comparison_json(const SteadyComparison& cmp) {
@@ -340,7 +444,13 @@ Json steady_comparison_json(const SteadyComparison& cmp) {
     for (const auto& [name, value] : law_scalars(law)) entry[name] = num(value);
     laws[law.name] = entry;
   }
-  return {{"dem", dem}, {"laws", laws}};
+  Json out = {{"dem", dem}, {"laws", laws}, {"drift", cmp.drift_source}};
+  if (cmp.average) {
+    Json entry = {{"members", cmp.average_members}};
+    for (const auto& [name, value] : law_scalars(*cmp.average)) entry[name] = num(value);
+    out["law_average"] = entry;
+  }
+  return out;
 }
 
 }  // namespace granseg::calibration

@@ -24,6 +24,18 @@
 //   coverage      the share of cells where the DEM's steady C_L lies inside the model's band;
 //   band width    the mean half-width of the band over the cells;
 //   dx_95         model and DEM, with the DEM's error.
+//
+// That band holds the fit's parameter errors only. The whole band (steady_band.hpp) adds the
+// law-choice spread over the identifiable candidates and the kinematic drift (the same law on the
+// DEM's steady-window kinematics); its coverage and mean half-width are scored beside it.
+//
+// The law average: the closures fitted on a start disagree, and the AIC on the start picks
+// another law from another start (bench/steady/results/diagnosis.md). The equal-weight mean of
+// the identifiable candidates' steady profiles is a prediction that needs no choice; its band is
+// its members' mean parameter band and drift with the law spread, as above. Equal weights, not
+// Akaike weights: the inverse fits' AIC treats thousands of correlated residuals as independent,
+// so its differences (1e3 and more) would put all weight on one law, the one that changes with
+// the start.
 #include "calibration/closure_predictions.hpp"
 #include "calibration/dem_steady_state.hpp"
 #include "common/h5file.hpp"
@@ -31,6 +43,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +65,11 @@ struct SteadyLawComparison {
   double rms = 0.0, SI_error = 0.0, coverage = 0.0, band_mean_half_width = 0.0;
   ProfileFeatures features;
   std::vector<std::string> band_parameters;  // what the band includes
+  // The whole band (steady_band.hpp): law-choice standard deviation, drift (the steady profile on
+  // the steady-window kinematics minus this one: signed) and their sum.
+  std::vector<double> law_sd, drift, total_band;
+  double total_coverage = 0.0, total_band_mean_half_width = 0.0;
+  bool identifiable = true;  // the closure's inverse fit of this law is identifiable
 };
 
 struct SteadyComparison {
@@ -61,6 +79,11 @@ struct SteadyComparison {
   double dem_SI = 0.0, dem_SI_error = 0.0;  // of dem_c on the cells, error from the SI series
   ProfileFeatures dem_features;
   std::vector<SteadyLawComparison> laws;
+  // The equal-weight mean over the identifiable laws (name "law_average"; band = total_band);
+  // absent when no law is identifiable.
+  std::optional<SteadyLawComparison> average;
+  std::vector<std::string> average_members;
+  std::string drift_source;  // "steady-window kinematics" or why the drift is left out
 };
 
 // The parameter covariance the band uses for `law` (a candidate of the closure), and the
@@ -81,7 +104,8 @@ SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, c
 
 // /comparison/steady/{z, dem/{c, c_error, SI, SI_error, dx95, dx95_error, window_start, window_end,
 // bottom_min, peak, peak_z, realisations}, laws/<law>/{c, band, SI, SI_band, dx, SI_series, dx95,
-// rms, SI_error, coverage, band_mean_half_width, bottom_min, peak, peak_z}} into an open file.
+// rms, SI_error, coverage, band_mean_half_width, bottom_min, peak, peak_z, law_sd, drift, total_band,
+// total_coverage, total_band_mean_half_width}, average/{the same, members}} into an open file.
 void write_steady_comparison(H5File& file, const SteadyComparison& cmp);
 // The same scores as JSON for summary.json.
 Json steady_comparison_json(const SteadyComparison& cmp);

@@ -150,6 +150,43 @@ TEST(SteadyComparison, TheTrueLawMatchesWithinTheDemErrorsAndItsBandIsTheCovaria
                 1e-12 + 1e-9 * fit_only.laws.front().band[i]);
 }
 
+TEST(SteadyComparison, TheWholeBandAddsTheLawSpreadAndTheAverageIsTheMeanOfTheIdentifiableLaws) {
+  const continuum::ContinuumCase truth = law_case(0.03, 0.042);
+  const BedData bed = synthetic_bed(truth, 2);
+  const DemSteadyState dem = dem_steady_state(bed);
+  ClosurePredictions preds;
+  preds.candidates = {{"shear_rate", law_case(0.03, 0.042)},
+                      {"temperature", law_case(0.045, 0.042)},
+                      {"kinematic", law_case(0.06, 0.042)}};
+  // Two identifiable laws with known steady profiles (the second one's S 1.5 times the truth's),
+  // and one the closure marks as not identifiable, which must stay out of the spread.
+  Json closure = closure_with_errors(0.03, 0.002, 0.042, 0.002);
+  // (Their fits carry no parameter errors: their bands are the diffusion coefficient's alone.)
+  const auto fit = [](bool identifiable) {
+    return Json{{"parameter_order", Json::array()},
+                {"parameters", Json::object()},
+                {"covariance", Json::array()},
+                {"quality", {{"identifiable", identifiable}}}};
+  };
+  closure["fits"]["candidates"]["temperature"] = fit(true);
+  closure["fits"]["candidates"]["kinematic"] = fit(false);
+  const SteadyComparison cmp = compare_steady(dem, bed, closure, preds);
+  ASSERT_EQ(cmp.laws.size(), 3u);
+  ASSERT_TRUE(cmp.average);
+  EXPECT_EQ(cmp.average_members, (std::vector<std::string>{"shear_rate", "temperature"}));
+  const SteadyLawComparison &a = cmp.laws[0], &b = cmp.laws[1];
+  EXPECT_TRUE(cmp.laws[0].drift.empty());  // the synthetic steady state has no kinematic fields
+  for (std::size_t i = 0; i < a.c.size(); ++i) {
+    const double mean = 0.5 * (a.c[i] + b.c[i]), sd = 0.5 * std::fabs(a.c[i] - b.c[i]);
+    EXPECT_NEAR(cmp.average->c[i], mean, 1e-15) << i;  // rounding only
+    EXPECT_NEAR(a.law_sd[i], sd, 1e-15) << i;
+    EXPECT_NEAR(a.total_band[i], std::sqrt(a.band[i] * a.band[i] + 4.0 * sd * sd), 1e-15) << i;
+    EXPECT_GE(a.total_band[i], a.band[i]);
+  }
+  EXPECT_GT(a.total_band_mean_half_width, a.band_mean_half_width);
+  EXPECT_GE(a.total_coverage, a.coverage);
+}
+
 TEST(SteadyComparison, AnUnsteadyDemIsRefusedWithItsVerdict) {
   const continuum::ContinuumCase truth = law_case(0.03, 0.042);
   // A relaxation time longer than the run: still relaxing at its end.
