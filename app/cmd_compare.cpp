@@ -159,15 +159,27 @@ void print_steady_table(const SteadyComparison& s, const std::string& preferred)
             << (a.dx95_found ? format_number(a.dx95, 4) + " +- " + format_number(a.dx95_error, 2) : "n/a")
             << " d; bottom min " << format_number(s.dem_features.bottom_min, 3) << ", peak "
             << format_number(s.dem_features.peak, 3) << " at z = " << format_number(s.dem_features.peak_z, 3) << "\n";
-  std::size_t w = 6;
+  std::size_t w = 14;
   for (const auto& law : s.laws) w = std::max(w, law.name.size() + 3);
+  // "coverage"/"band +-": the parameter band; "all cov"/"all +-": with the law spread and the
+  // kinematic drift (calibration/steady_band.hpp).
   std::cout << padded("law", w) << "       RMS        SI   SI band  SI error  coverage  band +-  bottom min      peak"
-            << "    peak z     dx_95\n";
-  for (const auto& law : s.laws)
-    std::cout << padded(law.name + (law.name == preferred ? " *" : ""), w) << cell(law.rms, 10) << cell(law.SI, 10)
-              << cell(law.SI_band, 10) << cell(law.SI_error, 10, 3) << cell(law.coverage, 10, 3)
-              << cell(law.band_mean_half_width, 9, 3) << cell(law.features.bottom_min, 12, 3)
-              << cell(law.features.peak, 10, 3) << cell(law.features.peak_z, 10, 3) << cell(law.dx95, 10) << "\n";
+            << "    peak z     dx_95   all cov   all +-\n";
+  const auto row = [&](const SteadyLawComparison& law, const std::string& name) {
+    std::cout << padded(name, w) << cell(law.rms, 10) << cell(law.SI, 10) << cell(law.SI_band, 10)
+              << cell(law.SI_error, 10, 3) << cell(law.coverage, 10, 3) << cell(law.band_mean_half_width, 9, 3)
+              << cell(law.features.bottom_min, 12, 3) << cell(law.features.peak, 10, 3)
+              << cell(law.features.peak_z, 10, 3) << cell(law.dx95, 10) << cell(law.total_coverage, 10, 3)
+              << cell(law.total_band_mean_half_width, 9, 3) << "\n";
+  };
+  for (const auto& law : s.laws) row(law, law.name + (law.name == preferred ? " *" : ""));
+  if (s.average) {
+    row(*s.average, s.average->name);
+    std::string members;
+    for (const auto& m : s.average_members) members += (members.empty() ? "" : ", ") + m;
+    std::cout << "law_average: equal-weight mean of the identifiable laws (" << members
+              << "); drift: " << s.drift_source << "\n";
+  }
 }
 
 void run_compare(const CompareOptions& o) {
