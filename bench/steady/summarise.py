@@ -4,9 +4,12 @@
 Usage: /usr/bin/python3 bench/steady/summarise.py OUT [--markdown FILE]
 
 For every OUT/<case>/compare_f<f>.h5 (granseg compare --steady): the DEM's steady SI, its
-dx_95 and the mean standard error of its steady C_L, and the preferred law's steady RMS, SI
-error, dx_95 error, band coverage and mean band half-width, against the goals of the benchmark
-(RMS <= 0.02, SI within 5 %, dx_95 within 20 %, coverage >= 90 %). Then, for each mixture run
+dx_95 and the mean standard error of its steady C_L, and two predictions: the law the closure
+prefers (smallest AIC on the start) and the law average (the equal-weight mean of the
+identifiable laws, /comparison/steady/average), each with its steady RMS, SI error, dx_95 error,
+and the coverage and mean half-width of the parameter band and of the whole band (parameters,
+law spread and kinematic drift), against the goals of the benchmark (RMS <= 0.02, SI within 5 %,
+dx_95 within 20 %, coverage >= 90 %). Then, for each mixture run
 from both starts, the RMS difference of the two DEM steady profiles beside their combined error
 (the DEM's own start-independence check), and the chain's cost against the DEM run to steady
 state (times.txt). Unreadable inputs end in one line on stderr and exit 2.
@@ -50,10 +53,13 @@ def read_compare(path):
             dem["dx95"] = float(g["dem/dx95"][()]) if "dem/dx95" in g else math.nan
             dem["dx95_error"] = float(g["dem/dx95_error"][()]) if "dem/dx95_error" in g else math.nan
             laws = {}
-            for law in g["laws"].keys():
-                e = g["laws/" + law]
+            entries = [(law, g["laws/" + law]) for law in g["laws"].keys()]
+            if "average" in g:
+                entries.append(("law_average", g["average"]))
+            for law, e in entries:
                 laws[law] = {k: (float(e[k][()]) if k in e else math.nan)
-                             for k in ("rms", "SI", "SI_band", "SI_error", "coverage", "band_mean_half_width", "dx95")}
+                             for k in ("rms", "SI", "SI_band", "SI_error", "coverage", "band_mean_half_width", "dx95",
+                                       "total_coverage", "total_band_mean_half_width")}
                 laws[law]["c"] = np.asarray(e["c"][()])
             return {"z": np.asarray(g["z"][()]), "dem": dem, "laws": laws, "preferred": preferred}
     except (OSError, KeyError) as err:
@@ -68,33 +74,39 @@ def main(argv):
     if not os.path.isdir(args.out):
         fail(f"{args.out}: not a folder")
     rows, steady_profiles = [], {}
-    lines = ["| case | f | law | DEM SI | DEM dx_95 | DEM C_L SE | RMS | SI err | dx_95 err | coverage | band +- | "
-             "chain / DEM |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| case | f | prediction | DEM SI | DEM dx_95 | DEM C_L SE | RMS | SI err | dx_95 err | coverage | band +- | "
+             "coverage (whole band) | whole band +- | chain / DEM |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for folder in sorted(glob.glob(os.path.join(args.out, "*"))):
         name = os.path.basename(folder)
         times = read_times(folder)
         for path in sorted(glob.glob(os.path.join(folder, "compare_f*.h5"))):
             f = path.rsplit("_f", 1)[1][:-3]
             r = read_compare(path)
-            law = r["preferred"] if r["preferred"] in r["laws"] else sorted(r["laws"])[0]
-            e = r["laws"][law]
+            preferred = r["preferred"] if r["preferred"] in r["laws"] else sorted(r["laws"])[0]
             dem = r["dem"]
             steady_profiles.setdefault(name, (r["z"], dem["c"], dem["c_error"]))
-            dx95_err = (e["dx95"] - dem["dx95"]) / dem["dx95"] if dem["dx95"] > 0 else math.nan
             dem_s = times.get("dem_seconds", math.nan)
             # The chain: the DEM up to the end of the fit window (the share f of the run), calibrate, compare.
             chain = float(f) * dem_s + times.get(f"calibrate_seconds_f{f}", math.nan) + times.get(
                 f"compare_seconds_f{f}", math.nan)
-            row = dict(case=name, f=float(f), law=law, dem_SI=float(dem["SI"]), dem_SI_error=float(dem["SI_error"]),
-                       dem_dx95=dem["dx95"], dem_dx95_error=dem["dx95_error"],
-                       dem_c_se=float(np.mean(dem["c_error"])), rms=e["rms"], SI_error=e["SI_error"],
-                       dx95_error=dx95_err, coverage=e["coverage"], band=e["band_mean_half_width"],
-                       chain_ratio=chain / dem_s if dem_s > 0 else math.nan)
-            rows.append(row)
-            lines.append(f"| {name} | {f} | {law} | {row['dem_SI']:.3f} +- {row['dem_SI_error']:.3f} | "
-                         f"{row['dem_dx95']:.0f} +- {row['dem_dx95_error']:.0f} | {row['dem_c_se']:.4f} | "
-                         f"{row['rms']:.4f} | {100 * row['SI_error']:+.1f} % | {100 * row['dx95_error']:+.0f} % | "
-                         f"{100 * row['coverage']:.0f} % | {row['band']:.3f} | {row['chain_ratio']:.3f} |")
+            for law, label in ((preferred, f"AIC: {preferred}"), ("law_average", "law average")):
+                if law not in r["laws"]:
+                    continue
+                e = r["laws"][law]
+                dx95_err = (e["dx95"] - dem["dx95"]) / dem["dx95"] if dem["dx95"] > 0 else math.nan
+                row = dict(case=name, f=float(f), law=law, dem_SI=float(dem["SI"]), dem_SI_error=float(dem["SI_error"]),
+                           dem_dx95=dem["dx95"], dem_dx95_error=dem["dx95_error"],
+                           dem_c_se=float(np.mean(dem["c_error"])), rms=e["rms"], SI_error=e["SI_error"],
+                           dx95_error=dx95_err, coverage=e["coverage"], band=e["band_mean_half_width"],
+                           total_coverage=e["total_coverage"], total_band=e["total_band_mean_half_width"],
+                           chain_ratio=chain / dem_s if dem_s > 0 else math.nan)
+                rows.append(row)
+                lines.append(f"| {name} | {f} | {label} | {row['dem_SI']:.3f} +- {row['dem_SI_error']:.3f} | "
+                             f"{row['dem_dx95']:.0f} +- {row['dem_dx95_error']:.0f} | {row['dem_c_se']:.4f} | "
+                             f"{row['rms']:.4f} | {100 * row['SI_error']:+.1f} % | {100 * row['dx95_error']:+.0f} % | "
+                             f"{100 * row['coverage']:.0f} % | {row['band']:.3f} | {100 * row['total_coverage']:.0f} % | "
+                             f"{row['total_band']:.3f} | {row['chain_ratio']:.3f} |")
     lines += ["", "Start independence (DEM steady profiles of both starts, on the mixed start's cells):", "",
               "| mixture | RMS difference | combined SE (RMS) | ratio |", "|---|---|---|---|"]
     for name, (z, c, se) in sorted(steady_profiles.items()):
