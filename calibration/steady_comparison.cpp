@@ -181,10 +181,6 @@ BandParameters band_parameters(const Json& closure, const PredictionCandidate& l
   return out;
 }
 
-namespace {
-
-// The steady profile of one law with its parameter band (the covariance pushed through the
-// steady solve's derivatives) and, given the DEM's steady-window kinematics, the drift.
 SteadyLawComparison steady_law(const PredictionCandidate& law, const Json& closure, double c_mean,
                                const continuum::Grid& grid, const std::optional<continuum::KinematicsSpec>& late) {
   SteadyLawComparison lc;
@@ -232,6 +228,8 @@ SteadyLawComparison steady_law(const PredictionCandidate& law, const Json& closu
   }
   return lc;
 }
+
+namespace {
 
 // The transient from the DEM's first profile: SI on the DEM's records, then on to 20 times the
 // run's length for dx_95 when the model relaxes more slowly than the DEM.
@@ -285,14 +283,15 @@ void score(const SteadyComparison& out, double H, SteadyLawComparison& lc) {
   lc.features = profile_features(out.z, lc.c, H);
 }
 
-// The law-choice spread over the identifiable laws into every law's whole band, and their
-// equal-weight average as a prediction of its own (steady_comparison.hpp).
-void add_law_average(const continuum::Grid& grid, double H, SteadyComparison& out) {
+}  // namespace
+
+std::optional<SteadyLawComparison> law_average(const continuum::Grid& grid, std::vector<SteadyLawComparison>& laws,
+                                               std::vector<std::string>& members) {
   std::vector<std::vector<double>> profiles, bands, drifts, series;
   std::vector<double> si, si_bands;
-  for (const SteadyLawComparison& lc : out.laws)
+  for (const SteadyLawComparison& lc : laws)
     if (lc.identifiable) {
-      out.average_members.push_back(lc.name);
+      members.push_back(lc.name);
       profiles.push_back(lc.c);
       bands.push_back(lc.band);
       if (!lc.drift.empty()) drifts.push_back(lc.drift);
@@ -300,13 +299,10 @@ void add_law_average(const continuum::Grid& grid, double H, SteadyComparison& ou
       si.push_back(lc.SI);
       si_bands.push_back(lc.SI_band);
     }
-  if (profiles.empty()) return;
+  if (profiles.empty()) return std::nullopt;
   const std::vector<double> equal(profiles.size(), 1.0);
   const WeightedSpread spread = weighted_spread(profiles, equal);
-  for (SteadyLawComparison& lc : out.laws) {
-    lc.law_sd = spread.sd;
-    score(out, H, lc);
-  }
+  for (SteadyLawComparison& lc : laws) lc.law_sd = spread.sd;
   SteadyLawComparison avg;
   avg.name = "law_average";
   avg.c = spread.mean;
@@ -321,16 +317,15 @@ void add_law_average(const continuum::Grid& grid, double H, SteadyComparison& ou
     si_band += si_bands[j] / static_cast<double>(si.size());
   }
   avg.SI_band = std::sqrt(si_band * si_band + 4.0 * si_var);
-  avg.dx = out.laws.front().dx;
+  avg.dx = laws.front().dx;
   avg.SI_series = weighted_spread(series, equal).mean;
-  avg.dx95 = crossing(avg.dx, avg.SI_series, avg.SI_series.front() + 0.95 * (avg.SI - avg.SI_series.front()));
+  if (!avg.SI_series.empty())
+    avg.dx95 = crossing(avg.dx, avg.SI_series, avg.SI_series.front() + 0.95 * (avg.SI - avg.SI_series.front()));
   avg.band_parameters = {"mean parameter band of: "};
-  for (const auto& m : out.average_members) avg.band_parameters.front() += m + " ";
-  score(out, H, avg);
-  out.average = std::move(avg);
+  for (const auto& m : members) avg.band_parameters.front() += m + " ";
+  avg.total_band = combined_band(avg.band, avg.law_sd, avg.drift);
+  return avg;
 }
-
-}  // namespace
 
 SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, const Json& closure,
                                 const ClosurePredictions& predictions) {
@@ -371,7 +366,11 @@ SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, c
     score(out, H, lc);
     out.laws.push_back(std::move(lc));
   }
-  add_law_average(grid, H, out);
+  if (auto avg = law_average(grid, out.laws, out.average_members)) {
+    for (SteadyLawComparison& lc : out.laws) score(out, H, lc);
+    score(out, H, *avg);
+    out.average = std::move(avg);
+  }
   return out;
 }
 

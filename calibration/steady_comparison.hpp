@@ -97,6 +97,18 @@ struct BandParameters {
 };
 BandParameters band_parameters(const Json& closure, const PredictionCandidate& law);
 
+// The steady profile of one law at mean concentration `c_mean` on `grid`, with its parameter band
+// (the covariance pushed through the steady solve's derivatives) and, given the DEM's
+// steady-window kinematics `late`, the drift. No scores: those need a DEM profile.
+SteadyLawComparison steady_law(const PredictionCandidate& law, const Json& closure, double c_mean,
+                               const continuum::Grid& grid, const std::optional<continuum::KinematicsSpec>& late);
+
+// The equal-weight average of the identifiable laws among `laws` (their names into `members`),
+// with the law-choice spread set as law_sd on every law and on the average, and the average's
+// whole band; nothing when no law is identifiable. No scores.
+std::optional<SteadyLawComparison> law_average(const continuum::Grid& grid, std::vector<SteadyLawComparison>& laws,
+                                               std::vector<std::string>& members);
+
 // Every law of `predictions` in steady mode against `dem` (InputError when the DEM is not
 // steady: the message says so, with the trend and profile tests' values).
 SteadyComparison compare_steady(const DemSteadyState& dem, const BedData& bed, const Json& closure,
