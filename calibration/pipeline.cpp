@@ -99,6 +99,19 @@ void compare_stage(const PipelineCase& pc, const fs::path& folder, const std::ve
   if (a.steady.comparison) write_steady_comparison(file, *a.steady.comparison);
 }
 
+// report/plot_script, else the default; checked (with the interpreter) before anything runs.
+fs::path checked_plot_script(const ReportSettings& settings, const fs::path& default_script) {
+  const fs::path script = settings.plot_script.empty() ? default_script : fs::path(settings.plot_script);
+  if (settings.plots) {
+    if (!fs::is_regular_file(script))
+      throw InputError("/report/plot_script: plot script '" + script.string() +
+                       "' not found (give its path, or set /report/plots to false)");
+    if (!fs::is_regular_file(settings.python))
+      throw InputError("/report/python: interpreter '" + settings.python + "' not found");
+  }
+  return script;
+}
+
 // The DEM stage: every realisation into `folder`; the report of the first (the report's DEM line).
 DemStageReport dem_stage(const PipelineCase& pc, const fs::path& folder, const std::vector<Realisation>& plan) {
   DemStageReport first;
@@ -115,19 +128,6 @@ DemStageReport dem_stage(const PipelineCase& pc, const fs::path& folder, const s
       throw_if_interrupted("during the DEM stage; no report folder was written");
   }
   return first;
-}
-
-// report/plot_script, else the default; checked (with the interpreter) before anything runs.
-fs::path checked_plot_script(const ReportSettings& settings, const fs::path& default_script) {
-  const fs::path script = settings.plot_script.empty() ? default_script : fs::path(settings.plot_script);
-  if (settings.plots) {
-    if (!fs::is_regular_file(script))
-      throw InputError("/report/plot_script: plot script '" + script.string() +
-                       "' not found (give its path, or set /report/plots to false)");
-    if (!fs::is_regular_file(settings.python))
-      throw InputError("/report/python: interpreter '" + settings.python + "' not found");
-  }
-  return script;
 }
 
 }  // namespace
@@ -188,6 +188,18 @@ Analysis analyse_dem_outputs(const PipelineCase& pc, const fs::path& folder, con
   return a;
 }
 
+CaseStages run_case_stages(const PipelineCase& pc, const fs::path& folder, StageClock& clock) {
+  CaseStages out;
+  clock.start("dem");
+  const std::vector<Realisation> plan = realisation_plan(pc.seed, pc.settings.realisations);
+  out.dem = dem_stage(pc, folder, plan);
+  clock.stop();
+
+  throw_if_interrupted("after the DEM stage; no report folder was written");
+  out.analysis = analyse_dem_outputs(pc, folder, plan, clock);
+  return out;
+}
+
 std::vector<std::string> report_plots(bool with_steady) {
   std::vector<std::string> plots = {"cl_maps.png", "si.png", "final_profiles.png", "kinematics.png", "fits.png"};
   if (with_steady) plots.insert(plots.begin(), "steady.png");
@@ -203,13 +215,9 @@ fs::path run_pipeline(CaseDocument& doc, const PipelineRequest& request) {
   const fs::path dir = folder.temporary();
   StageClock clock(&std::cerr);
 
-  clock.start("dem");
-  const std::vector<Realisation> plan = realisation_plan(pc.seed, pc.settings.realisations);
-  const DemStageReport dem = dem_stage(pc, dir, plan);
-  clock.stop();
-
-  throw_if_interrupted("after the DEM stage; no report folder was written");
-  const Analysis a = analyse_dem_outputs(pc, dir, plan, clock);
+  const CaseStages stages = run_case_stages(pc, dir, clock);
+  const DemStageReport& dem = stages.dem;
+  const Analysis& a = stages.analysis;
 
   std::vector<std::string> plots;
   throw_if_interrupted("after the comparison; no report folder was written");

@@ -87,6 +87,14 @@ struct Analysis {
 Analysis analyse_dem_outputs(const PipelineCase& pc, const std::filesystem::path& folder,
                              const std::vector<Realisation>& dem_files, StageClock& clock);
 
+// The DEM stage and the stages after it into `folder` (a report folder being written), without
+// the plots and the report text: what `granseg run` and `granseg study` share.
+struct CaseStages {
+  DemStageReport dem;
+  Analysis analysis;
+};
+CaseStages run_case_stages(const PipelineCase& pc, const std::filesystem::path& folder, StageClock& clock);
+
 // What the report folder's plots need; the caller runs the script (a subprocess).
 struct PlotRequest {
   std::string python;
