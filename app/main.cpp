@@ -11,6 +11,7 @@ namespace granseg::app {
 void add_solve_command(CLI::App& parent);
 void add_sweep_command(CLI::App& parent);
 void add_run_command(CLI::App& parent);
+void add_study_command(CLI::App& parent);
 void add_calibrate_command(CLI::App& parent);
 void add_compare_command(CLI::App& parent);
 void add_dem_command(CLI::App& parent);
@@ -26,6 +27,7 @@ const std::vector<CommandEntry> command_table = {
     {"solve", granseg::app::add_solve_command},
     {"sweep", granseg::app::add_sweep_command},
     {"run", granseg::app::add_run_command},
+    {"study", granseg::app::add_study_command},
     {"calibrate", granseg::app::add_calibrate_command},
     {"compare", granseg::app::add_compare_command},
     {"dem", granseg::app::add_dem_command},

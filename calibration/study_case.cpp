@@ -116,9 +116,6 @@ void check_study_poolable(const std::vector<StudyMixture>& mixtures) {
     if (const auto [it, fresh] = names.emplace(m.name, &m); !fresh)
       throw InputError(m.origin + ": the name '" + m.name + "' is also that of " + it->second->origin +
                        " (each mixture needs its own folder)");
-    if (const auto [it, fresh] = mixes.emplace(std::pair{m.size_ratio, m.mass_ratio}, &m); !fresh)
-      throw InputError(m.origin + ": the same mixture (R = " + format(m.size_ratio) + ", M = " + format(m.mass_ratio) +
-                       ") as " + it->second->origin);
     std::map<std::string, Json> keys;
     flatten(m.paper_case, "", keys);
     for (const auto* side : {&first, &keys}) {
@@ -134,6 +131,9 @@ void check_study_poolable(const std::vector<StudyMixture>& mixtures) {
                          "; a study holds mixtures of one scene side by side, differing in size and mass ratio only");
       }
     }
+    if (const auto [it, fresh] = mixes.emplace(std::pair{m.size_ratio, m.mass_ratio}, &m); !fresh)
+      throw InputError(m.origin + ": the same mixture (R = " + format(m.size_ratio) + ", M = " + format(m.mass_ratio) +
+                       ") as " + it->second->origin);
   }
 }
 

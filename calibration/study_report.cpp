@@ -1,0 +1,179 @@
+#include "calibration/study_report.hpp"
+
+#include "common/atomic_output.hpp"
+#include "common/h5file.hpp"
+#include "common/output_stamp.hpp"
+#include "common/provenance.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace granseg::calibration {
+
+namespace {
+
+std::string number(double x, int digits = 3) { return std::isfinite(x) ? format_number(x, digits) : "-"; }
+
+std::string paper_value(const PaperFeature& f) {
+  std::string v;
+  if (f.paper_lo < 0.0)
+    v = "-";
+  else if (f.paper_lo == f.paper_hi)
+    v = "about " + number(f.paper_lo);
+  else
+    v = number(f.paper_lo) + " to " + number(f.paper_hi);
+  if (f.paper_z >= 0.0) v += " at " + number(f.paper_z) + " d";
+  return v;
+}
+
+// Whether every readable feature of a mixture lies within the tolerances, and how many are readable.
+std::pair<bool, std::size_t> all_within(const MixturePrediction& p) {
+  bool ok = true;
+  std::size_t readable = 0;
+  for (const auto& m : p.features) {
+    if (!m.readable) continue;
+    ++readable;
+    ok = ok && m.value_within && m.position_within;
+  }
+  return {ok && readable > 0, readable};
+}
+
+Json settings_json(const StudySettings& s) {
+  return Json{{"calibration_shear", s.calibration_shear},
+              {"stiffness", s.stiffness > 0.0 ? Json(s.stiffness) : Json("the case's own")},
+              {"prediction_shear", s.prediction_shear},
+              {"feature_value_tolerance", feature_value_tolerance},
+              {"feature_position_tolerance", feature_position_tolerance}};
+}
+
+// A finite number, or null: no NaN is written as a result.
+Json finite_or_null(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
+
+void mixture_section(std::ostringstream& md, const MixturePrediction& p) {
+  const StudyMixture& m = p.mixture;
+  md << "\n## " << m.name << " (R = " << number(m.size_ratio) << ", M = " << number(m.mass_ratio) << ")\n\n"
+     << "Preferred law of the calibration: " << p.preferred << "; the prediction is the average of " << p.members.size()
+     << " identifiable laws";
+  for (std::size_t k = 0; k < p.members.size(); ++k) md << (k ? ", " : " (") << p.members[k];
+  md << (p.members.empty() ? "" : ")") << ". Steady SI " << number(p.SI) << " +- " << number(p.SI_band)
+     << ", dx_95 from the inverse start " << number(p.dx95, 4) << " d.\n\n"
+     << "| statement | read as | paper | predicted | band +- | miss | within |\n|---|---|---|---|---|---|---|\n";
+  for (const MeasuredFeature& f : p.features) {
+    md << "| " << f.row->name << " | " << describe_feature(*f.row) << " | " << paper_value(*f.row) << " | ";
+    if (!f.readable) {
+      md << "not in this bed | - | - | - |\n";
+      continue;
+    }
+    md << number(f.value);
+    if (f.row->paper_z >= 0.0) md << " at " << number(f.z) << " d";
+    md << " | " << number(f.half_width) << " | " << (f.row->paper_lo < 0.0 ? "-" : number(f.miss)) << " | "
+       << (f.value_within && f.position_within ? "yes" : "no") << " |\n";
+  }
+  md << "\nWhat the study changed in the case: ";
+  for (std::size_t k = 0; k < m.substitutions.size(); ++k) md << (k ? "; " : "") << "`" << m.substitutions[k] << "`";
+  md << ".\n";
+}
+
+}  // namespace
+
+std::string study_markdown(const std::vector<MixturePrediction>& predictions, const std::vector<TrendCheck>& trends,
+                           const StudySettings& settings) {
+  std::ostringstream md;
+  md << "# Study: the seed paper's mixtures predicted from short DEM runs\n\n"
+     << "Each mixture was calibrated on " << number(settings.calibration_shear, 6)
+     << " d of shear from a mixed start; its steady profile and its transient from the paper's inverse start to "
+     << number(settings.prediction_shear, 6)
+     << " d come from the average of its identifiable candidate laws. The band (2 sigma) holds the parameter "
+        "covariance and the spread between the laws; no run here reaches steady state in this cell, so the "
+        "kinematic drift is not in it. A statement counts as reproduced within "
+     << number(feature_value_tolerance) << " of the paper's value or range, and a position within "
+     << number(feature_position_tolerance) << " d. Nothing is fitted to the paper's numbers.\n\n";
+  std::size_t reproduced = 0;
+  md << "| mixture | R | M | steady SI | dx_95 (d) | statements within | all within |\n|---|---|---|---|---|---|---|\n";
+  for (const MixturePrediction& p : predictions) {
+    std::size_t within = 0;
+    for (const auto& f : p.features) within += f.readable && f.value_within && f.position_within;
+    const auto [ok, readable] = all_within(p);
+    reproduced += ok;
+    md << "| " << p.mixture.name << " | " << number(p.mixture.size_ratio) << " | " << number(p.mixture.mass_ratio)
+       << " | " << number(p.SI) << " +- " << number(p.SI_band) << " | " << number(p.dx95, 4) << " | " << within
+       << " of " << readable << " | " << (ok ? "yes" : "no") << " |\n";
+  }
+  md << "\nMixtures with every statement reproduced: " << reproduced << " of " << predictions.size() << ".\n\n"
+     << "## The paper's trends\n\nHigher M and R segregate faster (smaller dx_95) and reach a higher SI.\n\n"
+     << "| quantity | lower M or R | higher M or R | values | as the paper |\n|---|---|---|---|---|\n";
+  for (const TrendCheck& t : trends)
+    md << "| " << t.quantity << " | " << t.lower << " | " << t.higher << " | " << number(t.lower_value, 4) << " -> "
+       << number(t.higher_value, 4) << " | " << (t.as_paper ? "yes" : "no") << " |\n";
+  if (trends.empty()) md << "| (no two mixtures differ in one ratio only) | | | | |\n";
+  for (const MixturePrediction& p : predictions) mixture_section(md, p);
+  return md.str();
+}
+
+Json study_json(const std::vector<MixturePrediction>& predictions, const std::vector<TrendCheck>& trends,
+                const StudySettings& settings) {
+  Json out{{"provenance", provenance_json()}, {"settings", settings_json(settings)}};
+  Json mixtures = Json::array();
+  for (const MixturePrediction& p : predictions) {
+    Json features = Json::array();
+    for (const MeasuredFeature& f : p.features) {
+      Json j{{"name", f.row->name}, {"read_as", describe_feature(*f.row)}, {"readable", f.readable}};
+      if (f.readable)
+        j.update({{"value", f.value},
+                  {"z", f.z},
+                  {"band_half_width", f.half_width},
+                  {"miss", f.row->paper_lo < 0.0 ? Json(nullptr) : Json(f.miss)},
+                  {"within", f.value_within && f.position_within}});
+      features.push_back(j);
+    }
+    mixtures.push_back({{"name", p.mixture.name},
+                        {"record", study_record(p.mixture)},
+                        {"preferred_law", p.preferred},
+                        {"averaged_laws", p.members},
+                        {"SI", p.SI},
+                        {"SI_band", p.SI_band},
+                        {"dx95", finite_or_null(p.dx95)},
+                        {"features", features}});
+  }
+  out["mixtures"] = mixtures;
+  Json t = Json::array();
+  for (const TrendCheck& c : trends)
+    t.push_back({{"quantity", c.quantity},
+                 {"lower", c.lower},
+                 {"higher", c.higher},
+                 {"lower_value", finite_or_null(c.lower_value)},
+                 {"higher_value", finite_or_null(c.higher_value)},
+                 {"as_paper", c.as_paper}});
+  out["trends"] = t;
+  return out;
+}
+
+void write_study_h5(const std::string& path, const std::vector<MixturePrediction>& predictions,
+                    const StudySettings& settings) {
+  Json resolved{{"study", settings_json(settings)}, {"mixtures", Json::array()}};
+  for (const MixturePrediction& p : predictions) resolved["mixtures"].push_back(p.mixture.calibration_case);
+  AtomicOutput out(path);
+  {
+    H5File file = H5File::create(out.temporary().string());
+    write_output_stamp(file, resolved, std::nullopt);
+    for (const MixturePrediction& p : predictions) {
+      const std::string g = "/study/" + p.mixture.name;
+      file.create_group(g);
+      file.write(g + "/z", p.z);
+      file.write(g + "/c", p.c);
+      file.write(g + "/band", p.band);
+      file.write(g + "/dx", p.dx);
+      file.write(g + "/SI", p.SI_series);
+      file.write(g + "/COM_L", p.COM_L);
+      file.write(g + "/COM_S", p.COM_S);
+      file.write_scalar(g + "/SI_steady", p.SI);
+      file.write_scalar(g + "/SI_band", p.SI_band);
+      if (std::isfinite(p.dx95)) file.write_scalar(g + "/dx95", p.dx95);
+      file.write_scalar(g + "/size_ratio", p.mixture.size_ratio);
+      file.write_scalar(g + "/mass_ratio", p.mixture.mass_ratio);
+    }
+  }
+  out.commit();
+}
+
+}  // namespace granseg::calibration
