@@ -57,45 +57,6 @@ std::vector<double> predict_with(continuum::TransientSolver& solver, const conti
   return out;
 }
 
-double to_natural(ParameterDomain d, double theta) {
-  switch (d) {
-    case ParameterDomain::positive:
-      return std::exp(theta);
-    case ParameterDomain::unit_interval:
-      return 1.0 / (1.0 + std::exp(-theta));
-    case ParameterDomain::any:
-      break;
-  }
-  return theta;
-}
-
-double natural_derivative(ParameterDomain d, double theta) {
-  const double v = to_natural(d, theta);
-  switch (d) {
-    case ParameterDomain::positive:
-      return v;
-    case ParameterDomain::unit_interval:
-      return v * (1.0 - v);
-    case ParameterDomain::any:
-      break;
-  }
-  return 1.0;
-}
-
-double to_theta(ParameterDomain d, double v) {
-  switch (d) {
-    case ParameterDomain::positive:
-      return std::log(std::max(v, 1e-12));
-    case ParameterDomain::unit_interval: {
-      const double u = std::clamp(v, 1e-6, 1.0 - 1e-6);
-      return std::log(u / (1.0 - u));
-    }
-    case ParameterDomain::any:
-      break;
-  }
-  return v;
-}
-
 // Parameter k of the law at values v, nudged both ways, as a perturbation in the fit variable
 // theta_k: the continuum then returns dc/dtheta_k. The nudge stays inside the parameter's domain;
 // its size (1e-4 of the value) does not matter where the closures are linear in the parameter,

@@ -14,30 +14,6 @@ namespace granseg::calibration {
 
 namespace {
 
-// The fit variables of inverse_fit.cpp (ln for positive parameters, logit for those in (0, 1)),
-// so that no trial step leaves the continuum's valid range; the same three maps as there.
-double to_natural(ParameterDomain d, double theta) {
-  if (d == ParameterDomain::positive) return std::exp(theta);
-  if (d == ParameterDomain::unit_interval) return 1.0 / (1.0 + std::exp(-theta));
-  return theta;
-}
-
-double natural_derivative(ParameterDomain d, double theta) {
-  const double v = to_natural(d, theta);
-  if (d == ParameterDomain::positive) return v;
-  if (d == ParameterDomain::unit_interval) return v * (1.0 - v);
-  return 1.0;
-}
-
-double to_theta(ParameterDomain d, double v) {
-  if (d == ParameterDomain::positive) return std::log(std::max(v, 1e-12));
-  if (d == ParameterDomain::unit_interval) {
-    const double u = std::clamp(v, 1e-6, 1.0 - 1e-6);
-    return std::log(u / (1.0 - u));
-  }
-  return v;
-}
-
 std::string number(double v) {
   std::ostringstream out;
   out.precision(6);

@@ -204,4 +204,43 @@ std::vector<LocalLawFit> fit_local_laws(const std::vector<SegregationSample>& sa
   return out;
 }
 
+double to_natural(ParameterDomain d, double theta) {
+  switch (d) {
+    case ParameterDomain::positive:
+      return std::exp(theta);
+    case ParameterDomain::unit_interval:
+      return 1.0 / (1.0 + std::exp(-theta));
+    case ParameterDomain::any:
+      break;
+  }
+  return theta;
+}
+
+double natural_derivative(ParameterDomain d, double theta) {
+  const double v = to_natural(d, theta);
+  switch (d) {
+    case ParameterDomain::positive:
+      return v;
+    case ParameterDomain::unit_interval:
+      return v * (1.0 - v);
+    case ParameterDomain::any:
+      break;
+  }
+  return 1.0;
+}
+
+double to_theta(ParameterDomain d, double v) {
+  switch (d) {
+    case ParameterDomain::positive:
+      return std::log(std::max(v, 1e-12));
+    case ParameterDomain::unit_interval: {
+      const double u = std::clamp(v, 1e-6, 1.0 - 1e-6);
+      return std::log(u / (1.0 - u));
+    }
+    case ParameterDomain::any:
+      break;
+  }
+  return v;
+}
+
 }  // namespace granseg::calibration

@@ -31,6 +31,13 @@ struct LocalState {
 // How a fit moves a parameter: through log (positive), logit (unit interval) or freely.
 enum class ParameterDomain { positive, unit_interval, any };
 
+// The fit variable theta of a parameter and back: v = exp(theta) (positive), 1 / (1 + exp(-theta))
+// (unit interval) or theta, so that no trial step of a fit leaves the continuum's valid range.
+// to_theta keeps v off the domain's edges (1e-12 for ln, 1e-6 for the logit).
+double to_natural(ParameterDomain d, double theta);
+double natural_derivative(ParameterDomain d, double theta);  // dv/dtheta
+double to_theta(ParameterDomain d, double v);
+
 struct LawParameter {
   const char* name;
   const char* unit;

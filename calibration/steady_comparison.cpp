@@ -260,6 +260,8 @@ void add_transient(const PredictionCandidate& law, const BedData& bed, const con
     }
   }
   lc.dx95 = crossing(dx_all, si_all, si_all.front() + 0.95 * (lc.SI - si_all.front()));
+  lc.dx_long = std::move(dx_all);
+  lc.SI_long = std::move(si_all);
 }
 
 double mean_of(const std::vector<double>& v) {
@@ -287,7 +289,7 @@ void score(const SteadyComparison& out, double H, SteadyLawComparison& lc) {
 
 std::optional<SteadyLawComparison> law_average(const continuum::Grid& grid, std::vector<SteadyLawComparison>& laws,
                                                std::vector<std::string>& members) {
-  std::vector<std::vector<double>> profiles, bands, drifts, series;
+  std::vector<std::vector<double>> profiles, bands, drifts, series, long_series;
   std::vector<double> si, si_bands;
   for (const SteadyLawComparison& lc : laws)
     if (lc.identifiable) {
@@ -296,6 +298,7 @@ std::optional<SteadyLawComparison> law_average(const continuum::Grid& grid, std:
       bands.push_back(lc.band);
       if (!lc.drift.empty()) drifts.push_back(lc.drift);
       series.push_back(lc.SI_series);
+      long_series.push_back(lc.SI_long.empty() ? lc.SI_series : lc.SI_long);
       si.push_back(lc.SI);
       si_bands.push_back(lc.SI_band);
     }
@@ -319,8 +322,12 @@ std::optional<SteadyLawComparison> law_average(const continuum::Grid& grid, std:
   avg.SI_band = std::sqrt(si_band * si_band + 4.0 * si_var);
   avg.dx = laws.front().dx;
   avg.SI_series = weighted_spread(series, equal).mean;
-  if (!avg.SI_series.empty())
-    avg.dx95 = crossing(avg.dx, avg.SI_series, avg.SI_series.front() + 0.95 * (avg.SI - avg.SI_series.front()));
+  // dx_95 on the members' long transients (every law runs on the same records), as each law's own.
+  const SteadyLawComparison& first = laws.front();
+  avg.dx_long = first.dx_long.empty() ? first.dx : first.dx_long;
+  avg.SI_long = weighted_spread(long_series, equal).mean;
+  if (!avg.SI_long.empty())
+    avg.dx95 = crossing(avg.dx_long, avg.SI_long, avg.SI_long.front() + 0.95 * (avg.SI - avg.SI_long.front()));
   avg.band_parameters = {"mean parameter band of: "};
   for (const auto& m : members) avg.band_parameters.front() += m + " ";
   avg.total_band = combined_band(avg.band, avg.law_sd, avg.drift);

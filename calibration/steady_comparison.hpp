@@ -61,6 +61,8 @@ struct SteadyLawComparison {
   std::vector<double> c, band;  // predicted steady C_L and 2-sigma half-width per cell
   double SI = 0.0, SI_band = 0.0;
   std::vector<double> dx, SI_series;  // the transient from the DEM's first profile, on the DEM's records
+  // The same transient on to 20 times the run's length, where dx_95 is read (empty: dx, SI_series).
+  std::vector<double> dx_long, SI_long;
   double dx95 = std::numeric_limits<double>::quiet_NaN();
   double rms = 0.0, SI_error = 0.0, coverage = 0.0, band_mean_half_width = 0.0;
   ProfileFeatures features;

@@ -159,18 +159,18 @@ void write_study_h5(const std::string& path, const std::vector<MixturePrediction
     for (const MixturePrediction& p : predictions) {
       const std::string g = "/study/" + p.mixture.name;
       file.create_group(g);
-      file.write(g + "/z", p.z);
-      file.write(g + "/c", p.c);
-      file.write(g + "/band", p.band);
-      file.write(g + "/dx", p.dx);
-      file.write(g + "/SI", p.SI_series);
-      file.write(g + "/COM_L", p.COM_L);
-      file.write(g + "/COM_S", p.COM_S);
-      file.write_scalar(g + "/SI_steady", p.SI);
-      file.write_scalar(g + "/SI_band", p.SI_band);
-      if (std::isfinite(p.dx95)) file.write_scalar(g + "/dx95", p.dx95);
-      file.write_scalar(g + "/size_ratio", p.mixture.size_ratio);
-      file.write_scalar(g + "/mass_ratio", p.mixture.mass_ratio);
+      const std::pair<const char*, const std::vector<double>*> series[] = {
+          {"z", &p.z},          {"c", &p.c},         {"band", &p.band},  {"dx", &p.dx},
+          {"SI", &p.SI_series}, {"COM_L", &p.COM_L}, {"COM_S", &p.COM_S}};
+      for (const auto& [name, values] : series) file.write(g + "/" + name, *values);
+      const std::pair<const char*, double> scalars[] = {{"SI_steady", p.SI},
+                                                        {"SI_band", p.SI_band},
+                                                        {"dx95", p.dx95},
+                                                        {"size_ratio", p.mixture.size_ratio},
+                                                        {"mass_ratio", p.mixture.mass_ratio}};
+      // dx95 is left out where the transient never reaches 95 % of the way: no NaN is written.
+      for (const auto& [name, value] : scalars)
+        if (std::isfinite(value)) file.write_scalar(g + "/" + name, value);
     }
   }
   out.commit();
