@@ -58,7 +58,74 @@ std::string realisations_text(const BedData& bed) {
 
 namespace {
 
-// The headline: the DEM's steady state and every law's steady prediction against it.
+// "a, b, c" of the entries of `list` that start (or, with keep = false, do not start) with `prefix`,
+// the prefix removed.
+std::string joined(const std::vector<std::string>& list, const std::string& prefix, bool keep) {
+  std::string text;
+  for (const auto& item : list)
+    if ((item.rfind(prefix, 0) == 0) == keep)
+      text += (text.empty() ? "" : ", ") + (keep ? item.substr(prefix.size()) : item);
+  while (!text.empty() && text.back() == ' ') text.pop_back();  // "mean parameter band of: a b "
+  return text;
+}
+
+// What each band holds, in one sentence each, from the comparison's own records of it.
+void band_sentences(std::ostringstream& md, const SteadyComparison& s, const SteadyLawComparison* preferred) {
+  const std::string skipped = "not in band: ";
+  md << "- **Parameter band** (2 sigma): the closure's parameter covariance pushed through the steady "
+        "profile's parameter derivatives";
+  if (preferred) {
+    const std::string in = joined(preferred->band_parameters, skipped, false);
+    const std::string out = joined(preferred->band_parameters, skipped, true);
+    md << "; for " << preferred->name << " it holds " << (in.empty() ? std::string("no parameter") : in)
+       << (out.empty() ? std::string() : " (left out: " + out + ")");
+  }
+  md << ".\n- **Whole band**: the parameter band, ";
+  if (s.average)
+    md << "twice the standard deviation of the steady profiles of the " << s.average_members.size()
+       << " identifiable laws (" << joined(s.average_members, skipped, false) << ")";
+  else
+    md << "no law-choice spread (no identifiable law)";
+  if (s.drift_source.rfind(skipped, 0) == 0)
+    md << "; the kinematic drift is left out (" << s.drift_source.substr(skipped.size()) << ")";
+  else
+    md << " and the kinematic drift (the law's steady profile on the " << s.drift_source << " minus the fit window's)";
+  md << ", added in quadrature cell by cell.\n";
+  if (s.average)
+    md << "- **Law average**: the equal-weight mean of those laws' steady profiles; its parameter band is the "
+       << joined(s.average->band_parameters, skipped, false) << ".\n";
+  md << "\n";
+}
+
+// One row of the steady table: a prediction's scores against the DEM, both bands side by side.
+void steady_row(std::ostringstream& md, const std::string& label, const SteadyLawComparison& law) {
+  md << "| " << label << " | " << num(law.rms, 3) << " | " << num(law.SI, 3) << " +-" << num(law.SI_band, 2) << " | "
+     << num(100.0 * law.SI_error, 3) << " % | " << num(law.features.bottom_min, 3) << " | " << num(law.features.peak, 3)
+     << " | " << num(law.features.peak_z, 3) << " | " << num(100.0 * law.coverage, 3) << " % | "
+     << num(law.band_mean_half_width, 2) << " | " << num(100.0 * law.total_coverage, 3) << " % | "
+     << num(law.total_band_mean_half_width, 2) << " | " << num(law.dx95) << " |\n";
+}
+
+// The table: the DEM's own row, the preferred law and the law average (the headline), then the
+// other candidates.
+void steady_table(std::ostringstream& md, const SteadyComparison& s, const SteadyLawComparison* preferred) {
+  const SteadyAssessment& a = s.dem.assessment;
+  md << "| prediction | steady RMS | SI | SI error | bottom min | peak | peak z | parameter band coverage | "
+        "parameter band half-width | whole band coverage | whole band half-width | dx_95 |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| DEM (steady window) | - | " << num(s.dem_SI, 3) << " +-" << num(s.dem_SI_error, 2) << " | - | "
+     << num(s.dem_features.bottom_min, 3) << " | " << num(s.dem_features.peak, 3) << " | "
+     << num(s.dem_features.peak_z, 3) << " | - | - | - | - | "
+     << (a.dx95_found ? num(a.dx95) + " +- " + num(a.dx95_error, 2) : std::string("n/a")) << " |\n";
+  if (preferred) steady_row(md, "**" + preferred->name + "** (preferred)", *preferred);
+  if (s.average) steady_row(md, "**" + s.average->name + "**", *s.average);
+  for (const auto& law : s.laws)
+    if (&law != preferred) steady_row(md, law.name + (law.identifiable ? "" : " (not identifiable)"), law);
+  md << "\n";
+}
+
+// The headline: the DEM's steady state, and the preferred law's and the law average's steady
+// predictions against it with both bands.
 void steady_section(std::ostringstream& md, const SteadyReport& steady, const std::string& preferred) {
   const SteadyAssessment& a = steady.dem.assessment;
   md << "## Steady state\n\n";
@@ -71,24 +138,21 @@ void steady_section(std::ostringstream& md, const SteadyReport& steady, const st
     return;
   }
   const SteadyComparison& s = *steady.comparison;
-  md << "Every law's steady profile (continuum steady mode, the DEM's steady mass of large grains), with a "
-        "2-sigma band from the closure's parameter covariance pushed through the steady profile's parameter "
-        "derivatives, against the DEM's steady profile (mean over the window, batch-mean errors"
-     << (s.dem.realisations > 1 ? ", " + std::to_string(s.dem.realisations) + " realisations" : std::string()) << "). "
-     << "DEM: SI = " << num(s.dem_SI) << " +- " << num(s.dem_SI_error, 2) << ", bottom minimum "
-     << num(s.dem_features.bottom_min, 3) << ", peak " << num(s.dem_features.peak, 3)
-     << " at z = " << num(s.dem_features.peak_z, 3) << " d_S.\n\n";
-  md << "| law | steady RMS | SI | SI band | SI error | band coverage | band half-width | bottom min | peak | "
-        "peak z | dx_95 (DEM "
-     << (a.dx95_found ? num(a.dx95) : std::string("n/a")) << ") |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const SteadyLawComparison* pref = nullptr;
   for (const auto& law : s.laws)
-    md << "| " << law.name << (law.name == preferred ? " (preferred)" : "") << " | " << num(law.rms, 3) << " | "
-       << num(law.SI, 3) << " | +-" << num(law.SI_band, 2) << " | " << num(100.0 * law.SI_error, 3) << " % | "
-       << num(100.0 * law.coverage, 3) << " % | " << num(law.band_mean_half_width, 2) << " | "
-       << num(law.features.bottom_min, 3) << " | " << num(law.features.peak, 3) << " | " << num(law.features.peak_z, 3)
-       << " | " << num(law.dx95) << " |\n";
-  md << "\n";
+    if (law.name == preferred) pref = &law;
+  md << "Each law's steady profile (continuum steady mode, the DEM's steady mass of large grains) and the law "
+        "average against the DEM's steady profile (mean over the window, "
+     << (s.dem.errors == "realisations"
+             ? "errors over " + std::to_string(s.dem.realisations) + " realisations"
+             : "batch-mean errors" + (s.dem.realisations > 1
+                                          ? ", " + std::to_string(s.dem.realisations) + " realisations"
+                                          : std::string()))
+     << "). dx_95: where SI first completes 95 % of its change to the steady value, the model's from its transient "
+        "from the DEM's first profile. Coverage: the share of cells where the DEM's steady C_L lies inside the "
+        "band; half-width: the band's mean over the cells.\n\n";
+  band_sentences(md, s, pref);
+  steady_table(md, s, pref);
 }
 
 Json steady_json(const SteadyReport& steady) {
@@ -98,9 +162,12 @@ Json steady_json(const SteadyReport& steady) {
               {"trend", a.trend},
               {"trend_error", a.trend_error},
               {"profile_chi2", a.profile_chi2}};
-  if (steady.comparison)
+  if (steady.comparison) {
     out["comparison"] = steady_comparison_json(*steady.comparison);
-  else
+    // What the law average's parameter band is, as every law's entry says of its own.
+    if (steady.comparison->average)
+      out["comparison"]["law_average"]["band_parameters"] = steady.comparison->average->band_parameters;
+  } else
     out["not_compared"] = steady.not_compared;
   return out;
 }
@@ -236,6 +303,12 @@ void bottom_peak_section(std::ostringstream& md, const Calibration& cal, const C
 
 }  // namespace
 
+std::string steady_markdown(const SteadyReport& steady, const std::string& preferred) {
+  std::ostringstream md;
+  steady_section(md, steady, preferred);
+  return md.str();
+}
+
 std::string report_markdown(const std::string& case_name, const DemStageReport& dem, const BedData& bed,
                             const Calibration& cal, const Comparison& cmp, const SteadyReport& steady,
                             const std::vector<StageTime>& times, const std::vector<std::string>& plots) {
@@ -245,7 +318,7 @@ std::string report_markdown(const std::string& case_name, const DemStageReport& 
         "(DEM output), `closure.json` (fitted closures), `continuum.h5` (prediction of the preferred law), "
         "`comparison.h5` (every candidate on the continuum cells at the DEM output times), `summary.json`, "
         "and the plots below.\n\n";
-  steady_section(md, steady, cal.preferred);
+  md << steady_markdown(steady, cal.preferred);
   stages_section(md, dem, bed, cal, times);
   data_section(md, bed, cal);
   parameters_section(md, bed, cal);

@@ -1,9 +1,11 @@
 #pragma once
-// The last stage of `granseg run`: report.md (fitted parameters with errors and units, the
-// comparison per candidate law, the bottom-peak verdict, stage wall times) and summary.json (the
-// same numbers for scripts such as bench/pipeline/accuracy.sh). The physics the text names (the
-// published diffusivity, the peak criterion, the law names) comes from named constants checked
-// against the code that uses them (tests/calibration/test_run_report.cpp), not retyped literals.
+// The last stage of `granseg run`: report.md (the steady comparison as its headline, fitted
+// parameters with errors and units, the comparison per candidate law, the bottom-peak verdict,
+// stage wall times) and summary.json (the same numbers for scripts such as
+// bench/pipeline/accuracy.sh). The physics the text names (the published diffusivity, the peak
+// criterion, the law names) comes from named constants checked against the code that uses them
+// (tests/calibration/test_run_report.cpp), not retyped literals; the steady numbers and what each
+// band holds come from the SteadyComparison (tests/calibration/test_run_report_steady.cpp).
 #include "calibration/bed_calibration.hpp"
 #include "calibration/comparison.hpp"
 #include "calibration/dem_profiles.hpp"
@@ -38,6 +40,10 @@ struct SteadyReport {
   std::string not_compared;  // why there is no comparison (the DEM's verdict), when there is none
 };
 
+// report.md's steady section: the DEM's verdict and, when compared, what each band holds and the
+// table of the DEM, the preferred law, the law average and the other candidates (steady RMS, SI
+// error, bottom minimum, peak, both bands' coverage and half-width, dx_95).
+std::string steady_markdown(const SteadyReport& steady, const std::string& preferred);
 std::string report_markdown(const std::string& case_name, const DemStageReport& dem, const BedData& bed,
                             const Calibration& cal, const Comparison& cmp, const SteadyReport& steady,
                             const std::vector<StageTime>& times, const std::vector<std::string>& plots);
