@@ -10,6 +10,8 @@ Reads (all written by `granseg run`):
   comparison.h5  the comparison on the continuum cells at the DEM output times:
                    /comparison/{z, time, dx, fit_end_time}, /comparison/dem/{c, SI},
                    /comparison/candidates/<law>/{c, SI, rms}  (attribute "preferred" on /comparison)
+                   /comparison/steady/{z, dem/{c, c_error, dx, SI_series, window_start, window_end},
+                     laws/<law>/{c, band, total_band, dx, SI_series}, average/{the same}}  (when steady)
                    /fits/<name>/{x, y, model} with attributes x_label, y_label, title
 Writes into REPORT_DIR (or DIR):
   cl_maps.png         C_L(dx, z) of the DEM and of the continuum side by side (seed paper's evolution figures)
@@ -18,8 +20,9 @@ Writes into REPORT_DIR (or DIR):
   kinematics.png      time-averaged v_x/U, phi, T and I against z from the DEM
   fits.png            each fitted law against the data it was fitted to
   steady.png          (when comparison.h5 holds /comparison/steady) the DEM's steady C_L(z) with error
-                      bars against each law's steady profile with its 2-sigma band, and SI(dx) of the
-                      DEM against each law's transient over the whole run
+                      bars against the preferred law's and the law average's steady profiles, each with
+                      its 2-sigma parameter band and, lighter around it, its whole band (the other laws
+                      as thin lines), and SI(dx) of the DEM against the predicted transients over the run
 A missing or malformed file ends the script with one message on stderr and exit status 2; no
 PNG is written then (everything is read and checked before the first plot).
 """
@@ -110,6 +113,17 @@ def load_continuum(path):
     return {"z": z, "t": t, "c": c}
 
 
+def steady_prediction(h5, base, nz):
+    """One steady prediction: its profile with the parameter band and the whole band, its SI transient."""
+    entry = {key: dataset(h5, f"{base}/{key}", ndim=1) for key in ("c", "band", "total_band", "dx", "SI_series")}
+    for key in ("c", "band", "total_band"):
+        if entry[key].size != nz:
+            raise BadReport(f"{h5.filename}: {base}/{key} has {entry[key].size} values, expected {nz} (the cells)")
+    if entry["dx"].size != entry["SI_series"].size:
+        raise BadReport(f"{h5.filename}: {base}/dx and SI_series differ in length")
+    return entry
+
+
 def load_comparison(path):
     with open_h5(path) as h5:
         z = dataset(h5, "/comparison/z", ndim=1)
@@ -147,11 +161,9 @@ def load_comparison(path):
                                  float(dataset(h5, g + "/dem/window_end").reshape(-1)[0])),
                       "laws": {}}
             for law in sorted(h5[g + "/laws"].keys()):
-                base = f"{g}/laws/{law}"
-                entry = {key: dataset(h5, f"{base}/{key}", ndim=1) for key in ("c", "band", "dx", "SI_series")}
-                if entry["c"].size != steady["z"].size or entry["band"].size != steady["z"].size:
-                    raise BadReport(f"{path}: {base}/c or band does not match {g}/z")
-                steady["laws"][law] = entry
+                steady["laws"][law] = steady_prediction(h5, f"{g}/laws/{law}", steady["z"].size)
+            # The law average is absent only when no law was identifiable (calibration/steady_comparison.hpp).
+            steady["average"] = steady_prediction(h5, g + "/average", steady["z"].size) if g + "/average" in h5 else None
             out["steady"] = steady
         if "/fits" in h5:
             for name in sorted(h5["/fits"].keys()):
@@ -280,22 +292,42 @@ def plot_fits(plt, fits, path):
     save(plt, fig, path)
 
 
+def steady_band(ax, z, entry, color, label):
+    """A prediction's line, its parameter band and, lighter and around it, its whole band."""
+    ax.fill_betweenx(z, np.clip(entry["c"] - entry["total_band"], 0, 1), np.clip(entry["c"] + entry["total_band"], 0, 1),
+                     color=color, alpha=0.12, lw=0, label=f"{label}: whole band")
+    ax.fill_betweenx(z, np.clip(entry["c"] - entry["band"], 0, 1), np.clip(entry["c"] + entry["band"], 0, 1),
+                     color=color, alpha=0.3, lw=0, label=f"{label}: parameter band")
+    ax.plot(entry["c"], z, "-", color=color, lw=1.6, label=label)
+
+
 def plot_steady(plt, cmp, path):
+    # The headline predictions (the preferred law, the law average) with both bands; the other
+    # candidates as thin lines, so that the bands stay readable.
     s = cmp["steady"]
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.5))
+    preferred = cmp["preferred"] if cmp["preferred"] in s["laws"] else None
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.8))
     ax.errorbar(s["dem_c"], s["z"], xerr=2 * s["dem_c_error"], fmt="k.", ms=3, elinewidth=0.6,
                 label="DEM steady (2 SE)")
-    for law, e in s["laws"].items():
-        style = "-" if law == cmp["preferred"] else "--"
-        line, = ax.plot(e["c"], s["z"], style, lw=1.2, label=law + (" (preferred)" if law == cmp["preferred"] else ""))
-        ax.fill_betweenx(s["z"], np.clip(e["c"] - e["band"], 0, 1), np.clip(e["c"] + e["band"], 0, 1),
-                         color=line.get_color(), alpha=0.15)
-    ax.set_xlabel("C_L"); ax.set_ylabel("z / d_S"); ax.set_xlim(0, 1); ax.set_title("steady profiles (2-sigma bands)")
-    ax.legend(fontsize=7)
+    others = [law for law in s["laws"] if law != preferred]
+    for i, law in enumerate(others):
+        ax.plot(s["laws"][law]["c"], s["z"], ":", color=f"C{2 + i % 8}", lw=0.9, label=law)
+    if preferred:
+        steady_band(ax, s["z"], s["laws"][preferred], "C0", f"{preferred} (preferred)")
+    if s["average"] is not None:
+        steady_band(ax, s["z"], s["average"], "C1", "law average")
+    ax.set_xlabel("C_L"); ax.set_ylabel("z / d_S"); ax.set_xlim(0, 1)
+    ax.set_title("steady profiles (2-sigma bands)")
+    ax.legend(fontsize=6)
     bx.plot(s["dem_dx"], s["dem_SI"], "k-", lw=0.8, label="DEM")
     bx.axvspan(s["window"][0], s["window"][1], color="0.9", label="DEM steady window")
-    for law, e in s["laws"].items():
-        bx.plot(e["dx"], e["SI_series"], "-" if law == cmp["preferred"] else "--", lw=1.0, label=law)
+    for i, law in enumerate(others):
+        bx.plot(s["laws"][law]["dx"], s["laws"][law]["SI_series"], ":", color=f"C{2 + i % 8}", lw=0.9, label=law)
+    if preferred:
+        bx.plot(s["laws"][preferred]["dx"], s["laws"][preferred]["SI_series"], "-", color="C0", lw=1.4,
+                label=f"{preferred} (preferred)")
+    if s["average"] is not None:
+        bx.plot(s["average"]["dx"], s["average"]["SI_series"], "-", color="C1", lw=1.4, label="law average")
     bx.set_xlabel("shear displacement dx / d_S"); bx.set_ylabel("SI"); bx.set_title("SI(dx), DEM and predicted")
     bx.legend(fontsize=7)
     save(plt, fig, path)
