@@ -147,6 +147,16 @@ TEST_F(SteadyCommands, RunOnASteadyBedMakesTheSteadyComparisonItsHeadline) {
   ASSERT_TRUE(summary["steady"].contains("comparison")) << summary["steady"].dump();
   const Json& laws = summary["steady"]["comparison"]["laws"];
   ASSERT_FALSE(laws.empty());
+  // The headline rows: the preferred law and the law average, each with both bands' scores.
+  const std::string preferred = summary["preferred"].get<std::string>();
+  EXPECT_NE(md.find("| **" + preferred + "** (preferred) |"), std::string::npos) << md.substr(0, 3000);
+  EXPECT_NE(md.find("| **law_average** |"), std::string::npos) << md.substr(0, 3000);
+  EXPECT_NE(md.find("| whole band coverage | whole band half-width |"), std::string::npos);
+  const Json& average = summary["steady"]["comparison"]["law_average"];
+  // (Not dx95: the average's transient is the members' mean on the DEM's records only, so a slow
+  // relaxation leaves it null, as the report's n/a says.)
+  for (const char* key : {"rms", "coverage", "total_coverage", "total_band_mean_half_width"})
+    EXPECT_TRUE(average[key].is_number()) << "law_average " << key << ": " << average.dump();
   const H5File cmp = H5File::open_read((report / "comparison.h5").string());
   for (const auto& [name, law] : laws.items()) {
     for (const char* key : {"rms", "SI", "SI_band", "coverage", "band_mean_half_width"})
