@@ -153,9 +153,9 @@ TEST_F(SteadyCommands, RunOnASteadyBedMakesTheSteadyComparisonItsHeadline) {
   EXPECT_NE(md.find("| **law_average** |"), std::string::npos) << md.substr(0, 3000);
   EXPECT_NE(md.find("| whole band coverage | whole band half-width |"), std::string::npos);
   const Json& average = summary["steady"]["comparison"]["law_average"];
-  // (Not dx95: the average's transient is the members' mean on the DEM's records only, so a slow
-  // relaxation leaves it null, as the report's n/a says.)
-  for (const char* key : {"rms", "coverage", "total_coverage", "total_band_mean_half_width"})
+  // dx95 too: the average's is read on its members' transients run on to 20 times the DEM's length,
+  // as each law's own is, so a relaxation slower than the DEM run still gives one.
+  for (const char* key : {"rms", "coverage", "total_coverage", "total_band_mean_half_width", "dx95"})
     EXPECT_TRUE(average[key].is_number()) << "law_average " << key << ": " << average.dump();
   const H5File cmp = H5File::open_read((report / "comparison.h5").string());
   for (const auto& [name, law] : laws.items()) {
