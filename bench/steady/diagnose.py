@@ -29,6 +29,9 @@ import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from markdown_out import emit  # noqa: E402
+
 LAYERS = [(0.5, 2.5), (2.5, 4.5), (4.5, 6.5), (6.5, 7.7)]
 
 
@@ -197,11 +200,7 @@ def main(argv):
             p = cand["values_used"][key]
             L.append(f"| q {law} ({key} = {p:.4f} of the start, steady kinematics) | " +
                      " | ".join(f"{p * v:.4g}" for v in rows[kin]) + " |")
-    text = "\n".join(L) + "\n"
-    print(text)
-    if args.markdown:
-        with open(args.markdown, "a") as out:
-            out.write(text)
+    emit(L, args.markdown, "a")
     return 0
 
 

@@ -22,6 +22,9 @@ import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from markdown_out import emit  # noqa: E402
+
 
 def fail(message):
     print(f"summarise: {message}", file=sys.stderr)
@@ -120,11 +123,7 @@ def main(argv):
         diff = math.sqrt(float(np.mean((c - c2i) ** 2)))
         comb = math.sqrt(float(np.mean(se ** 2 + se2i ** 2)))
         lines.append(f"| {name[:-len('_mixed')]} | {diff:.4f} | {comb:.4f} | {diff / comb:.2f} |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if args.markdown:
-        with open(args.markdown, "w") as out:
-            out.write(text)
+    emit(lines, args.markdown, "w")
     return 0
 
 
