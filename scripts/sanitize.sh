@@ -42,8 +42,21 @@ tsan_programs=(test_dem test_continuum)
 if [[ "$kind" == thread ]]; then
   cmake --build "$build" -j"$(nproc)" --target granseg "${tsan_programs[@]}"
 else
-  # The command and the test programs: the benchmarks are never run by the suite.
-  cmake --build "$build" -j"$(nproc)" --target granseg test_common test_continuum test_dem test_calibration test_app
+  # Every test program and the command they run (tests/CMakeLists.txt): the benchmarks are never
+  # run by the suite.
+  cmake --build "$build" -j"$(nproc)" --target granseg_tests
+  # ctest must run exactly what was built: a program registered with ctest but not built by
+  # granseg_tests shows as <program>_NOT_BUILT, one failing test among hundreds, easy to miss.
+  listed=$(ctest --test-dir "$build" -N)
+  if grep -q '_NOT_BUILT' <<<"$listed"; then
+    echo "sanitize.sh: ctest lists test programs that granseg_tests does not build:" >&2
+    grep -o '[A-Za-z0-9_]*_NOT_BUILT' <<<"$listed" | sort -u >&2
+    exit 1
+  fi
+  if ! grep -Eq '^Total Tests: [1-9]' <<<"$listed"; then
+    echo "sanitize.sh: ctest lists no test in $build" >&2
+    exit 1
+  fi
 fi
 
 rm -rf "$reports" && mkdir -p "$reports"
