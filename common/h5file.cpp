@@ -4,6 +4,7 @@
 
 #include <hdf5.h>
 
+#include <fstream>
 #include <mutex>
 
 namespace granseg {
@@ -334,6 +335,7 @@ std::string H5File::read_string(const std::string& name) const {
     Handle set(check_read(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), name, path_));
     Handle space(check_read(H5Dget_space(set.get()), name, path_));
     if (element_count(space.get(), name, path_) != 1) throw InputError(path_ + ": " + name + " is not one string");
+    check_string_length(set.get(), name);
   }
   Handle type(H5Tcopy(H5T_C_S1));
   H5Tset_size(type.get(), H5T_VARIABLE);
@@ -343,6 +345,36 @@ std::string H5File::read_string(const std::string& name) const {
   std::string out = text ? text : "";
   H5free_memory(text);
   return out;
+}
+
+void H5File::check_string_length(std::int64_t set, const std::string& name) const {
+  // HDF5 trusts the length in a variable-length string's record: it allocates and zero-fills a
+  // buffer of that length, and another for the result, before it reads the string from the global
+  // heap, whatever the heap holds. One flipped bit (bit 30) in the length of a DEM file's
+  // /parameters/case makes that 2 x 1 GB (12 s and 2.7 GB peak in the fuzzer). So the declared
+  // length is read from the record itself first and must fit the file. The record (HDF5 file format, "Variable-length
+  // data"): the length as 4 bytes little endian, then the global heap ID. granseg writes every string as one contiguous
+  // scalar dataset of such a record. A dataset of another type has no such record; HDF5 then fails to convert it
+  // (read_raw).
+  Handle type(check_read(H5Dget_type(set), name, path_));
+  if (H5Tis_variable_str(type.get()) <= 0) return;
+  const haddr_t offset = H5Dget_offset(set);
+  if (offset == HADDR_UNDEF)
+    throw InputError(path_ + ": " + name + ": string not stored as granseg writes it (damaged HDF5 file?)");
+  // A file open for writing may hold the record in HDF5's cache only.
+  unsigned intent = 0;
+  if (H5Fget_intent(id_, &intent) >= 0 && (intent & H5F_ACC_RDWR))
+    check_status(H5Fflush(id_, H5F_SCOPE_LOCAL), "flush", path_);
+  hsize_t file_size = 0;
+  check_read_status(H5Fget_filesize(id_, &file_size), name, path_);
+  unsigned char record[4] = {0, 0, 0, 0};
+  std::ifstream in(path_, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(offset));
+  if (!in.read(reinterpret_cast<char*>(record), 4)) throw InputError(path_ + ": cannot read " + name);
+  const std::uint64_t length = record[0] | (record[1] << 8) | (record[2] << 16) | (std::uint64_t{record[3]} << 24);
+  if (length > file_size)
+    throw InputError(path_ + ": " + name + ": declares a string of " + std::to_string(length) + " bytes in a file of " +
+                     std::to_string(file_size) + " (damaged HDF5 file?)");
 }
 
 std::vector<std::string> H5File::members(const std::string& group) const {

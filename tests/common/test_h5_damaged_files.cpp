@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <sys/resource.h>
 
 #include <cstring>
 #include <filesystem>
@@ -121,6 +122,50 @@ TEST(H5DamagedFile, ReadFailureIsAnInputErrorNamingTheDataset) {
   const H5File f = H5File::open_read(path.string());
   const std::string message = message_of([&] { f.read_string("/number"); });
   EXPECT_NE(message.find("cannot read /number"), std::string::npos) << message;
+}
+
+// The traced slow DEM-file mutant: one flipped bit (bit 30) in the length that a variable-length
+// string's record declares. HDF5 trusts it and allocates and fills 2 x 1 GB before reading the
+// 1700 bytes the heap holds (12 s and 2.7 GB in the fuzzer), then returns the string as if nothing
+// were wrong. The length is now checked against the file's size before HDF5 reads it.
+TEST(H5DamagedFile, StringLengthBeyondTheFileIsAnInputErrorBeforeAnyAllocation) {
+  const fs::path dir = fresh_dir("string_length");
+  const fs::path good = dir / "good.h5", bad = dir / "bad.h5";
+  std::string text;
+  for (int i = 0; i < 100; ++i) text += "{\"dem\": {\"x\": 1}}";
+  haddr_t offset = HADDR_UNDEF;
+  {
+    H5File f = H5File::create(good.string());
+    f.write_string("/parameters/case", text);
+  }
+  {
+    const hid_t file = H5Fopen(good.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t set = H5Dopen2(file, "/parameters/case", H5P_DEFAULT);
+    offset = H5Dget_offset(set);
+    H5Dclose(set);
+    H5Fclose(file);
+  }
+  ASSERT_NE(offset, HADDR_UNDEF);
+  std::string bytes = read_bytes(good);
+  std::uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + offset, 4);  // little endian, as HDF5 stores it
+  ASSERT_EQ(length, text.size()) << "the record does not start with the string's length";
+  length |= std::uint32_t{1} << 30;
+  std::memcpy(bytes.data() + offset, &length, 4);
+  write_bytes(bad, bytes);
+
+  EXPECT_EQ(H5File::open_read(good.string()).read_string("/parameters/case"), text);
+  rusage before{};
+  getrusage(RUSAGE_SELF, &before);
+  const H5File f = H5File::open_read(bad.string());
+  const std::string message = message_of([&] { f.read_string("/parameters/case"); });
+  rusage after{};
+  getrusage(RUSAGE_SELF, &after);
+  EXPECT_NE(message.find("/parameters/case: declares a string of 1073743524 bytes in a file of"), std::string::npos)
+      << message;
+  // The peak resident size (kB): without the check it grows by about 2 GB here; a test program's
+  // own growth between two such calls is a few MB.
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 100 * 1024);
 }
 
 }  // namespace
