@@ -254,6 +254,7 @@ void read_particle_group(const H5File& file, const std::string& group, std::vect
   expect("id/value", {t_count, n});
   expect("box/cell/value", {t_count, 5});
   expect("position/step", {t_count});
+  expect("position/time", {t_count});
   const auto velocity = file.read_doubles(base + "/velocity/value");
   const bool spin = file.exists(base + "/angular_velocity/value");
   std::vector<double> omega;
@@ -332,8 +333,9 @@ ProfileSeries read_profile_series(const std::string& path, const std::string& gr
   out.value = file.read_doubles(base + "/" + field + "/value", &dims);
   out.step = file.read_ints(base + "/" + field + "/step");
   out.time = file.read_doubles(base + "/" + field + "/time");
-  if (dims.size() != 2 || dims[1] != out.coordinate.size() || dims[0] != out.step.size())
-    throw InputError(path + ": " + base + "/" + field + "/value: shape disagrees with its grid and steps");
+  if (dims.size() != 2 || dims[1] != out.coordinate.size() || dims[0] != out.step.size() ||
+      out.time.size() != out.step.size())
+    throw InputError(path + ": " + base + "/" + field + "/value: shape disagrees with its grid, steps and times");
   return out;
 }
 

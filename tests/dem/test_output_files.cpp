@@ -10,6 +10,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 
 using namespace granseg::dem;
@@ -158,4 +159,45 @@ TEST(OutputFiles, ReadersRefuseFilesThatAreNotDemOutputs) {
     EXPECT_NE(std::string(e.what()).find("no /particles/flowing/position"), std::string::npos) << e.what();
   }
   EXPECT_THROW(read_profile_series(stamped.string(), "profiles", "c"), granseg::InputError);
+}
+
+// A time axis shorter than its steps (a damaged file; a bit cleared in its dimension passes the
+// storage check, which only stops shapes that claim more than is stored): read_snapshots read
+// time[t] beyond the array, and a profile series took the short axis as its record times.
+TEST(OutputFiles, ATimeAxisShorterThanTheStepsIsAnInputError) {
+  const fs::path target = scratch("short_time.h5");
+  fs::remove(target);
+  const CgGrid grid = CgGrid::with_spacing(0.0, 16.0, 0.5);
+  CgFieldSet fields;
+  fields.set(static_cast<std::size_t>(CgField::phi));
+  {
+    DemOutputWriter writer(target, test_case, 5);
+    for (const Frame& f : {moving_frame(0, 0.0, 1), moving_frame(500, 2.5, 2)}) {
+      writer.write_snapshot(f, true);
+      writer.write_profile("profiles", coarse_grain_profile(f, CgAxis::z, grid, CgSettings{}, fields), f.step, f.time);
+    }
+    writer.commit();
+  }
+  ASSERT_EQ(read_snapshots(target.string()).size(), 2u);
+  ASSERT_EQ(read_profile_series(target.string(), "profiles", "phi").time.size(), 2u);
+  {
+    auto file = granseg::H5File::open_write(target.string());
+    file.write("/particles/flowing/position/time", std::vector<double>{0.0});
+    file.write("/observables/profiles/phi/time", std::vector<double>{0.0});
+  }
+  const auto message = [](const std::function<void()>& read) -> std::string {
+    try {
+      read();
+    } catch (const granseg::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string snapshots = message([&] { read_snapshots(target.string()); });
+  EXPECT_NE(snapshots.find("/particles/flowing/position/time: shape disagrees with position"), std::string::npos)
+      << snapshots;
+  const std::string profiles = message([&] { read_profile_series(target.string(), "profiles", "phi"); });
+  EXPECT_NE(profiles.find("/observables/profiles/phi/value: shape disagrees with its grid, steps and times"),
+            std::string::npos)
+      << profiles;
 }
