@@ -63,6 +63,9 @@ rm -rf "$reports" && mkdir -p "$reports"
 common="exitcode=86:log_path=$reports/report:print_stacktrace=1"
 export ASAN_OPTIONS="$common:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
 export UBSAN_OPTIONS="$common:halt_on_error=1"
+# HDF5's own leak on a damaged object header (a kept fuzz input feeds one), and why it is not
+# granseg's: scripts/lsan.supp.
+export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 export TSAN_OPTIONS="$common:halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1"
 if [[ "$kind" == thread ]]; then
   export OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so
