@@ -1,10 +1,10 @@
 #include "common/h5file.hpp"
 
 #include "common/errors.hpp"
+#include "common/h5_vlen_record.hpp"
 
 #include <hdf5.h>
 
-#include <fstream>
 #include <mutex>
 
 namespace granseg {
@@ -348,16 +348,10 @@ std::string H5File::read_string(const std::string& name) const {
 }
 
 void H5File::check_string_length(std::int64_t set, const std::string& name) const {
-  // HDF5 trusts the length in a variable-length string's record: it allocates and zero-fills a
-  // buffer of that length, and another for the result, before it reads the string from the global
-  // heap, whatever the heap holds. One flipped bit (bit 30) in the length of a DEM file's
-  // /parameters/case makes that 2 x 1 GB (12 s and 2.7 GB peak in the fuzzer). So the declared
-  // length is read from the record itself first and must fit the file. The record (HDF5 file format, "Variable-length
-  // data"): the length as 4 bytes little endian, then the global heap ID. granseg writes every string as one contiguous
-  // scalar dataset of such a record. A dataset of another type has no such record; HDF5 then fails to convert it
-  // (read_raw).
+  // A dataset of another type has no such record; HDF5 then fails to convert it (read_raw).
   Handle type(check_read(H5Dget_type(set), name, path_));
   if (H5Tis_variable_str(type.get()) <= 0) return;
+  // granseg writes every string as one contiguous scalar dataset: its record has a file offset.
   const haddr_t offset = H5Dget_offset(set);
   if (offset == HADDR_UNDEF)
     throw InputError(path_ + ": " + name + ": string not stored as granseg writes it (damaged HDF5 file?)");
@@ -365,16 +359,18 @@ void H5File::check_string_length(std::int64_t set, const std::string& name) cons
   unsigned intent = 0;
   if (H5Fget_intent(id_, &intent) >= 0 && (intent & H5F_ACC_RDWR))
     check_status(H5Fflush(id_, H5F_SCOPE_LOCAL), "flush", path_);
+  H5Sizes sizes;
   hsize_t file_size = 0;
   check_read_status(H5Fget_filesize(id_, &file_size), name, path_);
-  unsigned char record[4] = {0, 0, 0, 0};
-  std::ifstream in(path_, std::ios::binary);
-  in.seekg(static_cast<std::streamoff>(offset));
-  if (!in.read(reinterpret_cast<char*>(record), 4)) throw InputError(path_ + ": cannot read " + name);
-  const std::uint64_t length = record[0] | (record[1] << 8) | (record[2] << 16) | (std::uint64_t{record[3]} << 24);
-  if (length > file_size)
-    throw InputError(path_ + ": " + name + ": declares a string of " + std::to_string(length) + " bytes in a file of " +
-                     std::to_string(file_size) + " (damaged HDF5 file?)");
+  sizes.file_size = file_size;
+  Handle create(check_read(H5Fget_create_plist(id_), name, path_));
+  std::size_t offset_bytes = 0, length_bytes = 0;
+  check_read_status(H5Pget_sizes(create.get(), &offset_bytes, &length_bytes), name, path_);
+  if (offset_bytes < 1 || offset_bytes > 8 || length_bytes < 1 || length_bytes > 8)
+    throw InputError(path_ + ": superblock sizes of offsets and lengths beyond 8 bytes (damaged HDF5 file?)");
+  sizes.offset_bytes = static_cast<unsigned>(offset_bytes);
+  sizes.length_bytes = static_cast<unsigned>(length_bytes);
+  check_vlen_string_record(path_, name, offset, sizes);
 }
 
 std::vector<std::string> H5File::members(const std::string& group) const {

@@ -58,8 +58,8 @@ class H5File {
   void append_raw(const std::string& name, std::int64_t type, const void* data, std::vector<std::size_t> frame_dims);
   void read_raw(const std::string& name, std::int64_t type, void* out) const;
   // The element count of `dims`; InputError when it overflows or exceeds what the dataset stores.
-  // InputError when the variable-length string of the one-element dataset `set` declares more
-  // bytes than the file has, before HDF5 allocates them.
+  // The checks of common/h5_vlen_record.hpp on the one variable-length string of dataset `set`,
+  // before HDF5 reads it.
   void check_string_length(std::int64_t set, const std::string& name) const;
   std::size_t checked_element_count(const std::string& name, const std::vector<std::size_t>& dims,
                                     std::size_t element_size) const;

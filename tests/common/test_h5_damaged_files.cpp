@@ -168,5 +168,42 @@ TEST(H5DamagedFile, StringLengthBeyondTheFileIsAnInputErrorBeforeAnyAllocation) 
   EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 100 * 1024);
 }
 
+// The traced dem_h5 hang: a global heap collection whose free-space object (index 0) has a size
+// of 0. HDF5 1.10.8 steps through a collection by each object's size, so its decoding stood still
+// for ever (in H5HG_read, under read_stamped_case). The collection is now walked first.
+TEST(H5DamagedFile, AHeapObjectOfSizeZeroIsAnInputErrorNotAHang) {
+  const fs::path dir = fresh_dir("heap_walk");
+  const fs::path good = dir / "good.h5", bad = dir / "bad.h5";
+  {
+    H5File f = H5File::create(good.string());
+    f.write_string("/text", "hello");
+  }
+  std::string bytes = read_bytes(good);
+  const std::size_t heap = bytes.find("GCOL");
+  ASSERT_NE(heap, std::string::npos);
+  // The collection: a 16-byte header, object 1 ("hello": a 16-byte header and 8 bytes of data),
+  // then the free space, object 0, whose size field follows its 8-byte index/count/reserved part.
+  std::uint16_t index = 1;
+  std::uint64_t size = 0;
+  std::memcpy(&index, bytes.data() + heap + 16, 2);
+  std::memcpy(&size, bytes.data() + heap + 24, 8);
+  ASSERT_EQ(index, 1);
+  ASSERT_EQ(size, 5u);
+  const std::size_t free_space = heap + 16 + 16 + 8;
+  std::memcpy(&index, bytes.data() + free_space, 2);
+  ASSERT_EQ(index, 0) << "no free-space object after \"hello\"";
+  size = 0;
+  std::memcpy(bytes.data() + free_space + 8, &size, 8);
+  write_bytes(bad, bytes);
+
+  EXPECT_EQ(H5File::open_read(good.string()).read_string("/text"), "hello");
+  const H5File f = H5File::open_read(bad.string());
+  const std::string message = message_of([&] { f.read_string("/text"); });
+  EXPECT_NE(message.find("/text: its global heap collection at byte " + std::to_string(heap) + ": object 0 at byte " +
+                         std::to_string(free_space) + " has a size of 0, which does not fit the collection"),
+            std::string::npos)
+      << message;
+}
+
 }  // namespace
 }  // namespace granseg
