@@ -61,7 +61,11 @@ fi
 
 rm -rf "$reports" && mkdir -p "$reports"
 common="exitcode=86:log_path=$reports/report:print_stacktrace=1"
-export ASAN_OPTIONS="$common:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+# allocator_may_return_null=1: a request beyond what can ever be allocated (HDF5 1.10.8 asks for
+# 2^63 bytes when it decodes a damaged object header; a kept fuzz input feeds one) gets NULL, as
+# from glibc, which HDF5 turns into a read error. granseg's own `new` then throws std::bad_alloc,
+# which no test takes for an InputError.
+export ASAN_OPTIONS="$common:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:allocator_may_return_null=1"
 export UBSAN_OPTIONS="$common:halt_on_error=1"
 # HDF5's own leak on a damaged object header (a kept fuzz input feeds one), and why it is not
 # granseg's: scripts/lsan.supp.

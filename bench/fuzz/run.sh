@@ -39,7 +39,11 @@ fi
 
 # Seeds: the real inputs.
 rm -rf "$work" && mkdir -p "$work"
-export ASAN_OPTIONS="detect_leaks=1:print_stacktrace=1"
+# allocator_may_return_null=1: a request beyond what can ever be allocated (over 1 TB; HDF5 1.10.8
+# asks for 2^63 bytes when it decodes a damaged object header) gets NULL, as from glibc, which
+# HDF5 turns into a read error, instead of ending the run. Big requests below that still end it
+# (-malloc_limit_mb below), and granseg's own `new` then throws std::bad_alloc: a finding too.
+export ASAN_OPTIONS="detect_leaks=1:print_stacktrace=1:allocator_may_return_null=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 # HDF5's own leak on a damaged object header, and why it is not granseg's: scripts/lsan.supp.
 export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
