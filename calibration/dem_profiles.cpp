@@ -90,6 +90,13 @@ StoredDisplacementSums read_displacement_sums(const std::string& dem_path, doubl
   for (std::size_t k = 0; k < frame; ++k)
     if (!std::isfinite(n[k]) || !std::isfinite(s1[k]) || !std::isfinite(s2[k]))
       throw InputError(file.path() + ": " + base + ": the displacement sums hold non-finite values");
+  // The counts are whole numbers (the DEM adds 1 per displacement) and diffusion_from_sums takes
+  // them as size_t: a damaged one (1.5e161 in a fuzzed file) would not convert.
+  constexpr double max_count = 9007199254740992.0;  // 2^53: beyond it a double no longer counts by one
+  for (std::size_t k = 0; k < frame; ++k)
+    if (!(n[k] >= 0 && n[k] <= max_count && n[k] == std::floor(n[k])))
+      throw InputError(file.path() + ": " + base + "/count/value: " + format_number(n[k]) +
+                       " is not a count of displacements");
   out.z = z;
   out.lag_time = lag_time;
   out.count = std::move(n);
