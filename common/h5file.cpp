@@ -301,6 +301,14 @@ std::size_t H5File::checked_element_count(const std::string& name, const std::ve
     throw InputError(path_ + ": " + name + ": shape too large (damaged HDF5 file?)");
   if (n > 0) {
     Handle set(check_read(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), name, path_));
+    // HDF5 sizes its conversion buffer by the stored type's element size: a damaged datatype
+    // message (2147278795-byte elements in a fuzzed DEM file) made it ask for 2 GB at once.
+    // granseg stores 8-byte numbers.
+    Handle type(check_read(H5Dget_type(set.get()), name, path_));
+    const std::size_t type_size = H5Tget_size(type.get());
+    if (type_size < 1 || type_size > 8)
+      throw InputError(path_ + ": " + name + ": stored elements of " + std::to_string(type_size) +
+                       " bytes, not numbers (damaged HDF5 file?)");
     const hsize_t stored = H5Dget_storage_size(set.get());
     if (stored < bytes) {
       throw InputError(path_ + ": " + name + ": its shape needs " + std::to_string(bytes) + " bytes, the file stores " +

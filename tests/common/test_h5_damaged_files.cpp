@@ -205,5 +205,29 @@ TEST(H5DamagedFile, AHeapObjectOfSizeZeroIsAnInputErrorNotAHang) {
       << message;
 }
 
+// A damaged datatype message: a double dataset whose elements claim 2^31 - 65536 bytes. HDF5
+// sizes its conversion buffer by that and asked for 2 GB at once (a fuzzed DEM file's
+// /observables/profiles/shear_rate/time). Now refused before the read.
+TEST(H5DamagedFile, AStoredElementSizeBeyondANumberIsAnInputError) {
+  const fs::path dir = fresh_dir("type_size");
+  const fs::path good = dir / "good.h5", bad = dir / "bad.h5";
+  {
+    H5File f = H5File::create(good.string());
+    f.write("/values", std::vector<double>(16, 2.5));
+  }
+  std::string bytes = read_bytes(good);
+  // The datatype message of IEEE F64LE: class 1 version 1, bit field 0x20 0x3f 0x00, size 8.
+  const std::string f64("\x11\x20\x3f\x00\x08\x00\x00\x00", 8);
+  const std::size_t at = bytes.find(f64);
+  ASSERT_NE(at, std::string::npos);
+  const std::uint32_t huge = 0x7fff0000u;
+  std::memcpy(bytes.data() + at + 4, &huge, 4);
+  write_bytes(bad, bytes);
+  EXPECT_EQ(H5File::open_read(good.string()).read_doubles("/values").size(), 16u);
+  const H5File f = H5File::open_read(bad.string());
+  const std::string message = message_of([&] { f.read_doubles("/values"); });
+  EXPECT_NE(message.find("/values: stored elements of 2147418112 bytes, not numbers"), std::string::npos) << message;
+}
+
 }  // namespace
 }  // namespace granseg
