@@ -1,6 +1,7 @@
 #include "common/h5file.hpp"
 
 #include "common/errors.hpp"
+#include "common/h5_vlen_record.hpp"
 
 #include <hdf5.h>
 
@@ -300,6 +301,14 @@ std::size_t H5File::checked_element_count(const std::string& name, const std::ve
     throw InputError(path_ + ": " + name + ": shape too large (damaged HDF5 file?)");
   if (n > 0) {
     Handle set(check_read(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), name, path_));
+    // HDF5 sizes its conversion buffer by the stored type's element size: a damaged datatype
+    // message (2147278795-byte elements in a fuzzed DEM file) made it ask for 2 GB at once.
+    // granseg stores 8-byte numbers.
+    Handle type(check_read(H5Dget_type(set.get()), name, path_));
+    const std::size_t type_size = H5Tget_size(type.get());
+    if (type_size < 1 || type_size > 8)
+      throw InputError(path_ + ": " + name + ": stored elements of " + std::to_string(type_size) +
+                       " bytes, not numbers (damaged HDF5 file?)");
     const hsize_t stored = H5Dget_storage_size(set.get());
     if (stored < bytes) {
       throw InputError(path_ + ": " + name + ": its shape needs " + std::to_string(bytes) + " bytes, the file stores " +
@@ -334,6 +343,7 @@ std::string H5File::read_string(const std::string& name) const {
     Handle set(check_read(H5Dopen2(id_, name.c_str(), H5P_DEFAULT), name, path_));
     Handle space(check_read(H5Dget_space(set.get()), name, path_));
     if (element_count(space.get(), name, path_) != 1) throw InputError(path_ + ": " + name + " is not one string");
+    check_string_length(set.get(), name);
   }
   Handle type(H5Tcopy(H5T_C_S1));
   H5Tset_size(type.get(), H5T_VARIABLE);
@@ -343,6 +353,32 @@ std::string H5File::read_string(const std::string& name) const {
   std::string out = text ? text : "";
   H5free_memory(text);
   return out;
+}
+
+void H5File::check_string_length(std::int64_t set, const std::string& name) const {
+  // A dataset of another type has no such record; HDF5 then fails to convert it (read_raw).
+  Handle type(check_read(H5Dget_type(set), name, path_));
+  if (H5Tis_variable_str(type.get()) <= 0) return;
+  // granseg writes every string as one contiguous scalar dataset: its record has a file offset.
+  const haddr_t offset = H5Dget_offset(set);
+  if (offset == HADDR_UNDEF)
+    throw InputError(path_ + ": " + name + ": string not stored as granseg writes it (damaged HDF5 file?)");
+  // A file open for writing may hold the record in HDF5's cache only.
+  unsigned intent = 0;
+  if (H5Fget_intent(id_, &intent) >= 0 && (intent & H5F_ACC_RDWR))
+    check_status(H5Fflush(id_, H5F_SCOPE_LOCAL), "flush", path_);
+  H5Sizes sizes;
+  hsize_t file_size = 0;
+  check_read_status(H5Fget_filesize(id_, &file_size), name, path_);
+  sizes.file_size = file_size;
+  Handle create(check_read(H5Fget_create_plist(id_), name, path_));
+  std::size_t offset_bytes = 0, length_bytes = 0;
+  check_read_status(H5Pget_sizes(create.get(), &offset_bytes, &length_bytes), name, path_);
+  if (offset_bytes < 1 || offset_bytes > 8 || length_bytes < 1 || length_bytes > 8)
+    throw InputError(path_ + ": superblock sizes of offsets and lengths beyond 8 bytes (damaged HDF5 file?)");
+  sizes.offset_bytes = static_cast<unsigned>(offset_bytes);
+  sizes.length_bytes = static_cast<unsigned>(length_bytes);
+  check_vlen_string_record(path_, name, offset, sizes);
 }
 
 std::vector<std::string> H5File::members(const std::string& group) const {

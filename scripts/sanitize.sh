@@ -42,14 +42,34 @@ tsan_programs=(test_dem test_continuum)
 if [[ "$kind" == thread ]]; then
   cmake --build "$build" -j"$(nproc)" --target granseg "${tsan_programs[@]}"
 else
-  # The command and the test programs: the benchmarks are never run by the suite.
-  cmake --build "$build" -j"$(nproc)" --target granseg test_common test_continuum test_dem test_calibration test_app
+  # Every test program and the command they run (tests/CMakeLists.txt): the benchmarks are never
+  # run by the suite.
+  cmake --build "$build" -j"$(nproc)" --target granseg_tests
+  # ctest must run exactly what was built: a program registered with ctest but not built by
+  # granseg_tests shows as <program>_NOT_BUILT, one failing test among hundreds, easy to miss.
+  listed=$(ctest --test-dir "$build" -N)
+  if grep -q '_NOT_BUILT' <<<"$listed"; then
+    echo "sanitize.sh: ctest lists test programs that granseg_tests does not build:" >&2
+    grep -o '[A-Za-z0-9_]*_NOT_BUILT' <<<"$listed" | sort -u >&2
+    exit 1
+  fi
+  if ! grep -Eq '^Total Tests: [1-9]' <<<"$listed"; then
+    echo "sanitize.sh: ctest lists no test in $build" >&2
+    exit 1
+  fi
 fi
 
 rm -rf "$reports" && mkdir -p "$reports"
 common="exitcode=86:log_path=$reports/report:print_stacktrace=1"
-export ASAN_OPTIONS="$common:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+# allocator_may_return_null=1: a request beyond what can ever be allocated (HDF5 1.10.8 asks for
+# 2^63 bytes when it decodes a damaged object header; a kept fuzz input feeds one) gets NULL, as
+# from glibc, which HDF5 turns into a read error. granseg's own `new` then throws std::bad_alloc,
+# which no test takes for an InputError.
+export ASAN_OPTIONS="$common:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:allocator_may_return_null=1"
 export UBSAN_OPTIONS="$common:halt_on_error=1"
+# HDF5's own leak on a damaged object header (a kept fuzz input feeds one), and why it is not
+# granseg's: scripts/lsan.supp.
+export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 export TSAN_OPTIONS="$common:halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1"
 if [[ "$kind" == thread ]]; then
   export OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so

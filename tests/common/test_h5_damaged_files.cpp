@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <sys/resource.h>
 
 #include <cstring>
 #include <filesystem>
@@ -115,6 +116,111 @@ TEST(H5DamagedFile, ReadFailureIsAnInputErrorNamingTheDataset) {
   const H5File f = H5File::open_read(path.string());
   const std::string message = message_of([&] { f.read_string("/number"); });
   EXPECT_NE(message.find("cannot read /number"), std::string::npos) << message;
+}
+
+// The traced slow DEM-file mutant: one flipped bit (bit 30) in the length that a variable-length
+// string's record declares. HDF5 trusts it and allocates and fills 2 x 1 GB before reading the
+// 1700 bytes the heap holds (12 s and 2.7 GB in the fuzzer), then returns the string as if nothing
+// were wrong. The length is now checked against the file's size before HDF5 reads it.
+TEST(H5DamagedFile, StringLengthBeyondTheFileIsAnInputErrorBeforeAnyAllocation) {
+  const fs::path dir = fresh_dir("string_length");
+  const fs::path good = dir / "good.h5", bad = dir / "bad.h5";
+  std::string text;
+  for (int i = 0; i < 100; ++i) text += "{\"dem\": {\"x\": 1}}";
+  haddr_t offset = HADDR_UNDEF;
+  {
+    H5File f = H5File::create(good.string());
+    f.write_string("/parameters/case", text);
+  }
+  {
+    const hid_t file = H5Fopen(good.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t set = H5Dopen2(file, "/parameters/case", H5P_DEFAULT);
+    offset = H5Dget_offset(set);
+    H5Dclose(set);
+    H5Fclose(file);
+  }
+  ASSERT_NE(offset, HADDR_UNDEF);
+  std::string bytes = read_bytes(good);
+  std::uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + offset, 4);  // little endian, as HDF5 stores it
+  ASSERT_EQ(length, text.size()) << "the record does not start with the string's length";
+  length |= std::uint32_t{1} << 30;
+  std::memcpy(bytes.data() + offset, &length, 4);
+  write_bytes(bad, bytes);
+
+  EXPECT_EQ(H5File::open_read(good.string()).read_string("/parameters/case"), text);
+  rusage before{};
+  getrusage(RUSAGE_SELF, &before);
+  const H5File f = H5File::open_read(bad.string());
+  const std::string message = message_of([&] { f.read_string("/parameters/case"); });
+  rusage after{};
+  getrusage(RUSAGE_SELF, &after);
+  EXPECT_NE(message.find("/parameters/case: declares a string of 1073743524 bytes in a file of"), std::string::npos)
+      << message;
+  // The peak resident size (kB): without the check it grows by about 2 GB here; a test program's
+  // own growth between two such calls is a few MB.
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 100 * 1024);
+}
+
+// The traced dem_h5 hang: a global heap collection whose free-space object (index 0) has a size
+// of 0. HDF5 1.10.8 steps through a collection by each object's size, so its decoding stood still
+// for ever (in H5HG_read, under read_stamped_case). The collection is now walked first.
+TEST(H5DamagedFile, AHeapObjectOfSizeZeroIsAnInputErrorNotAHang) {
+  const fs::path dir = fresh_dir("heap_walk");
+  const fs::path good = dir / "good.h5", bad = dir / "bad.h5";
+  {
+    H5File f = H5File::create(good.string());
+    f.write_string("/text", "hello");
+  }
+  std::string bytes = read_bytes(good);
+  const std::size_t heap = bytes.find("GCOL");
+  ASSERT_NE(heap, std::string::npos);
+  // The collection: a 16-byte header, object 1 ("hello": a 16-byte header and 8 bytes of data),
+  // then the free space, object 0, whose size field follows its 8-byte index/count/reserved part.
+  std::uint16_t index = 1;
+  std::uint64_t size = 0;
+  std::memcpy(&index, bytes.data() + heap + 16, 2);
+  std::memcpy(&size, bytes.data() + heap + 24, 8);
+  ASSERT_EQ(index, 1);
+  ASSERT_EQ(size, 5u);
+  const std::size_t free_space = heap + 16 + 16 + 8;
+  std::memcpy(&index, bytes.data() + free_space, 2);
+  ASSERT_EQ(index, 0) << "no free-space object after \"hello\"";
+  size = 0;
+  std::memcpy(bytes.data() + free_space + 8, &size, 8);
+  write_bytes(bad, bytes);
+
+  EXPECT_EQ(H5File::open_read(good.string()).read_string("/text"), "hello");
+  const H5File f = H5File::open_read(bad.string());
+  const std::string message = message_of([&] { f.read_string("/text"); });
+  EXPECT_NE(message.find("/text: its global heap collection at byte " + std::to_string(heap) + ": object 0 at byte " +
+                         std::to_string(free_space) + " has a size of 0, which does not fit the collection"),
+            std::string::npos)
+      << message;
+}
+
+// A damaged datatype message: a double dataset whose elements claim 2^31 - 65536 bytes. HDF5
+// sizes its conversion buffer by that and asked for 2 GB at once (a fuzzed DEM file's
+// /observables/profiles/shear_rate/time). Now refused before the read.
+TEST(H5DamagedFile, AStoredElementSizeBeyondANumberIsAnInputError) {
+  const fs::path dir = fresh_dir("type_size");
+  const fs::path good = dir / "good.h5", bad = dir / "bad.h5";
+  {
+    H5File f = H5File::create(good.string());
+    f.write("/values", std::vector<double>(16, 2.5));
+  }
+  std::string bytes = read_bytes(good);
+  // The datatype message of IEEE F64LE: class 1 version 1, bit field 0x20 0x3f 0x00, size 8.
+  const std::string f64("\x11\x20\x3f\x00\x08\x00\x00\x00", 8);
+  const std::size_t at = bytes.find(f64);
+  ASSERT_NE(at, std::string::npos);
+  const std::uint32_t huge = 0x7fff0000u;
+  std::memcpy(bytes.data() + at + 4, &huge, 4);
+  write_bytes(bad, bytes);
+  EXPECT_EQ(H5File::open_read(good.string()).read_doubles("/values").size(), 16u);
+  const H5File f = H5File::open_read(bad.string());
+  const std::string message = message_of([&] { f.read_doubles("/values"); });
+  EXPECT_NE(message.find("/values: stored elements of 2147418112 bytes, not numbers"), std::string::npos) << message;
 }
 
 }  // namespace
