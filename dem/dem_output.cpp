@@ -1,6 +1,7 @@
 #include "dem/dem_output.hpp"
 
 #include "common/errors.hpp"
+#include "common/json_input.hpp"
 #include "common/output_stamp.hpp"
 
 #include <cmath>
@@ -336,6 +337,13 @@ ProfileSeries read_profile_series(const std::string& path, const std::string& gr
   if (dims.size() != 2 || dims[1] != out.coordinate.size() || dims[0] != out.step.size() ||
       out.time.size() != out.step.size())
     throw InputError(path + ": " + base + "/" + field + "/value: shape disagrees with its grid, steps and times");
+  // Bin centres increase strictly: the readers cut the bed out of the grid by position and take
+  // the bins between two heights as one contiguous run (a damaged axis would run past its end).
+  for (std::size_t k = 0; k < out.coordinate.size(); ++k)
+    if (!std::isfinite(out.coordinate[k]) || (k > 0 && !(out.coordinate[k] > out.coordinate[k - 1])))
+      throw InputError(path + ": " + base + "/" + axis + ": the bin centres must be finite and increase; entry " +
+                       std::to_string(k) + " is " + format_number(out.coordinate[k]) +
+                       (k > 0 ? " after " + format_number(out.coordinate[k - 1]) : std::string()));
   return out;
 }
 

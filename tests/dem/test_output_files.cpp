@@ -5,6 +5,7 @@
 #include "common/output_stamp.hpp"
 #include "dem/dem_output.hpp"
 #include "test_cg_frames.hpp"
+#include "tests/common/input_error_of.hpp"
 
 #include <gtest/gtest.h>
 
@@ -185,14 +186,7 @@ TEST(OutputFiles, ATimeAxisShorterThanTheStepsIsAnInputError) {
     file.write("/particles/flowing/position/time", std::vector<double>{0.0});
     file.write("/observables/profiles/phi/time", std::vector<double>{0.0});
   }
-  const auto message = [](const std::function<void()>& read) -> std::string {
-    try {
-      read();
-    } catch (const granseg::InputError& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = [](const auto& read) { return granseg::testing::input_error_of(read); };
   const std::string snapshots = message([&] { read_snapshots(target.string()); });
   EXPECT_NE(snapshots.find("/particles/flowing/position/time: shape disagrees with position"), std::string::npos)
       << snapshots;
@@ -200,4 +194,32 @@ TEST(OutputFiles, ATimeAxisShorterThanTheStepsIsAnInputError) {
   EXPECT_NE(profiles.find("/observables/profiles/phi/value: shape disagrees with its grid, steps and times"),
             std::string::npos)
       << profiles;
+}
+
+// A bin axis that does not increase (a damaged file, fuzz_dem_h5 finding 11): the bed reader cut
+// the bins between two heights as one run by count and read past the axis's end.
+TEST(OutputFiles, AProfileAxisThatDoesNotIncreaseIsAnInputError) {
+  const fs::path target = scratch("bad_axis.h5");
+  fs::remove(target);
+  const CgGrid grid = CgGrid::with_spacing(0.0, 16.0, 0.5);
+  CgFieldSet fields;
+  fields.set(static_cast<std::size_t>(CgField::phi));
+  {
+    DemOutputWriter writer(target, test_case, 5);
+    for (const Frame& f : {moving_frame(0, 0.0, 1), moving_frame(500, 2.5, 2)})
+      writer.write_profile("profiles", coarse_grain_profile(f, CgAxis::z, grid, CgSettings{}, fields), f.step, f.time);
+    writer.commit();
+  }
+  std::vector<double> z = read_profile_series(target.string(), "profiles", "phi").coordinate;
+  ASSERT_GT(z.size(), 6u);
+  z[5] = z[4];
+  {
+    auto file = granseg::H5File::open_write(target.string());
+    file.write("/observables/profiles/z", z);
+  }
+  const std::string m =
+      granseg::testing::input_error_of([&] { read_profile_series(target.string(), "profiles", "phi"); });
+  EXPECT_NE(m.find("/observables/profiles/z: the bin centres must be finite and increase; entry 5 is 2.25 after 2.25"),
+            std::string::npos)
+      << m;
 }
