@@ -82,6 +82,18 @@ else
   ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 1200 || status=$?
 fi
 
+# With allocator_may_return_null ASan still writes one line per refused request ("WARNING:
+# AddressSanitizer failed to allocate 0x... bytes") into the report file: that is the refusal
+# above working, not a finding. A file holding nothing else is counted and removed; any other
+# line in it still fails the run.
+refusal='^==[0-9]+==WARNING: AddressSanitizer failed to allocate 0x[0-9a-f]+ bytes$'
+for f in "$reports"/report*; do
+  [[ -e "$f" ]] || continue
+  if ! grep -qvE "$refusal" "$f"; then
+    echo "sanitize.sh: $(wc -l < "$f") allocation request(s) beyond any size refused with NULL ($(basename "$f"))"
+    rm "$f"
+  fi
+done
 if compgen -G "$reports/report*" >/dev/null; then
   echo "sanitize.sh: sanitizer reports ($kind):" >&2
   for f in "$reports"/report*; do echo "== $f" >&2; cat "$f" >&2; done
