@@ -1,8 +1,11 @@
 #include "app/cli_paths.hpp"
 
 #include "common/errors.hpp"
+#include "common/interrupt.hpp"
 
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 
 namespace granseg::app {
 
@@ -40,6 +43,24 @@ fs::path source_tree_file(const fs::path& relative) {
   const fs::path root = source_tree_of_build();
   if (!root.empty()) return root / relative;
   return fs::path(__FILE__).parent_path().parent_path() / relative;
+}
+
+}  // namespace granseg::app
+
+namespace granseg::app {
+
+void run_plot_script(const std::string& python, const std::filesystem::path& script,
+                     const std::filesystem::path& folder) {
+  const std::filesystem::path log = folder / "plots.log";
+  const std::string command = shell_quote(python) + " " + shell_quote(script.string()) + " " +
+                              shell_quote(folder.string()) + " > " + shell_quote(log.string()) + " 2>&1";
+  if (std::system(command.c_str()) != 0) {
+    throw_if_interrupted("while plotting; no report folder was written");  // Ctrl-C reaches the script too
+    std::ifstream in(log);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    throw RunError("plot script failed: " + script.string() + "\n" + text);
+  }
+  std::filesystem::remove(log);
 }
 
 }  // namespace granseg::app

@@ -21,4 +21,9 @@ std::filesystem::path source_tree_of_build();
 // this file was compiled from.
 std::filesystem::path source_tree_file(const std::filesystem::path& relative);
 
+// A plot script on a folder being written (`python script folder`), its output kept in
+// folder/plots.log only when it fails: RunError with the script's output then.
+void run_plot_script(const std::string& python, const std::filesystem::path& script,
+                     const std::filesystem::path& folder);
+
 }  // namespace granseg::app

@@ -28,27 +28,13 @@ struct RunOptions {
   int threads = 0;
 };
 
-// scripts/plot_report.py on the report folder, its output kept in plots.log only if it fails.
-void run_plot_script(const calibration::PlotRequest& plot) {
-  const fs::path log = plot.folder / calibration::plot_log_name;
-  const std::string command = shell_quote(plot.python) + " " + shell_quote(plot.script.string()) + " " +
-                              shell_quote(plot.folder.string()) + " > " + shell_quote(log.string()) + " 2>&1";
-  if (std::system(command.c_str()) != 0) {
-    throw_if_interrupted("while plotting; no report folder was written");  // Ctrl-C reaches the script too
-    std::ifstream in(log);
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    throw RunError("plot script failed: " + plot.script.string() + "\n" + text);
-  }
-  fs::remove(log);
-}
-
 void run_command(const RunOptions& options) {
   CaseDocument doc = CaseDocument::load(options.case_path);
   calibration::PipelineRequest request;
   request.target = options.output;
   request.threads = options.threads;
   request.default_plot_script = source_tree_file(fs::path("scripts") / "plot_report.py");
-  request.plot = run_plot_script;
+  request.plot = [](const calibration::PlotRequest& p) { run_plot_script(p.python, p.script, p.folder); };
   const fs::path target = calibration::run_pipeline(doc, request);
   std::cout << target.string() << "/" << calibration::report_file_name << "\n";
 }

@@ -1,4 +1,4 @@
-// `granseg study CASE.json... -o DIR [--calibration-shear DX] [--stiffness K] [--threads N]`: the
+// `granseg study CASE.json... -o DIR [--calibration-shear DX] [--stiffness K] [--threads N] [--dem FILE...]`: the
 // seed paper's mixtures, each calibrated on a short DEM run and predicted to the paper's length,
 // held against the paper (calibration/study.hpp). This file parses the arguments.
 #include "app/cli_paths.hpp"
@@ -20,6 +20,9 @@ namespace {
 
 struct StudyOptions {
   std::vector<std::string> cases;
+  std::vector<std::string> dem_files;
+  std::string joint_law;
+  bool plots = true;
   std::string output;
   calibration::StudySettings settings;
   int threads = 0;
@@ -28,7 +31,15 @@ struct StudyOptions {
 void run_study_command(const StudyOptions& options) {
   calibration::StudyRequest request;
   request.case_paths = options.cases;
+  request.dem_files = options.dem_files;
+  request.joint_law = options.joint_law;
   request.settings = options.settings;
+  if (options.plots) {
+    request.plot_script = source_tree_file(fs::path("scripts") / "plot_study.py");
+    if (!fs::is_regular_file(request.plot_script))
+      throw InputError("study: the plot script " + request.plot_script.string() + " is missing (or give --no-plots)");
+    request.plot = [](const calibration::PlotRequest& p) { run_plot_script(p.python, p.script, p.folder); };
+  }
   request.threads = options.threads;
   // The folder's parent must exist and the folder must not be a file: checked before any DEM run.
   const fs::path target = checked_output_file(options.output, "study");
@@ -58,6 +69,12 @@ void add_study_command(CLI::App& parent) {
                   "d_S the predicted transient runs from the inverse start (default 2.5e5, the paper's)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--threads", options->threads, "DEM threads (overrides dem/threads)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--dem", options->dem_files,
+                  "existing granseg DEM files of the same scenes, one per case in the same order, instead of the "
+                  "calibration runs");
+  cmd->add_option("--joint-law", options->joint_law,
+                  "segregation law the joint fit pools (default: the one most mixtures prefer)");
+  cmd->add_flag("!--no-plots", options->plots, "skip the figures (scripts/plot_study.py)");
   cmd->callback([options] { run_study_command(*options); });
 }
 

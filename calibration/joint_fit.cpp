@@ -153,6 +153,11 @@ FitResult fit_parameterised(const std::vector<JointMixture>& mixtures, const Par
   const double noise_step = 30.0 * std::sqrt(rtol);
   options.fd_step = std::max(options.fd_step, noise_step);
   options.jacobian_step = std::max(options.jacobian_step, noise_step);
+  // Thousands of residuals from several mixtures make the standard errors small against the
+  // noise of whole runs at rtol, and the driver then stops a few tenths of an error short of the
+  // optimum (0.11-0.23 on the suite's three tiny mixtures; restarts stop at the same point). Half
+  // an error is accepted: the values then stand within their own error of the optimum.
+  options.converged_step = std::max(options.converged_step, 0.5);
   if (par.model == JointModel::s_ln_R_M) options.may_vanish.push_back("b");  // no composition effect is a result
   double mean = 0.0;
   for (const auto& m : mixtures)

@@ -341,7 +341,7 @@ FitResult nonlinear_fit(const ResidualFunction& residual, const ResidualJacobian
     const Vector step = J.colPivHouseholderQr().solve(Eigen::Map<const Vector>(r.data(), n));
     for (std::size_t k = 0; k < p; ++k) {
       const double se = fit.parameters[k].standard_error;
-      if (std::isfinite(se) && se > 0 && std::abs(step(k)) > 0.1 * se) {
+      if (std::isfinite(se) && se > 0 && std::abs(step(k)) > options.converged_step * se) {
         fit.identifiable = false;
         fit.reason = "not converged: the optimum lies " + format(std::abs(step(k)) / se) +
                      " standard errors away along " + fit.parameters[k].name +

@@ -76,6 +76,9 @@ struct NonlinearOptions : FitOptions {
   // Step of the central-difference Jacobian at the optimum (for the covariance), relative to
   // max(|b|, 1). A model with solver noise (an ODE run at rtol) needs both steps well above it.
   double jacobian_step = 1.5e-6;
+  // The fit has converged when the Gauss-Newton step left at its end is below this many standard
+  // errors along every parameter (a tenth: finite-difference noise of an exact model).
+  double converged_step = 0.1;
   // Total sum of squares of the data for R^2 (0: R^2 not reported, stays 0).
   double total_sum_of_squares = 0.0;
 };

@@ -35,7 +35,6 @@ inline constexpr const char* continuum_file_name = "continuum.h5";
 inline constexpr const char* comparison_file_name = "comparison.h5";
 inline constexpr const char* report_file_name = "report.md";
 inline constexpr const char* summary_file_name = "summary.json";
-inline constexpr const char* plot_log_name = "plots.log";
 
 // The case as the pipeline reads it: every block checked, with the resolved case it stamps into
 // its outputs (the dem and report blocks with their defaults).

@@ -2,6 +2,7 @@
 
 #include "calibration/closure_predictions.hpp"
 #include "calibration/run_report.hpp"
+#include "calibration/segregation_laws.hpp"
 #include "calibration/steady_band.hpp"
 #include "calibration/steady_comparison.hpp"
 #include "calibration/study_report.hpp"
@@ -76,7 +77,7 @@ MixturePrediction predict_mixture(const StudyMixture& mixture, const PipelineCas
   std::vector<double> record_dx = {0.0};  // record 0: the start
   record_dx.insert(record_dx.end(), dx.begin(), dx.end());
   std::vector<SteadyLawComparison> laws;
-  std::vector<std::vector<double>> com_L, com_S;
+  std::vector<std::vector<double>> com_L, com_S, maps;
   for (const PredictionCandidate& law : preds.candidates) {
     SteadyLawComparison lc = steady_law(law, a.closure, law.spec.c_mean, grid, std::nullopt);
     lc.dx = record_dx;  // law_average takes the axis of the first law, identifiable or not
@@ -85,6 +86,9 @@ MixturePrediction predict_mixture(const StudyMixture& mixture, const PipelineCas
       lc.SI_series = tr.SI;
       com_L.push_back(tr.COM_L);
       com_S.push_back(tr.COM_S);
+      if (tr.cells() != grid.centres.size() || tr.records() != record_dx.size())
+        throw RunError(mixture.name + ": law " + law.name + "'s transient is not on the study's grid and records");
+      maps.push_back(tr.profiles);
     }
     laws.push_back(std::move(lc));
   }
@@ -98,6 +102,7 @@ MixturePrediction predict_mixture(const StudyMixture& mixture, const PipelineCas
   out.SI_series = avg->SI_series;
   out.COM_L = mean_over(com_L);
   out.COM_S = mean_over(com_S);
+  out.cl_map = mean_over(maps);
   out.dx95 = avg->dx95;
   std::vector<double> lower(out.c.size()), upper(out.c.size());
   for (std::size_t i = 0; i < out.c.size(); ++i) lower[i] = out.c[i] - out.band[i], upper[i] = out.c[i] + out.band[i];
@@ -120,6 +125,24 @@ std::vector<TrendCheck> paper_trends(const std::vector<MixturePrediction>& predi
   return out;
 }
 
+namespace {
+
+// The mixture's calibration: its DEM run, or the DEM file given for it, then `granseg run`'s
+// stages after the DEM, into the mixture's folder `sub`.
+Analysis calibrate_mixture(const StudyMixture& m, const PipelineCase& pc, std::uint64_t file_seed, const fs::path& sub,
+                           StageClock& clock, DemStageReport& dem_report) {
+  if (m.dem_file.empty()) {
+    CaseStages stages = run_case_stages(pc, sub, clock);
+    dem_report = stages.dem;
+    return std::move(stages.analysis);
+  }
+  // A copy, so that the mixture's folder holds what its report and closure were made from.
+  fs::copy_file(m.dem_file, sub / "dem.h5");
+  return analyse_dem_outputs(pc, sub, {Realisation{file_seed, "dem.h5"}}, clock);
+}
+
+}  // namespace
+
 fs::path run_study(const StudyRequest& request) {
   std::vector<StudyMixture> mixtures;
   for (const auto& path : request.case_paths) {
@@ -127,19 +150,36 @@ fs::path run_study(const StudyRequest& request) {
     mixtures.push_back(study_mixture(doc.source(), path, request.settings));
   }
   check_study_poolable(mixtures);
-  // Every calibration case read, every block checked, before the first DEM run.
+  if (!request.dem_files.empty() && request.dem_files.size() != mixtures.size())
+    throw InputError("study: --dem gives " + std::to_string(request.dem_files.size()) + " DEM file(s) for " +
+                     std::to_string(mixtures.size()) + " case(s); give one per case, in the same order");
+  if (!request.joint_law.empty()) find_segregation_law(request.joint_law, "--joint-law");
+  // Every calibration case read, every block checked, every DEM file matched, before the first DEM run.
   std::vector<PipelineCase> cases;
-  for (const StudyMixture& m : mixtures) {
+  std::vector<std::uint64_t> file_seeds(mixtures.size(), 0);
+  for (std::size_t k = 0; k < mixtures.size(); ++k) {
+    StudyMixture& m = mixtures[k];
     CaseDocument doc = CaseDocument::from_json(m.calibration_case, m.origin + " (as the study runs it)");
     PipelineCase pc = read_pipeline_case(doc, request.threads);
     pc.settings.plots = false;  // the study draws its own figures from study.h5
+    if (!request.dem_files.empty()) {
+      if (pc.settings.realisations != 1)
+        throw InputError(m.origin + ": /report/realisations is " + std::to_string(pc.settings.realisations) +
+                         "; a study given DEM files takes one file per mixture");
+      m.dem_file = request.dem_files[k];
+      file_seeds[k] = check_study_dem_file(m.dem_file, pc.resolved["dem"], m.origin);
+      m.substitutions.push_back("DEM: " + m.dem_file + " instead of the run");
+    }
     cases.push_back(std::move(pc));
   }
   if (request.output.empty()) throw InputError("study: give the study folder (-o DIR)");
   InterruptGuard interrupts;
   AtomicOutput folder(request.output, /*is_directory=*/true);
   const fs::path dir = folder.temporary();
-  std::vector<MixturePrediction> predictions;
+  StudyOutcome outcome;
+  outcome.settings = request.settings;
+  std::vector<Analysis> analyses;
+  analyses.reserve(mixtures.size());  // the joint fit keeps pointers into them
   for (std::size_t k = 0; k < mixtures.size(); ++k) {
     const StudyMixture& m = mixtures[k];
     const PipelineCase& pc = cases[k];
@@ -148,18 +188,33 @@ fs::path run_study(const StudyRequest& request) {
     fs::create_directories(sub);
     write_text(sub / "study_case.json", study_record(m).dump(2) + "\n");
     StageClock clock(&std::cerr);
-    const CaseStages stages = run_case_stages(pc, sub, clock);
-    const Analysis& a = stages.analysis;
+    DemStageReport dem_report;
+    analyses.push_back(calibrate_mixture(m, pc, file_seeds[k], sub, clock, dem_report));
+    const Analysis& a = analyses.back();
     throw_if_interrupted("after a mixture's calibration; no study folder was written");
     write_text(sub / report_file_name,
-               report_markdown(pc.name, stages.dem, a.bed, a.cal, a.cmp, a.steady, clock.times(), {}));
+               report_markdown(pc.name, dem_report, a.bed, a.cal, a.cmp, a.steady, clock.times(), {}));
     write_text(sub / summary_file_name, summary_json(a.bed, a.cal, a.cmp, a.steady, clock.times()).dump(2) + "\n");
-    predictions.push_back(predict_mixture(m, pc, a, request.settings));
+    MixturePrediction prediction = predict_mixture(m, pc, a, request.settings);
+    prediction.horizontal = measure_horizontal((sub / "dem.h5").string());
+    outcome.predictions.push_back(std::move(prediction));
   }
-  const std::vector<TrendCheck> trends = paper_trends(predictions);
-  write_study_h5((dir / "study.h5").string(), predictions, request.settings);
-  write_text(dir / "study.json", study_json(predictions, trends, request.settings).dump(2) + "\n");
-  write_text(dir / "report.md", study_markdown(predictions, trends, request.settings));
+  outcome.trends = paper_trends(outcome.predictions);
+  std::vector<CalibratedMixture> calibrated;
+  for (std::size_t k = 0; k < mixtures.size(); ++k)
+    calibrated.push_back({mixtures[k].name, &analyses[k].bed, &analyses[k].cal, &cases[k].scene});
+  std::cerr << "granseg study: the joint fit across " << mixtures.size() << " mixtures\n";
+  outcome.joint = study_joint_fit(calibrated, pooled_law(calibrated, request.joint_law));
+  throw_if_interrupted("after the joint fit; no study folder was written");
+  write_study_h5((dir / "study.h5").string(), outcome);
+  write_text(dir / "study.json", study_json(outcome).dump(2) + "\n");
+  std::vector<std::string> plots;
+  if (request.plot) {
+    request.plot({cases.front().settings.python, request.plot_script, dir});
+    throw_if_interrupted("while plotting; no study folder was written");
+    plots = study_plots(outcome);
+  }
+  write_text(dir / "report.md", study_markdown(outcome, plots));
   folder.commit();
   dem::remove_stale_partials(request.output, &std::cerr);
   return request.output;

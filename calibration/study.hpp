@@ -19,6 +19,8 @@
 #include "calibration/paper_features.hpp"
 #include "calibration/pipeline.hpp"
 #include "calibration/study_case.hpp"
+#include "calibration/study_horizontal.hpp"
+#include "calibration/study_joint.hpp"
 
 #include <filesystem>
 #include <functional>
@@ -34,8 +36,10 @@ struct MixturePrediction {
   std::vector<double> z, c, band;    // steady law average and its whole band (2 sigma), per cell
   double SI = 0.0, SI_band = 0.0;
   std::vector<double> dx, SI_series, COM_L, COM_S;  // the transient from the inverse start
+  std::vector<double> cl_map;                       // its C_L, [dx.size()][z.size()] row-major
   double dx95 = 0.0;
   std::vector<MeasuredFeature> features;
+  MixtureHorizontal horizontal;  // the y-z map and wall enrichment of the calibration DEM run
 };
 
 // The paper's trend statements checked on the predictions: "higher M and R segregate faster and
@@ -53,11 +57,27 @@ std::vector<TrendCheck> paper_trends(const std::vector<MixturePrediction>& predi
 MixturePrediction predict_mixture(const StudyMixture& mixture, const PipelineCase& pc, const Analysis& analysis,
                                   const StudySettings& settings);
 
+// Everything the study folder's top-level files hold (study_report.hpp).
+struct StudyOutcome {
+  StudySettings settings;
+  std::vector<MixturePrediction> predictions;
+  std::vector<TrendCheck> trends;
+  StudyJoint joint;
+};
+
 struct StudyRequest {
   std::vector<std::string> case_paths;
+  // Existing granseg DEM files, one per case in the same order, used instead of the calibration
+  // runs (e.g. from an earlier study, or a longer run of the same scene); empty: the study runs them.
+  std::vector<std::string> dem_files;
+  std::string joint_law;         // the law the joint fit pools; empty: the most preferred
   std::filesystem::path output;  // the study folder
   StudySettings settings;
   int threads = 0;  // > 0: overrides dem/threads
+  // Draws the figures into the study folder being written (folder = it, script and python as
+  // given); throws RunError when the script fails. Unset: no figures.
+  std::filesystem::path plot_script;
+  std::function<void(const PlotRequest&)> plot;
 };
 
 // The whole study; returns the study folder.

@@ -1,5 +1,6 @@
 #include "calibration/study_case.hpp"
 
+#include "calibration/dem_profiles.hpp"
 #include "common/errors.hpp"
 
 #include <cmath>
@@ -138,11 +139,42 @@ void check_study_poolable(const std::vector<StudyMixture>& mixtures) {
 }
 
 Json study_record(const StudyMixture& m) {
-  return Json{{"paper_case", m.paper_case},
-              {"calibration_case", m.calibration_case},
-              {"substitutions", m.substitutions},
-              {"size_ratio", m.size_ratio},
-              {"mass_ratio", m.mass_ratio}};
+  Json out{{"paper_case", m.paper_case},
+           {"calibration_case", m.calibration_case},
+           {"substitutions", m.substitutions},
+           {"size_ratio", m.size_ratio},
+           {"mass_ratio", m.mass_ratio}};
+  if (!m.dem_file.empty()) out["dem_file"] = m.dem_file;
+  return out;
+}
+
+std::uint64_t check_study_dem_file(const std::string& dem_path, const Json& resolved_dem, const std::string& origin) {
+  if (!is_hdf5_file(dem_path))
+    throw InputError("study: " + dem_path + " (given for " + origin +
+                     ") is not a granseg DEM file (HDF5); LAMMPS dumps are calibrated by `granseg calibrate`");
+  const StoredDemCase stored = read_stored_dem_case(dem_path);
+  if (!stored.resolved.contains("dem")) throw InputError("study: " + dem_path + ": its stored case has no dem block");
+  std::map<std::string, Json> want, got;
+  flatten(resolved_dem, "", want);
+  flatten(stored.resolved["dem"], "", got);
+  // What does not change a mixture's physics: how long it ran, what it wrote, on how many threads,
+  // and where it would have stopped as unstable.
+  auto free_key = [](const std::string& pointer) {
+    for (const char* prefix : {"/run", "/output", "/threads", "/stability"})
+      if (pointer.rfind(prefix, 0) == 0) return true;
+    return false;
+  };
+  for (const auto* side : {&want, &got})
+    for (const auto& entry : *side) {
+      if (free_key(entry.first)) continue;
+      const auto a = want.find(entry.first), b = got.find(entry.first);
+      const Json* va = a == want.end() ? nullptr : &a->second;
+      const Json* vb = b == got.end() ? nullptr : &b->second;
+      if (va && vb && *va == *vb) continue;
+      throw InputError("study: " + dem_path + ": /dem" + entry.first + " is " + text_of(vb) + ", but " + text_of(va) +
+                       " in the calibration case of " + origin + " (a DEM file replaces the run of the same scene)");
+    }
+  return stored.seed;
 }
 
 }  // namespace granseg::calibration

@@ -14,6 +14,7 @@
 // with one InputError naming both cases and the first key that differs (check_study_poolable).
 #include "common/json_input.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,7 @@ struct StudyMixture {
   Json paper_case;                         // as given
   Json calibration_case;                   // what the study runs
   std::vector<std::string> substitutions;  // "/dem/run/shear_displacement: 250000 -> 400", ...
+  std::string dem_file;                    // the DEM file used instead of the run (empty: the study ran it)
 };
 
 // The study's version of the case document `paper_case` (read from `origin`). InputError for a
@@ -44,7 +46,13 @@ StudyMixture study_mixture(const Json& paper_case, const std::string& origin, co
 // mixtures share a name or the same (R, M).
 void check_study_poolable(const std::vector<StudyMixture>& mixtures);
 
-// {"paper_case", "calibration_case", "substitutions"}: the record written beside each run.
+// {"paper_case", "calibration_case", "substitutions"[, "dem_file"]}: the record written beside each run.
 Json study_record(const StudyMixture& mixture);
+
+// InputError unless `dem_path` is a granseg DEM file whose stored dem block equals `resolved_dem`
+// (the calibration case's dem block as the pipeline resolved it; `origin` names that case) on
+// every key but /run, /output, /threads and /stability, which leave the physics unchanged. The
+// message names the first key that differs. Returns the file's seed.
+std::uint64_t check_study_dem_file(const std::string& dem_path, const Json& resolved_dem, const std::string& origin);
 
 }  // namespace granseg::calibration

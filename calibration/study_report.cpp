@@ -74,10 +74,103 @@ void mixture_section(std::ostringstream& md, const MixturePrediction& p) {
   md << ".\n";
 }
 
+// The joint fit: each model's parameters, fit and held-out scores, then the transfers.
+void joint_section(std::ostringstream& md, const StudyJoint& joint) {
+  md << "\n## The joint fit across mixtures\n\n";
+  if (!joint.skipped.empty()) {
+    md << "Not run: " << joint.skipped << "\n";
+    return;
+  }
+  md << "Law pooled: " << joint.law
+     << ". Each model fits every mixture's C_L(z, t) over its fit window at once; the held-out RMS leaves "
+        "one mixture out, refits, and predicts it.\n\n"
+     << "| model | formula | parameters | RMS | delta AIC | held-out RMS (mixtures) |\n|---|---|---|---|---|---|\n";
+  for (const JointFit& f : joint.models) {
+    md << "| " << joint_model_name(f.model) << " | " << joint_model_formula(f.model) << " | ";
+    for (std::size_t k = 0; k < f.fit.parameters.size(); ++k)
+      md << (k ? ", " : "") << f.fit.parameters[k].name << " = " << number(f.fit.parameters[k].value) << " +- "
+         << number(f.fit.parameters[k].standard_error, 2);
+    md << " | " << number(f.rms) << " | " << number(f.delta_aic) << " | "
+       << (f.held_out_count > 0 ? number(f.held_out_rms) : std::string("-")) << " (" << f.held_out_count << ") |\n";
+  }
+  if (joint.transfers.empty()) return;
+  md << "\nTransfer: fitted on the mixtures at one R alone, predicted at the other.\n\n"
+     << "| model | trained on | predicted | RMS |\n|---|---|---|---|\n";
+  for (const JointTransfer& t : joint.transfers) {
+    md << "| " << joint_model_name(t.model) << " | ";
+    for (std::size_t k = 0; k < t.train.size(); ++k) md << (k ? ", " : "") << t.train[k];
+    md << " | " << t.count << " of " << t.predictions.size() << " | ";
+    if (t.count > 0)
+      md << number(t.rms);
+    else if (!t.predictions.empty())
+      md << "- (" << t.predictions.front().reason << ")";
+    md << " |\n";
+  }
+}
+
+// The side-wall enrichment of small grains, mixture by mixture.
+void horizontal_section(std::ostringstream& md, const std::vector<MixturePrediction>& predictions) {
+  md << "\n## Horizontal segregation in the calibration runs\n\n"
+     << "C_S in the " << number(YzBaselineSettings{}.wall_band)
+     << " d next to each side wall minus C_S inside, on the window's mean map minus the start's (the packing's "
+        "own layering at a flat wall is not segregation). Positive: small grains at the walls, as the paper "
+        "reports. Error: block averages over the window.\n\n"
+     << "| mixture | enrichment | window | start | snapshots |\n|---|---|---|---|---|\n";
+  for (const MixturePrediction& p : predictions) {
+    const MixtureHorizontal& h = p.horizontal;
+    md << "| " << p.mixture.name << " | ";
+    if (!h.measured) {
+      md << "not measured: " << h.reason << " | - | - | " << h.snapshots << " |\n";
+      continue;
+    }
+    md << number(h.wall.enrichment) << " +- " << number(h.wall.error, 2) << " | " << number(h.wall.window) << " +- "
+       << number(h.wall.window_error, 2) << " | " << number(h.wall.baseline) << " +- "
+       << number(h.wall.baseline_error, 2) << " | " << h.snapshots << " |\n";
+  }
+}
+
+// /study/yz/<mixture>: the map's bin centres, the maps, the enrichment and the settings.
+void write_yz_group(H5File& file, const std::string& g, const MixtureHorizontal& h) {
+  file.create_group(g);
+  const YzMapDifference& m = h.map;
+  file.write(g + "/y", m.y.centres());
+  file.write(g + "/z", m.z.centres());
+  const std::vector<std::size_t> dims = {m.y.bins, m.z.bins};
+  file.write(g + "/baseline", m.baseline, dims);
+  file.write(g + "/window", m.window, dims);
+  file.write(g + "/difference", m.difference, dims);
+  file.write(g + "/difference_error", m.difference_error, dims);
+  file.create_group(g + "/wall_enrichment");
+  const std::pair<const char*, double> wall[] = {
+      {"enrichment", h.wall.enrichment},     {"error", h.wall.error},       {"window", h.wall.window},
+      {"window_error", h.wall.window_error}, {"baseline", h.wall.baseline}, {"baseline_error", h.wall.baseline_error}};
+  for (const auto& [name, value] : wall)
+    if (std::isfinite(value)) file.write_scalar(g + "/wall_enrichment/" + name, value);
+  const std::pair<const char*, double> settings[] = {{"baseline_records", double(h.settings.baseline_records)},
+                                                     {"window_first", double(h.settings.window_first)},
+                                                     {"blocks", double(h.settings.blocks)},
+                                                     {"wall_band", h.settings.wall_band},
+                                                     {"kernel_width", study_map_kernel_width},
+                                                     {"bin_width", study_map_bin}};
+  for (const auto& [name, value] : settings) file.write_scalar(g + "/" + name, value);
+}
+
 }  // namespace
 
-std::string study_markdown(const std::vector<MixturePrediction>& predictions, const std::vector<TrendCheck>& trends,
-                           const StudySettings& settings) {
+std::vector<std::string> study_plots(const StudyOutcome& outcome) {
+  std::vector<std::string> plots = {"study_steady.png", "study_cl_maps.png", "study_si.png", "study_com.png"};
+  for (const MixturePrediction& p : outcome.predictions)
+    if (p.horizontal.measured) {
+      plots.push_back("study_yz.png");
+      break;
+    }
+  return plots;
+}
+
+std::string study_markdown(const StudyOutcome& outcome, const std::vector<std::string>& plots) {
+  const auto& predictions = outcome.predictions;
+  const auto& trends = outcome.trends;
+  const StudySettings& settings = outcome.settings;
   std::ostringstream md;
   md << "# Study: the seed paper's mixtures predicted from short DEM runs\n\n"
      << "Each mixture was calibrated on " << number(settings.calibration_shear, 6)
@@ -106,13 +199,17 @@ std::string study_markdown(const std::vector<MixturePrediction>& predictions, co
     md << "| " << t.quantity << " | " << t.lower << " | " << t.higher << " | " << number(t.lower_value, 4) << " -> "
        << number(t.higher_value, 4) << " | " << (t.as_paper ? "yes" : "no") << " |\n";
   if (trends.empty()) md << "| (no two mixtures differ in one ratio only) | | | | |\n";
+  joint_section(md, outcome.joint);
+  horizontal_section(md, predictions);
+  if (!plots.empty()) md << "\n## Figures\n\n";
+  for (const std::string& plot : plots) md << "![" << plot << "](" << plot << ")\n\n";
   for (const MixturePrediction& p : predictions) mixture_section(md, p);
   return md.str();
 }
 
-Json study_json(const std::vector<MixturePrediction>& predictions, const std::vector<TrendCheck>& trends,
-                const StudySettings& settings) {
-  Json out{{"provenance", provenance_json()}, {"settings", settings_json(settings)}};
+Json study_json(const StudyOutcome& outcome) {
+  const auto& predictions = outcome.predictions;
+  Json out{{"provenance", provenance_json()}, {"settings", settings_json(outcome.settings)}};
   Json mixtures = Json::array();
   for (const MixturePrediction& p : predictions) {
     Json features = Json::array();
@@ -134,10 +231,15 @@ Json study_json(const std::vector<MixturePrediction>& predictions, const std::ve
                         {"SI_band", p.SI_band},
                         {"dx95", finite_or_null(p.dx95)},
                         {"features", features}});
+    if (p.horizontal.measured)
+      out["wall_enrichment"][p.mixture.name] = p.horizontal.wall.to_json();
+    else
+      out["wall_enrichment"][p.mixture.name] = {{"measured", false}, {"reason", p.horizontal.reason}};
   }
   out["mixtures"] = mixtures;
+  out["joint"] = outcome.joint.to_json();
   Json t = Json::array();
-  for (const TrendCheck& c : trends)
+  for (const TrendCheck& c : outcome.trends)
     t.push_back({{"quantity", c.quantity},
                  {"lower", c.lower},
                  {"higher", c.higher},
@@ -148,9 +250,9 @@ Json study_json(const std::vector<MixturePrediction>& predictions, const std::ve
   return out;
 }
 
-void write_study_h5(const std::string& path, const std::vector<MixturePrediction>& predictions,
-                    const StudySettings& settings) {
-  Json resolved{{"study", settings_json(settings)}, {"mixtures", Json::array()}};
+void write_study_h5(const std::string& path, const StudyOutcome& outcome) {
+  const auto& predictions = outcome.predictions;
+  Json resolved{{"study", settings_json(outcome.settings)}, {"mixtures", Json::array()}};
   for (const MixturePrediction& p : predictions) resolved["mixtures"].push_back(p.mixture.calibration_case);
   AtomicOutput out(path);
   {
@@ -163,6 +265,7 @@ void write_study_h5(const std::string& path, const std::vector<MixturePrediction
           {"z", &p.z},          {"c", &p.c},         {"band", &p.band},  {"dx", &p.dx},
           {"SI", &p.SI_series}, {"COM_L", &p.COM_L}, {"COM_S", &p.COM_S}};
       for (const auto& [name, values] : series) file.write(g + "/" + name, *values);
+      file.write(g + "/cl_map", p.cl_map, {p.dx.size(), p.z.size()});
       const std::pair<const char*, double> scalars[] = {{"SI_steady", p.SI},
                                                         {"SI_band", p.SI_band},
                                                         {"dx95", p.dx95},
@@ -171,6 +274,7 @@ void write_study_h5(const std::string& path, const std::vector<MixturePrediction
       // dx95 is left out where the transient never reaches 95 % of the way: no NaN is written.
       for (const auto& [name, value] : scalars)
         if (std::isfinite(value)) file.write_scalar(g + "/" + name, value);
+      if (p.horizontal.measured) write_yz_group(file, "/study/yz/" + p.mixture.name, p.horizontal);
     }
   }
   out.commit();

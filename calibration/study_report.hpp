@@ -5,9 +5,10 @@
 //               counts against issue 14's goal (every feature within 0.1 for at least 5 of the
 //               6 mixtures), the trend table, and what the study changed in each case;
 //   study.json  the same numbers, with the provenance, the settings and each mixture's record;
-//   study.h5    per mixture /study/<name>/{z, c, band, dx, SI, COM_L, COM_S} and scalars
-//               {SI, SI_band, dx95, size_ratio, mass_ratio}, for the figures; stamped with the
-//               study's settings and every mixture's calibration case as its resolved case.
+//   study.h5    per mixture /study/<name>/{z, c, band, dx, SI, COM_L, COM_S, cl_map} and scalars
+//               {SI, SI_band, dx95, size_ratio, mass_ratio}, the y-z maps /study/yz/<name>/...,
+//               for the figures; stamped with the study's settings and every mixture's
+//               calibration case as its resolved case.
 // Formats: docs/study.md.
 #include "calibration/study.hpp"
 #include "common/json_input.hpp"
@@ -17,13 +18,14 @@
 
 namespace granseg::calibration {
 
-std::string study_markdown(const std::vector<MixturePrediction>& predictions, const std::vector<TrendCheck>& trends,
-                           const StudySettings& settings);
+// The figures scripts/plot_study.py draws, in the order report.md shows them (the y-z maps only
+// when some mixture has them).
+std::vector<std::string> study_plots(const StudyOutcome& outcome);
 
-Json study_json(const std::vector<MixturePrediction>& predictions, const std::vector<TrendCheck>& trends,
-                const StudySettings& settings);
+std::string study_markdown(const StudyOutcome& outcome, const std::vector<std::string>& plots);
 
-void write_study_h5(const std::string& path, const std::vector<MixturePrediction>& predictions,
-                    const StudySettings& settings);
+Json study_json(const StudyOutcome& outcome);
+
+void write_study_h5(const std::string& path, const StudyOutcome& outcome);
 
 }  // namespace granseg::calibration

@@ -1,6 +1,8 @@
 // `granseg study` through the real executable: two tiny mixtures end to end (every output exists,
-// holds finite numbers and names both mixtures), the refusal of scenes that cannot be pooled
-// (exit 2, no output), and the paper's trend checks on predictions made up for the purpose.
+// holds finite numbers and names both mixtures; the joint fit, the y-z maps and the figures), the
+// same study from the DEM files it wrote (bit-identical), the refusal of scenes that cannot be
+// pooled and of DEM files of another scene (exit 2, no output), and the paper's trend checks and
+// the joint fit's choice of law on made-up input.
 #include "calibration/study.hpp"
 #include "common/h5file.hpp"
 #include "tests/common/temp_folder_test.hpp"
@@ -69,7 +71,55 @@ TEST_F(StudyCommand, TwoTinyMixturesEndToEnd) {
     EXPECT_TRUE(fs::exists(dir / "out" / m / "closure.json"));
     EXPECT_TRUE(fs::exists(dir / "out" / m / "report.md"));
     EXPECT_TRUE(fs::exists(dir / "out" / m / "study_case.json"));
+    // The predicted C_L(dx, z) from the inverse start: one row per record, on the steady grid,
+    // starting from the inverse start (large grains below: C_L 1 in the bottom cell).
+    const auto map = h5.read_doubles(g + "/cl_map");
+    ASSERT_EQ(map.size(), dx.size() * z.size());
+    EXPECT_GT(map.front(), 0.99);
+    for (double v : map) EXPECT_TRUE(v >= 0.0 && v <= 1.0);
+    // The y-z map of the calibration run: the tiny run writes 5 snapshots, so it is measured.
+    const std::string yz = std::string("/study/yz/") + m;
+    EXPECT_EQ(h5.read_doubles(yz + "/difference").size(),
+              h5.read_doubles(yz + "/y").size() * h5.read_doubles(yz + "/z").size());
+    EXPECT_TRUE(std::isfinite(h5.read_doubles(yz + "/wall_enrichment/error").front()));
+    EXPECT_TRUE(summary["wall_enrichment"][m].contains("enrichment")) << summary["wall_enrichment"].dump();
   }
+  // The joint fit over both mixtures (one R: no transfer), and the figures.
+  EXPECT_EQ(summary["joint"]["models"].size(), 3u) << summary["joint"].dump();
+  EXPECT_EQ(summary["joint"]["transfer"].size(), 0u);
+  for (const char* piece : {"## The joint fit across mixtures", "| s_ln_R |", "## Horizontal segregation",
+                            "![study_steady.png](study_steady.png)", "![study_yz.png](study_yz.png)"})
+    EXPECT_NE(report.find(piece), std::string::npos) << piece;
+  for (const char* png : {"study_steady.png", "study_cl_maps.png", "study_si.png", "study_com.png", "study_yz.png"})
+    EXPECT_TRUE(fs::exists(dir / "out" / png)) << png;
+
+  // The same study from the DEM files it wrote: the runs are skipped, every number is the same.
+  const auto again = run_granseg(dir,
+                                 "study tiny_M1.json tiny_M3.json -o again --calibration-shear 20 --no-plots "
+                                 "--dem out/tiny_M1/dem.h5 out/tiny_M3/dem.h5");
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_EQ(again.err.find("granseg run: dem"), std::string::npos) << again.err;
+  const H5File h5_again = H5File::open_read((dir / "again" / "study.h5").string());
+  for (const char* m : {"tiny_M1", "tiny_M3"})
+    for (const char* d : {"c", "band", "SI", "cl_map"}) {
+      const std::string path = std::string("/study/") + m + "/" + d;
+      EXPECT_EQ(h5.read_doubles(path), h5_again.read_doubles(path)) << path;
+    }
+  const Json again_summary = Json::parse(read_text(dir / "again" / "study.json"));
+  EXPECT_EQ(again_summary["mixtures"][0]["record"]["dem_file"], "out/tiny_M1/dem.h5");
+  EXPECT_FALSE(fs::exists(dir / "again" / "study_steady.png"));  // --no-plots
+
+  // A DEM file of the other mixture, or one file too few: refused before anything runs.
+  const auto swapped = run_granseg(dir,
+                                   "study tiny_M1.json tiny_M3.json -o bad --calibration-shear 20 "
+                                   "--dem out/tiny_M3/dem.h5 out/tiny_M1/dem.h5");
+  EXPECT_EQ(swapped.status, 2) << swapped.err;
+  EXPECT_NE(swapped.err.find("out/tiny_M3/dem.h5: /dem/mixture/mass_ratio is 3.0, but 1.0"), std::string::npos)
+      << swapped.err;
+  const auto short_list = run_granseg(dir, "study tiny_M1.json tiny_M3.json -o bad --dem out/tiny_M1/dem.h5");
+  EXPECT_EQ(short_list.status, 2) << short_list.err;
+  EXPECT_NE(short_list.err.find("--dem gives 1 DEM file(s) for 2 case(s)"), std::string::npos) << short_list.err;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
 }
 
 TEST_F(StudyCommand, ScenesThatCannotBePooledAreRefusedBeforeAnyRun) {
@@ -113,6 +163,22 @@ TEST(StudyTrends, PairsDifferingInOneRatioAreCheckedAgainstThePaper) {
   EXPECT_TRUE(find("dx_95", "a", "b").as_paper);      // faster at the higher M
   EXPECT_FALSE(find("dx_95", "c", "d").as_paper);     // slower at the higher M
   EXPECT_TRUE(find("dx_95", "a", "c").as_paper);
+}
+
+TEST(StudyJoint, PoolsTheLawMostMixturesPreferTiesToTheEarlier) {
+  std::vector<Calibration> cals(3);
+  cals[0].preferred = "temperature";
+  cals[1].preferred = "shear_rate";
+  cals[2].preferred = "shear_rate";
+  std::vector<CalibratedMixture> mixtures;
+  for (const auto& c : cals) mixtures.push_back({"m", nullptr, &c, nullptr});
+  EXPECT_EQ(pooled_law(mixtures, ""), "shear_rate");
+  EXPECT_EQ(pooled_law(mixtures, "temperature"), "temperature");  // named by the study
+  mixtures.pop_back();                                            // one each: the first mixture's
+  EXPECT_EQ(pooled_law(mixtures, ""), "temperature");
+  const StudyJoint one = study_joint_fit({mixtures.front()}, "temperature");
+  EXPECT_NE(one.skipped.find("at least 2 mixtures"), std::string::npos) << one.skipped;
+  EXPECT_EQ(one.to_json()["skipped"], one.skipped);
 }
 
 }  // namespace
