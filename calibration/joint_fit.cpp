@@ -185,6 +185,21 @@ FitResult fit_parameterised(const std::vector<JointMixture>& mixtures, const Par
   return fit;
 }
 
+// Whether a fit's values can be scored (held out, transferred, compared by AIC): identifiable, or
+// stopped short of the optimum with finite values. The errors of a joint fit treat its tens of
+// thousands of residuals as independent, while C_L(z, t) is correlated over z and t, so they are
+// far too small: on the paper's six mixtures the driver stops 0.55-2.2 of them short, a 0.4-1.2 %
+// change of s, far inside the 20-50 % by which one case's S varies between realisations
+// (bed_calibration.hpp). Scoring the values where the driver stopped measures what is reported;
+// the fit's status stays in its quality block.
+bool usable(const FitResult& fit) {
+  if (fit.identifiable) return true;
+  if (fit.reason.rfind("not converged", 0) != 0 || !std::isfinite(fit.rss)) return false;
+  for (const auto& p : fit.parameters)
+    if (!std::isfinite(p.value) || !std::isfinite(p.standard_error)) return false;
+  return true;
+}
+
 std::vector<double> fitted_values(const FitResult& fit) {
   std::vector<double> g;
   for (const auto& p : fit.parameters) g.push_back(p.value);
@@ -247,7 +262,7 @@ TrainedPredictions fit_and_predict(const std::vector<JointMixture>& train, const
   for (std::size_t j = 0; j < test.size(); ++j) {
     HeldOutMixture& h = out.predictions[j];
     if (!h.reason.empty()) continue;
-    if (!out.fit.identifiable) {
+    if (!usable(out.fit)) {
       h.reason = "the fit on the " + trained + " mixtures is not identifiable: " + out.fit.reason;
       continue;
     }
@@ -347,7 +362,7 @@ JointFit fit_joint(const std::vector<JointMixture>& mixtures, JointModel model, 
       out.mixture_rms.clear();
     }
   }
-  if (!out.fit.identifiable || !settings.held_out) return out;
+  if (!usable(out.fit) || !settings.held_out) return out;
   for (std::size_t j = 0; j < mixtures.size(); ++j) {
     std::vector<JointMixture> others;
     for (std::size_t i = 0; i < mixtures.size(); ++i)
@@ -365,10 +380,9 @@ std::vector<JointFit> fit_joint_models(const std::vector<JointMixture>& mixtures
   for (JointModel model : joint_models()) fits.push_back(fit_joint(mixtures, model, settings));
   double best = std::numeric_limits<double>::infinity();
   for (const auto& f : fits)
-    if (f.fit.identifiable) best = std::min(best, f.fit.aic);
+    if (usable(f.fit)) best = std::min(best, f.fit.aic);
   for (auto& f : fits)
-    f.delta_aic =
-        f.fit.identifiable && std::isfinite(best) ? f.fit.aic - best : std::numeric_limits<double>::infinity();
+    f.delta_aic = usable(f.fit) && std::isfinite(best) ? f.fit.aic - best : std::numeric_limits<double>::infinity();
   return fits;
 }
 

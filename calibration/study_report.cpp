@@ -83,15 +83,18 @@ void joint_section(std::ostringstream& md, const StudyJoint& joint) {
   }
   md << "Law pooled: " << joint.law
      << ". Each model fits every mixture's C_L(z, t) over its fit window at once; the held-out RMS leaves "
-        "one mixture out, refits, and predicts it.\n\n"
-     << "| model | formula | parameters | RMS | delta AIC | held-out RMS (mixtures) |\n|---|---|---|---|---|---|\n";
+        "one mixture out, refits, and predicts it. The errors treat every residual as independent and are far "
+        "too small; a fit stopped a few of them short is scored where it stopped (docs/study.md, \"Limits\").\n\n"
+     << "| model | formula | parameters | RMS | delta AIC | held-out RMS (mixtures) | fit |\n"
+     << "|---|---|---|---|---|---|---|\n";
   for (const JointFit& f : joint.models) {
     md << "| " << joint_model_name(f.model) << " | " << joint_model_formula(f.model) << " | ";
     for (std::size_t k = 0; k < f.fit.parameters.size(); ++k)
       md << (k ? ", " : "") << f.fit.parameters[k].name << " = " << number(f.fit.parameters[k].value) << " +- "
          << number(f.fit.parameters[k].standard_error, 2);
     md << " | " << number(f.rms) << " | " << number(f.delta_aic) << " | "
-       << (f.held_out_count > 0 ? number(f.held_out_rms) : std::string("-")) << " (" << f.held_out_count << ") |\n";
+       << (f.held_out_count > 0 ? number(f.held_out_rms) : std::string("-")) << " (" << f.held_out_count << ") | "
+       << (f.fit.identifiable ? std::string("converged") : f.fit.reason) << " |\n";
   }
   if (joint.transfers.empty()) return;
   md << "\nTransfer: fitted on the mixtures at one R alone, predicted at the other.\n\n"
