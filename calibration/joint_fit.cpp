@@ -21,8 +21,6 @@ std::string number(double v) {
   return out.str();
 }
 
-bool same_ratio(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
-
 // A model's parameters: the velocity-scale parameters first (s; or one S per R; or s and b),
 // then the law's other parameters, shared by every mixture.
 struct Parameterisation {

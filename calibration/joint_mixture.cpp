@@ -55,6 +55,8 @@ void check_one(const JointMixture& m, const JointMixture& first) {
 
 }  // namespace
 
+bool same_ratio(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
+
 MixtureGeometry mixture_geometry(const dem::SceneConfig& scene) {
   return {scene.box.length_x, scene.box.width, scene.walls.velocity, scene.mixture.total_mass,
           scene.walls.sphere_diameter};

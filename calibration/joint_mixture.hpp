@@ -30,6 +30,10 @@ MixtureGeometry mixture_geometry(const dem::SceneConfig& scene);
 // empty when they agree.
 std::string geometry_difference(const MixtureGeometry& a, const MixtureGeometry& b);
 
+// Whether two size or mass ratios are the same mixture's (1e-9 relative: ratios read from case
+// files, never computed).
+bool same_ratio(double a, double b);
+
 struct JointMixture {
   std::string name;               // names the mixture in messages and outputs (e.g. the case file)
   std::string law;                // the segregation law of its calibration (segregation_laws.hpp)

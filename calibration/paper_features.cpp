@@ -1,11 +1,11 @@
 #include "calibration/paper_features.hpp"
 
 #include "common/errors.hpp"
+#include "common/json_input.hpp"
 #include "common/linear_interpolation.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 namespace granseg::calibration {
@@ -22,12 +22,6 @@ struct Reading {
   double value = 0.0;
   double z = 0.0;
 };
-
-std::string format(double x) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", x);
-  return text;
-}
 
 // Whether the profile on z reaches the row's height or has a cell in its window.
 bool readable(const PaperFeature& f, const std::vector<double>& z) {
@@ -76,18 +70,18 @@ const std::vector<PaperFeature>& paper_feature_table() {
 }
 
 std::string describe_feature(const PaperFeature& f) {
-  const std::string upper = f.z_hi >= top ? std::string("top") : format(f.z_hi) + " d";
+  const std::string upper = f.z_hi >= top ? std::string("top") : format_number(f.z_hi, 6) + " d";
   switch (f.statistic) {
     case FeatureStatistic::minimum:
-      return "min C_L over " + format(f.z_lo) + " d to " + upper;
+      return "min C_L over " + format_number(f.z_lo, 6) + " d to " + upper;
     case FeatureStatistic::maximum:
-      return "max C_L over " + format(f.z_lo) + " d to " + upper;
+      return "max C_L over " + format_number(f.z_lo, 6) + " d to " + upper;
     case FeatureStatistic::mean:
-      return "mean C_L over " + format(f.z_lo) + " d to " + upper;
+      return "mean C_L over " + format_number(f.z_lo, 6) + " d to " + upper;
     case FeatureStatistic::value_at:
       break;
   }
-  return "C_L at " + format(f.z_lo) + " d";
+  return "C_L at " + format_number(f.z_lo, 6) + " d";
 }
 
 std::vector<MeasuredFeature> measure_paper_features(double M, const std::vector<double>& z,

@@ -112,12 +112,11 @@ MixturePrediction predict_mixture(const StudyMixture& mixture, const PipelineCas
 
 std::vector<TrendCheck> paper_trends(const std::vector<MixturePrediction>& predictions) {
   std::vector<TrendCheck> out;
-  auto same = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); };
   for (const auto& a : predictions)
     for (const auto& b : predictions) {
       const StudyMixture &ma = a.mixture, &mb = b.mixture;
-      const bool by_M = same(ma.size_ratio, mb.size_ratio) && ma.mass_ratio < mb.mass_ratio;
-      const bool by_R = same(ma.mass_ratio, mb.mass_ratio) && ma.size_ratio < mb.size_ratio;
+      const bool by_M = same_ratio(ma.size_ratio, mb.size_ratio) && ma.mass_ratio < mb.mass_ratio;
+      const bool by_R = same_ratio(ma.mass_ratio, mb.mass_ratio) && ma.size_ratio < mb.size_ratio;
       if (!by_M && !by_R) continue;
       out.push_back({"final SI", ma.name, mb.name, a.SI, b.SI, b.SI > a.SI});
       out.push_back({"dx_95", ma.name, mb.name, a.dx95, b.dx95, b.dx95 < a.dx95});

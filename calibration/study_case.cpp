@@ -4,7 +4,6 @@
 #include "common/errors.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <set>
 #include <utility>
@@ -12,12 +11,6 @@
 namespace granseg::calibration {
 
 namespace {
-
-std::string format(double x) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", x);
-  return text;
-}
 
 std::string text_of(const Json* j) { return j ? j->dump() : std::string("(not set)"); }
 
@@ -70,9 +63,9 @@ StudyMixture study_mixture(const Json& paper_case, const std::string& origin, co
     throw InputError(origin + ": a study case needs a dem block (the scene of its calibration run)");
   if (!(settings.calibration_shear > 0.0) || !std::isfinite(settings.calibration_shear))
     throw InputError("study: the calibration shear must be a positive number of d_S, got " +
-                     format(settings.calibration_shear));
+                     format_number(settings.calibration_shear, 6));
   if (settings.stiffness < 0.0 || !std::isfinite(settings.stiffness))
-    throw InputError("study: the stiffness must be a positive k_n/(P d), got " + format(settings.stiffness));
+    throw InputError("study: the stiffness must be a positive k_n/(P d), got " + format_number(settings.stiffness, 6));
   StudyMixture m;
   m.origin = origin;
   m.paper_case = paper_case;
@@ -133,8 +126,8 @@ void check_study_poolable(const std::vector<StudyMixture>& mixtures) {
       }
     }
     if (const auto [it, fresh] = mixes.emplace(std::pair{m.size_ratio, m.mass_ratio}, &m); !fresh)
-      throw InputError(m.origin + ": the same mixture (R = " + format(m.size_ratio) + ", M = " + format(m.mass_ratio) +
-                       ") as " + it->second->origin);
+      throw InputError(m.origin + ": the same mixture (R = " + format_number(m.size_ratio, 6) +
+                       ", M = " + format_number(m.mass_ratio, 6) + ") as " + it->second->origin);
   }
 }
 

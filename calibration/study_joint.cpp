@@ -13,9 +13,7 @@ namespace {
 std::vector<std::vector<JointMixture>> by_size_ratio(const std::vector<JointMixture>& mixtures) {
   std::vector<std::vector<JointMixture>> groups;
   for (const JointMixture& m : mixtures) {
-    auto same_R = [&](const std::vector<JointMixture>& g) {
-      return std::abs(g.front().R - m.R) <= 1e-9 * std::max(g.front().R, m.R);
-    };
+    auto same_R = [&](const std::vector<JointMixture>& g) { return same_ratio(g.front().R, m.R); };
     const auto it = std::find_if(groups.begin(), groups.end(), same_R);
     if (it == groups.end())
       groups.push_back({m});

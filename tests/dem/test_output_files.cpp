@@ -165,20 +165,29 @@ TEST(OutputFiles, ReadersRefuseFilesThatAreNotDemOutputs) {
 // A time axis shorter than its steps (a damaged file; a bit cleared in its dimension passes the
 // storage check, which only stops shapes that claim more than is stored): read_snapshots read
 // time[t] beyond the array, and a profile series took the short axis as its record times.
-TEST(OutputFiles, ATimeAxisShorterThanTheStepsIsAnInputError) {
-  const fs::path target = scratch("short_time.h5");
+namespace {
+
+// Two records of the phi profile (and, with `snapshots`, two particle snapshots) in a fresh file:
+// the start of the damaged-file tests below.
+fs::path two_phi_records(const std::string& name, bool snapshots) {
+  const fs::path target = scratch(name);
   fs::remove(target);
   const CgGrid grid = CgGrid::with_spacing(0.0, 16.0, 0.5);
   CgFieldSet fields;
   fields.set(static_cast<std::size_t>(CgField::phi));
-  {
-    DemOutputWriter writer(target, test_case, 5);
-    for (const Frame& f : {moving_frame(0, 0.0, 1), moving_frame(500, 2.5, 2)}) {
-      writer.write_snapshot(f, true);
-      writer.write_profile("profiles", coarse_grain_profile(f, CgAxis::z, grid, CgSettings{}, fields), f.step, f.time);
-    }
-    writer.commit();
+  DemOutputWriter writer(target, test_case, 5);
+  for (const Frame& f : {moving_frame(0, 0.0, 1), moving_frame(500, 2.5, 2)}) {
+    if (snapshots) writer.write_snapshot(f, true);
+    writer.write_profile("profiles", coarse_grain_profile(f, CgAxis::z, grid, CgSettings{}, fields), f.step, f.time);
   }
+  writer.commit();
+  return target;
+}
+
+}  // namespace
+
+TEST(OutputFiles, ATimeAxisShorterThanTheStepsIsAnInputError) {
+  const fs::path target = two_phi_records("short_time.h5", /*snapshots=*/true);
   ASSERT_EQ(read_snapshots(target.string()).size(), 2u);
   ASSERT_EQ(read_profile_series(target.string(), "profiles", "phi").time.size(), 2u);
   {
@@ -199,17 +208,7 @@ TEST(OutputFiles, ATimeAxisShorterThanTheStepsIsAnInputError) {
 // A bin axis that does not increase (a damaged file, fuzz_dem_h5 finding 11): the bed reader cut
 // the bins between two heights as one run by count and read past the axis's end.
 TEST(OutputFiles, AProfileAxisThatDoesNotIncreaseIsAnInputError) {
-  const fs::path target = scratch("bad_axis.h5");
-  fs::remove(target);
-  const CgGrid grid = CgGrid::with_spacing(0.0, 16.0, 0.5);
-  CgFieldSet fields;
-  fields.set(static_cast<std::size_t>(CgField::phi));
-  {
-    DemOutputWriter writer(target, test_case, 5);
-    for (const Frame& f : {moving_frame(0, 0.0, 1), moving_frame(500, 2.5, 2)})
-      writer.write_profile("profiles", coarse_grain_profile(f, CgAxis::z, grid, CgSettings{}, fields), f.step, f.time);
-    writer.commit();
-  }
+  const fs::path target = two_phi_records("bad_axis.h5", /*snapshots=*/false);
   std::vector<double> z = read_profile_series(target.string(), "profiles", "phi").coordinate;
   ASSERT_GT(z.size(), 6u);
   z[5] = z[4];
