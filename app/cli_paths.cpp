@@ -42,7 +42,13 @@ fs::path source_tree_of_build() {
 fs::path source_tree_file(const fs::path& relative) {
   const fs::path root = source_tree_of_build();
   if (!root.empty()) return root / relative;
+    // The tree the build was configured from, as an absolute path (__FILE__ can be relative to the
+    // build folder, which is wrong for a copied binary run elsewhere).
+#ifdef GRANSEG_SOURCE_DIR
+  return fs::path(GRANSEG_SOURCE_DIR) / relative;
+#else
   return fs::path(__FILE__).parent_path().parent_path() / relative;
+#endif
 }
 
 }  // namespace granseg::app
