@@ -60,7 +60,7 @@ void add_study_command(CLI::App& parent) {
   cmd->add_option("cases", options->cases, "case files of one scene, e.g. cases/paper/*.json")->required();
   cmd->add_option("-o,--output", options->output, "study folder (default: study); written atomically");
   cmd->add_option("--calibration-shear", options->settings.calibration_shear,
-                  "d_S of shear of each calibration run (default 400)")
+                  "d_S of shear of each calibration run (default 250: 10 minutes a paper mixture on 2 cores)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--stiffness", options->settings.stiffness,
                   "k_n/(P d) of the calibration runs instead of the case's (e.g. 1e4 for the paper's 1e5)")

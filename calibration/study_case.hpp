@@ -21,9 +21,11 @@
 namespace granseg::calibration {
 
 struct StudySettings {
-  double calibration_shear = 400.0;  // d_S of shear of each calibration run
-  double stiffness = 0.0;            // > 0: k_n/(P d) of the calibration runs; 0: the case's own
-  double prediction_shear = 2.5e5;   // d_S: how far the predicted transient runs (the paper's runs)
+  // d_S of shear of each calibration run: a length that keeps every paper mixture within issue
+  // 14's 10 minutes on 2 quiet cores (R = 1.5, M = 1/3, the slowest, took 6 min 45 s; bench/study).
+  double calibration_shear = 250.0;
+  double stiffness = 0.0;           // > 0: k_n/(P d) of the calibration runs; 0: the case's own
+  double prediction_shear = 2.5e5;  // d_S: how far the predicted transient runs (the paper's runs)
 };
 
 struct StudyMixture {
