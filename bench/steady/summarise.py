@@ -26,6 +26,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from markdown_out import emit  # noqa: E402
 
 
+
+def ratio_text(x):
+    """A table cell: no NaN is written as a result (the DEM's time is unknown for a reused file)."""
+    return f"{x:.3f}" if math.isfinite(x) else "n/a"
+
 def fail(message):
     print(f"summarise: {message}", file=sys.stderr)
     sys.exit(2)
@@ -109,7 +114,7 @@ def main(argv):
                              f"{row['dem_dx95']:.0f} +- {row['dem_dx95_error']:.0f} | {row['dem_c_se']:.4f} | "
                              f"{row['rms']:.4f} | {100 * row['SI_error']:+.1f} % | {100 * row['dx95_error']:+.0f} % | "
                              f"{100 * row['coverage']:.0f} % | {row['band']:.3f} | {100 * row['total_coverage']:.0f} % | "
-                             f"{row['total_band']:.3f} | {row['chain_ratio']:.3f} |")
+                             f"{row['total_band']:.3f} | {ratio_text(row['chain_ratio'])} |")
     lines += ["", "Start independence (DEM steady profiles of both starts, on the mixed start's cells):", "",
               "| mixture | RMS difference | combined SE (RMS) | ratio |", "|---|---|---|---|"]
     for name, (z, c, se) in sorted(steady_profiles.items()):
