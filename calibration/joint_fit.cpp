@@ -2,24 +2,17 @@
 
 #include "calibration/segregation_laws.hpp"
 #include "common/errors.hpp"
+#include "common/json_input.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <sstream>
 #include <tuple>
 
 namespace granseg::calibration {
 
 namespace {
-
-std::string number(double v) {
-  std::ostringstream out;
-  out.precision(6);
-  out << v;
-  return out.str();
-}
 
 // A model's parameters: the velocity-scale parameters first (s; or one S per R; or s and b),
 // then the law's other parameters, shared by every mixture.
@@ -85,7 +78,7 @@ Parameterisation parameterise(const std::vector<JointMixture>& mixtures, JointMo
       std::vector<double> at_R;
       for (std::size_t i = 0; i < mixtures.size(); ++i)
         if (same_ratio(mixtures[i].R, R)) at_R.push_back(starts[i][0]);
-      par.add(std::string(scale.name) + "(R=" + number(R) + ")", scale.unit, scale.domain, mean_of(at_R));
+      par.add(std::string(scale.name) + "(R=" + format_number(R, 6) + ")", scale.unit, scale.domain, mean_of(at_R));
     }
   } else {
     std::vector<double> per_log_ratio;
@@ -252,7 +245,7 @@ TrainedPredictions fit_and_predict(const std::vector<JointMixture>& train, const
     if (par.values(m.R, m.mass_ratio, start))
       any = true;
     else
-      out.predictions.back().reason = "no " + trained + " mixture at R = " + number(m.R);
+      out.predictions.back().reason = "no " + trained + " mixture at R = " + format_number(m.R, 6);
   }
   if (!any) return out;
   out.fit = fit_parameterised(train, par, start, settings);
@@ -385,7 +378,6 @@ std::vector<JointFit> fit_joint_models(const std::vector<JointMixture>& mixtures
 }
 
 Json JointFit::to_json() const {
-  const auto finite_or_null = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
   const SegregationLaw& l = find_segregation_law(law, "law");
   Json per_mixture = Json::array();
   for (std::size_t j = 0; j < mixtures.size(); ++j) {

@@ -2,10 +2,10 @@
 
 #include "calibration/segregation_laws.hpp"
 #include "common/errors.hpp"
+#include "common/json_input.hpp"
 
 #include <cmath>
 #include <set>
-#include <sstream>
 
 namespace granseg::calibration {
 
@@ -15,20 +15,14 @@ namespace {
   throw InputError("joint fit: mixture '" + m.name + "': " + reason);
 }
 
-std::string number(double v) {
-  std::ostringstream out;
-  out.precision(10);
-  out << v;
-  return out.str();
-}
-
 bool same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max({std::abs(a), std::abs(b), 1.0}); }
 
 void check_one(const JointMixture& m, const JointMixture& first) {
   if (m.law.empty()) refuse(m, "no segregation law given");
-  if (!(m.R > 1.0)) refuse(m, "size ratio R = " + number(m.R) + " (need R > 1: S = s ln R and a segregating mixture)");
+  if (!(m.R > 1.0))
+    refuse(m, "size ratio R = " + format_number(m.R, 10) + " (need R > 1: S = s ln R and a segregating mixture)");
   if (!(m.mass_ratio > 0.0) || !std::isfinite(m.mass_ratio))
-    refuse(m, "mass ratio M = " + number(m.mass_ratio) + " (need M > 0)");
+    refuse(m, "mass ratio M = " + format_number(m.mass_ratio, 10) + " (need M > 0)");
   try {
     find_segregation_law(m.law, "law");
     check_observed(m.observed, m.base.H);
@@ -72,7 +66,8 @@ std::string geometry_difference(const MixtureGeometry& a, const MixtureGeometry&
               {"total mass", a.total_mass, b.total_mass},
               {"wall sphere diameter", a.wall_sphere_diameter, b.wall_sphere_diameter}};
   for (const auto& row : rows)
-    if (!same(row.a, row.b)) return std::string(row.name) + " " + number(row.b) + " vs " + number(row.a);
+    if (!same(row.a, row.b))
+      return std::string(row.name) + " " + format_number(row.b, 10) + " vs " + format_number(row.a, 10);
   return {};
 }
 

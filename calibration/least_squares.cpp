@@ -1,6 +1,7 @@
 #include "calibration/least_squares.hpp"
 
 #include "common/errors.hpp"
+#include "common/json_input.hpp"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_multifit_nlinear.h>
@@ -126,7 +127,6 @@ nlohmann::json FitResult::to_json() const {
   }
   nlohmann::json names = nlohmann::json::array();
   for (const auto& p : parameters) names.push_back(p.name);
-  const auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json cov = nlohmann::json::array();
   for (std::size_t a = 0; a < size(); ++a) {
     nlohmann::json row = nlohmann::json::array();

@@ -20,13 +20,13 @@ namespace granseg::calibration {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-void write_text(const fs::path& path, const std::string& text) {
+void write_text_file(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
   out << text;
   if (!out) throw RunError(path.string() + ": cannot write");
 }
+
+namespace {
 
 // The DEM outputs this run just wrote: a problem with them is the run's failure (exit 3), not the
 // user's input, as it would be for `granseg calibrate` or `granseg compare`.
@@ -229,9 +229,9 @@ fs::path run_pipeline(CaseDocument& doc, const PipelineRequest& request) {
     plots = report_plots(a.steady.comparison.has_value());
     clock.stop();
   }
-  write_text(dir / report_file_name,
-             report_markdown(pc.name, dem, a.bed, a.cal, a.cmp, a.steady, clock.times(), plots));
-  write_text(dir / summary_file_name, summary_json(a.bed, a.cal, a.cmp, a.steady, clock.times()).dump(2) + "\n");
+  write_text_file(dir / report_file_name,
+                  report_markdown(pc.name, dem, a.bed, a.cal, a.cmp, a.steady, clock.times(), plots));
+  write_text_file(dir / summary_file_name, summary_json(a.bed, a.cal, a.cmp, a.steady, clock.times()).dump(2) + "\n");
   folder.commit();
   // Report folders of killed runs (their DEM checkpoints were taken over by run_dem_stage).
   dem::remove_stale_partials(target, &std::cerr);

@@ -36,6 +36,9 @@ inline constexpr const char* comparison_file_name = "comparison.h5";
 inline constexpr const char* report_file_name = "report.md";
 inline constexpr const char* summary_file_name = "summary.json";
 
+// `text` into `path` (a file of the folder being written); RunError when it cannot be written.
+void write_text_file(const std::filesystem::path& path, const std::string& text);
+
 // The case as the pipeline reads it: every block checked, with the resolved case it stamps into
 // its outputs (the dem and report blocks with their defaults).
 struct PipelineCase {

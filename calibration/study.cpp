@@ -16,7 +16,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <optional>
 
@@ -52,12 +51,6 @@ continuum::ContinuumResult inverse_start_transient(const PredictionCandidate& la
 
 std::vector<double> mean_over(const std::vector<std::vector<double>>& series) {
   return weighted_spread(series, std::vector<double>(series.size(), 1.0)).mean;
-}
-
-void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) throw RunError(path.string() + ": cannot write");
 }
 
 }  // namespace
@@ -185,15 +178,15 @@ fs::path run_study(const StudyRequest& request) {
     std::cerr << "granseg study: mixture " << k + 1 << " of " << mixtures.size() << ": " << m.name << "\n";
     const fs::path sub = dir / m.name;
     fs::create_directories(sub);
-    write_text(sub / "study_case.json", study_record(m).dump(2) + "\n");
+    write_text_file(sub / "study_case.json", study_record(m).dump(2) + "\n");
     StageClock clock(&std::cerr);
     DemStageReport dem_report;
     analyses.push_back(calibrate_mixture(m, pc, file_seeds[k], sub, clock, dem_report));
     const Analysis& a = analyses.back();
     throw_if_interrupted("after a mixture's calibration; no study folder was written");
-    write_text(sub / report_file_name,
-               report_markdown(pc.name, dem_report, a.bed, a.cal, a.cmp, a.steady, clock.times(), {}));
-    write_text(sub / summary_file_name, summary_json(a.bed, a.cal, a.cmp, a.steady, clock.times()).dump(2) + "\n");
+    write_text_file(sub / report_file_name,
+                    report_markdown(pc.name, dem_report, a.bed, a.cal, a.cmp, a.steady, clock.times(), {}));
+    write_text_file(sub / summary_file_name, summary_json(a.bed, a.cal, a.cmp, a.steady, clock.times()).dump(2) + "\n");
     MixturePrediction prediction = predict_mixture(m, pc, a, request.settings);
     prediction.horizontal = measure_horizontal((sub / "dem.h5").string());
     outcome.predictions.push_back(std::move(prediction));
@@ -206,14 +199,14 @@ fs::path run_study(const StudyRequest& request) {
   outcome.joint = study_joint_fit(calibrated, pooled_law(calibrated, request.joint_law));
   throw_if_interrupted("after the joint fit; no study folder was written");
   write_study_h5((dir / "study.h5").string(), outcome);
-  write_text(dir / "study.json", study_json(outcome).dump(2) + "\n");
+  write_text_file(dir / "study.json", study_json(outcome).dump(2) + "\n");
   std::vector<std::string> plots;
   if (request.plot) {
     request.plot({cases.front().settings.python, request.plot_script, dir});
     throw_if_interrupted("while plotting; no study folder was written");
     plots = study_plots(outcome);
   }
-  write_text(dir / "report.md", study_markdown(outcome, plots));
+  write_text_file(dir / "report.md", study_markdown(outcome, plots));
   folder.commit();
   dem::remove_stale_partials(request.output, &std::cerr);
   return request.output;

@@ -46,9 +46,6 @@ Json settings_json(const StudySettings& s) {
               {"feature_position_tolerance", feature_position_tolerance}};
 }
 
-// A finite number, or null: no NaN is written as a result.
-Json finite_or_null(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
-
 void mixture_section(std::ostringstream& md, const MixturePrediction& p) {
   const StudyMixture& m = p.mixture;
   md << "\n## " << m.name << " (R = " << number(m.size_ratio) << ", M = " << number(m.mass_ratio) << ")\n\n"

@@ -16,6 +16,8 @@ std::string format_number(double v, int precision) {
   return out.str();
 }
 
+Json finite_or_null(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
 bool Range::contains(double v) const {
   if (!std::isfinite(v)) return false;
   const bool above_lo = lo_open ? v > lo : v >= lo;

@@ -91,6 +91,9 @@ Json read_json_file(const std::string& path);
 // A number as messages print it: shortest form at `precision` significant digits.
 std::string format_number(double v, int precision = 12);
 
+// A finite number as itself, anything else as null: no NaN or infinity is written as a result.
+Json finite_or_null(double v);
+
 // Text of a value for messages: numbers as written, strings quoted, long values shortened.
 std::string describe_value(const Json& value);
 

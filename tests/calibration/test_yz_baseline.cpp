@@ -1,6 +1,7 @@
 #include "calibration/yz_baseline.hpp"
 
 #include "common/errors.hpp"
+#include "tests/common/input_error_of.hpp"
 #include "tests/dem/test_cg_frames.hpp"
 
 #include <gtest/gtest.h>
@@ -98,12 +99,7 @@ TEST(YzBaseline, LayeringAlreadyAtTheStartIsSubtracted) {
 TEST(YzBaseline, BadWindowsAndBandsAreInputErrors) {
   const auto s = series(false, false);
   const auto message = [&](const YzBaselineSettings& settings) {
-    try {
-      wall_enrichment(s, settings);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return granseg::testing::input_error_of([&] { wall_enrichment(s, settings); });
   };
   YzBaselineSettings b;
   b.baseline_records = 0;
