@@ -185,7 +185,7 @@ FitResult fit_parameterised(const std::vector<JointMixture>& mixtures, const Par
 // the fit's status stays in its quality block.
 bool usable(const FitResult& fit) {
   if (fit.identifiable) return true;
-  if (fit.reason.rfind("not converged", 0) != 0 || !std::isfinite(fit.rss)) return false;
+  if (!fit.stopped_short || !std::isfinite(fit.rss)) return false;
   for (const auto& p : fit.parameters)
     if (!std::isfinite(p.value) || !std::isfinite(p.standard_error)) return false;
   return true;
@@ -349,6 +349,7 @@ JointFit fit_joint(const std::vector<JointMixture>& mixtures, JointModel model, 
       out.rms = std::sqrt(out.fit.rss / static_cast<double>(r.size()));
     } catch (const RunError& e) {
       out.fit.identifiable = false;
+      out.fit.stopped_short = false;
       out.fit.reason = std::string("the run at the fitted values failed: ") + e.what();
       out.mixture_rms.clear();
     }

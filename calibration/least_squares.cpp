@@ -343,6 +343,7 @@ FitResult nonlinear_fit(const ResidualFunction& residual, const ResidualJacobian
       const double se = fit.parameters[k].standard_error;
       if (std::isfinite(se) && se > 0 && std::abs(step(k)) > options.converged_step * se) {
         fit.identifiable = false;
+        fit.stopped_short = true;
         fit.reason = "not converged: the optimum lies " + format(std::abs(step(k)) / se) +
                      " standard errors away along " + fit.parameters[k].name +
                      (call.failure.empty() ? std::string()

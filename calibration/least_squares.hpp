@@ -34,6 +34,9 @@ struct FitResult {
   double aic = 0.0;  // n ln(rss/n) + 2p
   bool identifiable = false;
   std::string reason;  // why not identifiable (empty when it is)
+  // Not identifiable only because the driver stopped short of the optimum (the last Gauss-Newton
+  // step exceeds converged_step errors); values, errors and rss are those where it stopped.
+  bool stopped_short = false;
 
   std::size_t size() const { return parameters.size(); }
   const FittedParameter& operator[](const std::string& name) const;

@@ -87,6 +87,13 @@ TEST_F(StudyCommand, TwoTinyMixturesEndToEnd) {
   // The joint fit over both mixtures (one R: no transfer), and the figures.
   EXPECT_EQ(summary["joint"]["models"].size(), 3u) << summary["joint"].dump();
   EXPECT_EQ(summary["joint"]["transfer"].size(), 0u);
+  // Every model is scored, a fit that stopped short of its optimum too (joint_fit.cpp, `usable`):
+  // on this bed s ln R M^b stops 3.5 of its (too small) errors short and still gets its delta AIC.
+  for (const Json& model : summary["joint"]["models"]) {
+    const std::string reason = model["fit"]["quality"].value("reason", "");
+    if (reason.rfind("not converged", 0) == 0) EXPECT_TRUE(model["delta_aic"].is_number()) << model["model"];
+  }
+  EXPECT_EQ(summary["joint"]["models"][0]["held_out"]["count"], 2);  // s ln R: both mixtures predicted
   for (const char* piece : {"## The joint fit across mixtures", "| s_ln_R |", "## Horizontal segregation",
                             "![study_steady.png](study_steady.png)", "![study_yz.png](study_yz.png)"})
     EXPECT_NE(report.find(piece), std::string::npos) << piece;
