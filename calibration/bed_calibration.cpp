@@ -159,7 +159,7 @@ void calibrate_diffusion(const BedData& bed, const KinematicProfiles& kp, const 
                          Calibration& cal) {
   const auto& gdot = cal.kinematics.shear_rate.value;
   DiffusionProfile dp;
-  std::vector<double> g_d, T_d, dbar_d;
+  std::vector<double> g_d, T_d, dbar_d, c_d;
   for (std::size_t b = 0; b < bed.diffusion.z.size(); ++b) {
     const double z = bed.diffusion.z[b];
     if (z < 0 || z > bed.H) continue;
@@ -175,37 +175,31 @@ void calibrate_diffusion(const BedData& bed, const KinematicProfiles& kp, const 
     T_d.push_back(std::max(interpolate_clamped(bed.z, kp.T, z), 0.0));
     const double c = std::clamp(interpolate_clamped(bed.z, c_mean, z), 0.0, 1.0);
     dbar_d.push_back(c * bed.R * bed.d_S + (1 - c) * bed.d_S);
+    c_d.push_back(c);
   }
-  if (!dp.z.empty()) cal.diffusion = fit_diffusion_laws(dp, g_d, T_d, dbar_d);
-  if (cal.diffusion.preferred == "temperature") {
-    cal.diffusion_law = "temperature";
-    cal.diffusion_coefficient = cal.diffusion.temperature.value("B");
-  } else if (cal.diffusion.preferred == "shear_rate") {
-    cal.diffusion_law = "shear_rate";
-    cal.diffusion_coefficient = cal.diffusion.shear_rate.value("A");
+  if (!dp.z.empty()) cal.diffusion = fit_diffusion_laws(dp, g_d, T_d, dbar_d, c_d);
+  if (!cal.diffusion.preferred.empty()) {
+    cal.diffusion_law = cal.diffusion.preferred;
+    cal.diffusion_parameters.clear();
+    for (const auto& p : cal.diffusion.of(cal.diffusion_law).parameters) cal.diffusion_parameters.push_back(p.value);
   } else {
     cal.diffusion_law = "shear_rate";
-    cal.diffusion_coefficient = default_shear_rate_diffusivity();  // Utter & Behringer; stated in the report
+    cal.diffusion_parameters = {default_shear_rate_diffusivity()};  // Utter & Behringer; stated in the report
     cal.diffusion_from_default = true;
   }
-  for (const auto* law : {&cal.diffusion.shear_rate, &cal.diffusion.temperature}) {
+  for (const auto& [name, law] : cal.diffusion.all()) {
     if (dp.z.empty()) break;
-    const bool shear = law == &cal.diffusion.shear_rate;
-    PlottedFit d{shear ? "diffusion_shear_rate" : "diffusion_temperature",
-                 law->model,
-                 "z  [d_S]",
-                 "D  [d_S sqrt(g d_S)]",
-                 false,
-                 {},
-                 {},
-                 {},
-                 *law};
+    const bool shear = name.rfind("shear_rate", 0) == 0;
+    const bool composition = law->size() == 2;
+    PlottedFit d{"diffusion_" + name, law->model, "z  [d_S]", "D  [d_S sqrt(g d_S)]", false, {}, {}, {}, *law};
     for (std::size_t b = 0; b < dp.z.size(); ++b) {
       if (!dp.identifiable[b]) continue;
       d.x.push_back(dp.z[b]);
       d.y.push_back(dp.D[b]);
-      const double coef = law->identifiable && law->size() == 1 ? law->parameters[0].value : 0.0;
-      d.model.push_back(shear ? coef * g_d[b] * dbar_d[b] * dbar_d[b] : coef * dbar_d[b] * std::sqrt(T_d[b]));
+      const double coef = law->identifiable && law->size() >= 1 ? law->parameters[0].value : 0.0;
+      const double factor = composition && law->identifiable ? 1.0 - law->parameters[1].value * c_d[b] : 1.0;
+      d.model.push_back(factor *
+                        (shear ? coef * g_d[b] * dbar_d[b] * dbar_d[b] : coef * dbar_d[b] * std::sqrt(T_d[b])));
     }
     if (!d.x.empty()) cal.plotted_fits.push_back(d);
   }
@@ -272,7 +266,7 @@ continuum::ContinuumCase shared_base_case(const BedData& bed, const KinematicPro
   phi.kind = continuum::SolidFractionSpec::Kind::table;
   phi.table = bed_table(bed.z, kp.phi, bed.H, 0.05, 0.95);
   base.kinematics.solid_fraction = phi;
-  base.diffusion = {cal.diffusion_law, {cal.diffusion_coefficient}};
+  base.diffusion = {cal.diffusion_law, cal.diffusion_parameters};
   base.solver.rtol = settings.rtol;
   base.solver.atol = settings.atol;
   base.solver.max_wall_seconds = 120;
@@ -406,8 +400,9 @@ Json continuum_block(const continuum::ContinuumCase& spec) {
     segregation.push_back(t);
   }
   const auto& d_info = continuum::find_diffusion_term(spec.diffusion.name, "/continuum/diffusion");
-  Json diffusion = {{"term", spec.diffusion.name},
-                    {std::string(d_info.parameters[0].name), spec.diffusion.parameters[0]}};
+  Json diffusion = {{"term", spec.diffusion.name}};
+  for (std::size_t p = 0; p < d_info.parameters.size(); ++p)
+    diffusion[d_info.parameters[p].name] = spec.diffusion.parameters.at(p);
   Json kinematics = Json::object();
   if (spec.kinematics.shear_rate) kinematics["shear_rate"] = table_json(spec.kinematics.shear_rate->table);
   if (spec.kinematics.temperature) kinematics["temperature"] = table_json(spec.kinematics.temperature->table);
@@ -439,11 +434,12 @@ Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolv
   content.segregation_law = best->name;
   content.segregation = best->fit;
   content.diffusion_law = cal.diffusion_law;
-  content.diffusion = cal.diffusion_law == "temperature" ? cal.diffusion.temperature : cal.diffusion.shear_rate;
+  content.diffusion = cal.diffusion.of(cal.diffusion_law);
   if (cal.diffusion_from_default) {
     if (content.diffusion.parameters.empty()) {  // no MSD fit at all: the closure still names the A used
       content.diffusion.model = "D = A gdot dbar^2";
-      content.diffusion.parameters = {{"A", "1", cal.diffusion_coefficient, std::numeric_limits<double>::quiet_NaN()}};
+      content.diffusion.parameters = {
+          {"A", "1", cal.diffusion_parameters.front(), std::numeric_limits<double>::quiet_NaN()}};
       content.diffusion.covariance = {std::numeric_limits<double>::quiet_NaN()};
     }
     content.diffusion.identifiable = false;
@@ -481,6 +477,8 @@ Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolv
       {"temperature_law", cal.kinematics.temperature_law.to_json()},
       {"diffusion_shear_rate", cal.diffusion.shear_rate.to_json()},
       {"diffusion_temperature", cal.diffusion.temperature.to_json()},
+      {"diffusion_shear_rate_composition", cal.diffusion.shear_rate_composition.to_json()},
+      {"diffusion_temperature_composition", cal.diffusion.temperature_composition.to_json()},
       {"candidates", candidates},
       {"local_segregation", local},
       {"continuum", continuum_block(best->spec)}};

@@ -58,10 +58,10 @@ struct Calibration {
   double fit_end_time = 0.0;
   KinematicsFit kinematics;
   DiffusionLawFits diffusion;
-  std::string diffusion_law;  // the law used in every candidate
-  double diffusion_coefficient = 0.0;
-  bool diffusion_from_default = false;   // the MSD fit was not identifiable; the published A is used
-  std::vector<PlottedFit> plotted_fits;  // kinematic, diffusion and local fits with their data, for the plots
+  std::string diffusion_law;                 // the law used in every candidate
+  std::vector<double> diffusion_parameters;  // its parameters, in the term table's order
+  bool diffusion_from_default = false;       // the MSD fit was not identifiable; the published A is used
+  std::vector<PlottedFit> plotted_fits;      // kinematic, diffusion and local fits with their data, for the plots
   std::vector<Candidate> candidates;
   std::string preferred;  // smallest AIC on the fit window
 };

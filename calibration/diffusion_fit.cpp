@@ -220,13 +220,73 @@ FitResult fit_proportional(const DiffusionProfile& profile, const std::vector<do
   return linear_fit(X, y, w, {name}, {unit}, model);
 }
 
+// D = K x (1 - beta c), linear in (K, E = K beta): D = K x - E x c. The fit of (K, E) is mapped
+// to (K, beta) with the delta method; beta must lie in the term's range [0, 0.95] (a D that rises
+// with c, or one that would vanish in a large-grain layer, is not this law).
+FitResult fit_with_composition(const DiffusionProfile& profile, const std::vector<double>& regressor,
+                               const std::vector<double>& c, const std::string& name, const std::string& model) {
+  std::vector<double> X, y, w;
+  for (std::size_t k = 0; k < profile.z.size(); ++k) {
+    if (!profile.identifiable[k] || !(regressor[k] > 0) || !(profile.D_error[k] > 0)) continue;
+    X.push_back(regressor[k]);
+    X.push_back(-regressor[k] * c[k]);
+    y.push_back(profile.D[k]);
+    w.push_back(1.0 / (profile.D_error[k] * profile.D_error[k]));
+  }
+  FitResult fit = linear_fit(X, y, w, {name, "K_beta"}, {"1", "1"}, model);
+  if (fit.size() != 2) return fit;
+  // The fit judged E = K beta; its reason speaks of beta.
+  for (auto at = fit.reason.find("K_beta"); at != std::string::npos; at = fit.reason.find("K_beta"))
+    fit.reason.replace(at, 6, "beta");
+  const double K = fit.parameters[0].value, E = fit.parameters[1].value;
+  if (!(K > 0)) {
+    fit.identifiable = false;
+    if (fit.reason.empty()) fit.reason = "the coefficient at c = 0 is not positive";
+  }
+  const double beta = K != 0.0 ? E / K : 0.0;
+  // Jacobian of (K, beta) by (K, E).
+  const double J[2][2] = {{1.0, 0.0}, {K != 0.0 ? -E / (K * K) : 0.0, K != 0.0 ? 1.0 / K : 0.0}};
+  const std::vector<double> C = fit.covariance;
+  std::vector<double> mapped(4, 0.0);
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b)
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) mapped[a * 2 + b] += J[a][i] * C[i * 2 + j] * J[b][j];
+  fit.covariance = mapped;
+  fit.parameters[1] = {"beta", "1", beta, std::sqrt(std::max(mapped[3], 0.0))};
+  if (fit.identifiable && !(beta >= 0.0 && beta <= 0.95)) {
+    fit.identifiable = false;
+    fit.reason = "beta = " + std::to_string(beta) + " is outside [0, 0.95]";
+  }
+  return fit;
+}
+
 }  // namespace
 
+double corrected_aic(const FitResult& fit) {
+  const double n = static_cast<double>(fit.n), k = static_cast<double>(fit.size());
+  return n - k - 1.0 > 0.0 ? fit.aic + 2.0 * k * (k + 1.0) / (n - k - 1.0) : HUGE_VAL;
+}
+
+std::vector<std::pair<std::string, const FitResult*>> DiffusionLawFits::all() const {
+  return {{"shear_rate", &shear_rate},
+          {"temperature", &temperature},
+          {"shear_rate_composition", &shear_rate_composition},
+          {"temperature_composition", &temperature_composition}};
+}
+
+const FitResult& DiffusionLawFits::of(const std::string& law) const {
+  for (const auto& [name, fit] : all())
+    if (name == law) return *fit;
+  throw RunError("diffusion laws: no fit named '" + law + "'");
+}
+
 DiffusionLawFits fit_diffusion_laws(const DiffusionProfile& profile, const std::vector<double>& gdot,
-                                    const std::vector<double>& T, const std::vector<double>& dbar) {
+                                    const std::vector<double>& T, const std::vector<double>& dbar,
+                                    const std::vector<double>& c) {
   const std::size_t n = profile.z.size();
-  if (gdot.size() != n || dbar.size() != n || (!T.empty() && T.size() != n))
-    throw InputError("diffusion laws: gdot, T and dbar must have one value per diffusion bin (" + std::to_string(n) +
+  if (gdot.size() != n || dbar.size() != n || c.size() != n || (!T.empty() && T.size() != n))
+    throw InputError("diffusion laws: gdot, T, dbar and c must have one value per diffusion bin (" + std::to_string(n) +
                      ")");
   DiffusionLawFits out;
   std::vector<double> x_shear(n), x_temp(n);
@@ -235,19 +295,25 @@ DiffusionLawFits fit_diffusion_laws(const DiffusionProfile& profile, const std::
     x_temp[k] = T.empty() ? 0.0 : dbar[k] * std::sqrt(std::max(T[k], 0.0));
   }
   out.shear_rate = fit_proportional(profile, x_shear, "A", "1", "D = A gdot dbar^2");
-  if (!T.empty())
+  out.shear_rate_composition = fit_with_composition(profile, x_shear, c, "A", "D = A gdot dbar^2 (1 - beta c)");
+  if (!T.empty()) {
     out.temperature = fit_proportional(profile, x_temp, "B", "1", "D = B dbar sqrt(T)");
-  else {
+    out.temperature_composition = fit_with_composition(profile, x_temp, c, "B", "D = B dbar sqrt(T) (1 - beta c)");
+  } else {
     out.temperature.model = "D = B dbar sqrt(T)";
-    out.temperature.reason = "no temperature profile";
+    out.temperature_composition.model = "D = B dbar sqrt(T) (1 - beta c)";
+    out.temperature.reason = out.temperature_composition.reason = "no temperature profile";
   }
-  const bool a = out.shear_rate.identifiable, b = out.temperature.identifiable;
-  if (a && b)
-    out.preferred = out.shear_rate.aic <= out.temperature.aic ? "shear_rate" : "temperature";
-  else if (a)
-    out.preferred = "shear_rate";
-  else if (b)
-    out.preferred = "temperature";
+  // By the small-sample AIC: a profile has 6-10 bins, where the plain AIC's penalty of 2 per
+  // parameter lets beta fit the scatter of a D that does not depend on c.
+  double best = HUGE_VAL;
+  for (const auto& [name, fit] : out.all()) {
+    const double criterion = corrected_aic(*fit);
+    if (fit->identifiable && criterion < best) {
+      best = criterion;
+      out.preferred = name;
+    }
+  }
   return out;
 }
 

@@ -4,7 +4,8 @@
 // window. The segregation drift is removed by taking the variance of the displacements per bin,
 // lag and species (the mean displacement is the drift), then fitting var = 2 D tau + b over the
 // lags (b absorbs the short-time ballistic offset). The laws D = A gdot dbar^2 and
-// D = B dbar sqrt(T) are then fitted to D(z), each with its standard error and R^2.
+// D = B dbar sqrt(T), each also with the composition factor (1 - beta c), are then fitted to
+// D(z), each with its standard error and R^2.
 #include "calibration/least_squares.hpp"
 #include "dem/frame.hpp"
 
@@ -40,14 +41,28 @@ struct DiffusionProfile {
 // InputError for fewer than 2 frames, mismatched frames, or bad settings.
 DiffusionProfile measure_diffusion(const std::vector<dem::Frame>& frames, const DiffusionSettings& settings);
 
+// One fit per diffusion term of the continuum's table, named as the term is, with its
+// parameters in the term's order (so a closure file can carry any of them).
 struct DiffusionLawFits {
-  FitResult shear_rate;   // D = A gdot dbar^2
-  FitResult temperature;  // D = B dbar sqrt(T)
-  std::string preferred;  // "shear_rate" or "temperature" by AIC; empty when neither is identifiable
+  FitResult shear_rate;               // D = A gdot dbar^2
+  FitResult temperature;              // D = B dbar sqrt(T)
+  FitResult shear_rate_composition;   // D = A gdot dbar^2 (1 - beta c)
+  FitResult temperature_composition;  // D = B dbar sqrt(T) (1 - beta c)
+  std::string preferred;              // the term with the smallest corrected AIC; empty when none is identifiable
+
+  // The fits with their term names, in the table's order.
+  std::vector<std::pair<std::string, const FitResult*>> all() const;
+  // RunError for a name that is not a diffusion term.
+  const FitResult& of(const std::string& law) const;
 };
 
-// gdot, T and dbar at the profile's bin centres (T may be empty: no temperature law).
+// AIC + 2k(k+1)/(n-k-1), the small-sample AIC (infinite when n <= k + 1).
+double corrected_aic(const FitResult& fit);
+
+// gdot, T, dbar and the large-grain fraction c at the profile's bin centres (T may be empty: no
+// temperature law).
 DiffusionLawFits fit_diffusion_laws(const DiffusionProfile& profile, const std::vector<double>& gdot,
-                                    const std::vector<double>& T, const std::vector<double>& dbar);
+                                    const std::vector<double>& T, const std::vector<double>& dbar,
+                                    const std::vector<double>& c);
 
 }  // namespace granseg::calibration

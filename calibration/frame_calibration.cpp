@@ -27,15 +27,16 @@ void calibrate_frame_diffusion(const std::vector<dem::Frame>& frames, const Fram
   ds.bins = s.diffusion_bins;
   ds.lags = s.lags;
   out.diffusion = measure_diffusion(frames, ds);
-  std::vector<double> g_d, T_d, dbar_d;
+  std::vector<double> g_d, T_d, dbar_d, c_d;
   for (auto& zc : out.diffusion.z) {
     zc -= z_lo;
     g_d.push_back(interpolate_clamped_by_fraction(out.z, gdot.data(), zc));
     T_d.push_back(interpolate_clamped_by_fraction(out.z, T.data(), zc));
     const double cc = interpolate_clamped_by_fraction(out.z, c_mean.data(), zc);
     dbar_d.push_back(s.d_S * (cc * s.R + (1.0 - cc)));
+    c_d.push_back(cc);
   }
-  out.diffusion_laws = fit_diffusion_laws(out.diffusion, g_d, T_d, dbar_d);
+  out.diffusion_laws = fit_diffusion_laws(out.diffusion, g_d, T_d, dbar_d, c_d);
 }
 
 // The closure file's content: the best local law by AIC, the preferred diffusion law, the
@@ -53,7 +54,7 @@ void fill_closure(const FrameCalibrationSettings& s, double H, std::size_t nf, d
   cl.segregation_law = best->law;
   cl.segregation = best->fit;
   cl.diffusion_law = out.diffusion_laws.preferred.empty() ? "shear_rate" : out.diffusion_laws.preferred;
-  cl.diffusion = cl.diffusion_law == "temperature" ? out.diffusion_laws.temperature : out.diffusion_laws.shear_rate;
+  cl.diffusion = out.diffusion_laws.of(cl.diffusion_law);
   cl.shear_rate = out.kinematics.shear_rate;
   cl.temperature = out.kinematics.temperature;
   cl.pressure = out.kinematics.pressure;
@@ -70,6 +71,8 @@ void fill_closure(const FrameCalibrationSettings& s, double H, std::size_t nf, d
              {"temperature_law", out.kinematics.temperature_law.to_json()},
              {"diffusion_shear_rate", out.diffusion_laws.shear_rate.to_json()},
              {"diffusion_temperature", out.diffusion_laws.temperature.to_json()},
+             {"diffusion_shear_rate_composition", out.diffusion_laws.shear_rate_composition.to_json()},
+             {"diffusion_temperature_composition", out.diffusion_laws.temperature_composition.to_json()},
              {"local_segregation", laws}};
   cl.data_hash = data_hash;
   cl.settings = {{"R", s.R},

@@ -1,6 +1,7 @@
 #include "calibration/run_report.hpp"
 
 #include "calibration/default_diffusivity.hpp"
+#include "continuum/terms.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -231,13 +232,15 @@ void parameters_section(std::ostringstream& md, const BedData& bed, const Calibr
   parameter_rows(md, "v_x exponential",
                  cal.kinematics.floor_preferred ? cal.kinematics.velocity_floor : cal.kinematics.velocity);
   parameter_rows(md, "T = a gdot^n", cal.kinematics.temperature_law);
-  parameter_rows(md, "diffusion D = A gdot dbar^2", cal.diffusion.shear_rate);
-  parameter_rows(md, "diffusion D = B dbar sqrt(T)", cal.diffusion.temperature);
+  for (const auto& [name, law] : cal.diffusion.all()) parameter_rows(md, "diffusion " + law->model, *law);
   for (const auto& law : cal.plotted_fits)
     if (law.name.rfind(local_segregation_prefix, 0) == 0) parameter_rows(md, "local " + law.title, law.fit);
   for (const auto& cand : cal.candidates) parameter_rows(md, "inverse " + cand.name + ": " + cand.terms, cand.fit);
-  md << "\nDiffusion used in every candidate: " << cal.diffusion_law << " law, coefficient "
-     << num(cal.diffusion_coefficient) << diffusion_source(bed, cal)
+  md << "\nDiffusion used in every candidate (smallest AIC among the MSD fits): " << cal.diffusion_law << " law,";
+  const auto& terms = continuum::find_diffusion_term(cal.diffusion_law, "/diffusion/law").parameters;
+  for (std::size_t k = 0; k < terms.size() && k < cal.diffusion_parameters.size(); ++k)
+    md << " " << terms[k].name << " = " << num(cal.diffusion_parameters[k]);
+  md << diffusion_source(bed, cal)
      << ". Preferred segregation law (smallest AIC on the fit window among the identifiable inverse fits): **"
      << cal.preferred << "**.\n\n";
 }
@@ -352,7 +355,8 @@ Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& 
       {"kinematic_drift", drift_json(cmp.drift)},
       {"diffusion",
        {{"law", cal.diffusion_law},
-        {"coefficient", cal.diffusion_coefficient},
+        {"coefficient", cal.diffusion_parameters.front()},
+        {"parameters", cal.diffusion_parameters},
         {"from_default", cal.diffusion_from_default}}},
       {"kinematics",
        {{"velocity", cal.kinematics.velocity.to_json()},

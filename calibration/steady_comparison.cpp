@@ -6,6 +6,7 @@
 #include "common/errors.hpp"
 #include "common/linear_interpolation.hpp"
 #include "continuum/model.hpp"
+#include "continuum/terms.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -155,28 +156,49 @@ BandParameters band_parameters(const Json& closure, const PredictionCandidate& l
   } else {
     out.skipped.push_back(law.name + ": no fit with a covariance in the closure");
   }
-  // The diffusion coefficient, independent of the segregation fit.
+  // The diffusion parameters (the MSD fit's, with their correlations), independent of the
+  // segregation fit: a block of their own in the covariance.
   const Json& diffusion = closure["diffusion"];
   const Json& dpar = diffusion["parameters"];
-  if (dpar.is_object() && dpar.size() == 1 && !law.spec.diffusion.parameters.empty()) {
-    const std::string name = dpar.begin().key();
-    const double se = finite_number(dpar.begin().value(), "standard_error");
-    const double v = law.spec.diffusion.parameters[0];
-    if (std::isfinite(se) && se > 0.0 && v > 0.0) {
-      const std::size_t n = out.names.size();
-      std::vector<double> grown((n + 1) * (n + 1), 0.0);
-      for (std::size_t a = 0; a < n; ++a)
-        for (std::size_t b = 0; b < n; ++b) grown[a * (n + 1) + b] = out.covariance[a * n + b];
-      grown[n * (n + 1) + n] = se * se;
-      out.covariance = std::move(grown);
-      continuum::ClosurePerturbation p{law.spec, law.spec, 2e-4 * v};
-      p.plus.diffusion.parameters[0] += 1e-4 * v;
-      p.minus.diffusion.parameters[0] -= 1e-4 * v;
-      out.perturbations.push_back(std::move(p));
-      out.names.push_back("diffusion/" + name);
-    } else {
+  const Json& dcov = diffusion["covariance"];
+  const auto& d_terms = continuum::find_diffusion_term(law.spec.diffusion.name, "/diffusion/law").parameters;
+  const std::size_t n = out.names.size();  // the segregation block's size
+  std::vector<std::size_t> d_index;
+  std::vector<double> d_sd;
+  for (std::size_t k = 0; dpar.is_object() && k < d_terms.size() && k < law.spec.diffusion.parameters.size(); ++k) {
+    const std::string name = d_terms[k].name;
+    const double se = dpar.contains(name) ? finite_number(dpar[name], "standard_error") : std::nan("");
+    const double v = law.spec.diffusion.parameters[k];
+    if (!(std::isfinite(se) && se > 0.0 && v > 0.0)) {
       out.skipped.push_back("diffusion/" + name + ": no finite standard error (a published or default value)");
+      continue;
     }
+    continuum::ClosurePerturbation p{law.spec, law.spec, 2e-4 * v};
+    p.plus.diffusion.parameters[k] += 1e-4 * v;
+    p.minus.diffusion.parameters[k] -= 1e-4 * v;
+    out.perturbations.push_back(std::move(p));
+    out.names.push_back("diffusion/" + name);
+    d_index.push_back(k);
+    d_sd.push_back(se);
+  }
+  if (!d_index.empty()) {
+    const std::size_t m = n + d_index.size();
+    std::vector<double> grown(m * m, 0.0);
+    for (std::size_t a = 0; a < n; ++a)
+      for (std::size_t b = 0; b < n; ++b) grown[a * m + b] = out.covariance[a * n + b];
+    const auto stored = [&](std::size_t a, std::size_t b) {
+      return dcov.is_array() && dcov.size() > a && dcov[a].is_array() && dcov[a].size() > b && dcov[a][b].is_number()
+                 ? dcov[a][b].get<double>()
+                 : 0.0;
+    };
+    for (std::size_t a = 0; a < d_index.size(); ++a)
+      for (std::size_t b = 0; b < d_index.size(); ++b) {
+        const double va = stored(d_index[a], d_index[a]), vb = stored(d_index[b], d_index[b]);
+        const double correlation =
+            a == b ? 1.0 : (va > 0.0 && vb > 0.0 ? stored(d_index[a], d_index[b]) / std::sqrt(va * vb) : 0.0);
+        grown[(n + a) * m + n + b] = correlation * d_sd[a] * d_sd[b];
+      }
+    out.covariance = std::move(grown);
   }
   return out;
 }

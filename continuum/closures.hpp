@@ -71,6 +71,9 @@ T dbar_power(const T& dbar, int exponent) {
 inline double shear_rate_diffusion(double A, double gdot, double dbar) { return A * gdot * dbar * dbar; }
 inline double shear_rate_diffusion_ddbar(double A, double gdot, double dbar) { return 2.0 * A * gdot * dbar; }
 
+// Diffusion that falls with the large-grain fraction: D *= 1 - beta c (0 <= beta < 1).
+inline double composition_factor(double beta, double c) { return 1.0 - beta * c; }
+
 // Kinetic-theory scaling (Artoni et al. 2021): D = B dbar sqrt(T).
 inline double temperature_diffusion(double B, double T, double dbar) { return B * dbar * std::sqrt(T); }
 inline double temperature_diffusion_ddbar(double B, double T) { return B * std::sqrt(T); }

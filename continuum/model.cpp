@@ -88,6 +88,7 @@ ClosureScales closure_scales(const ContinuumCase& spec, const std::vector<double
     terms.push_back(&find_segregation_term(term.name, "/continuum/segregation"));
   ClosureScales scales;
   scales.dbar_exponent = diffusion.dbar_exponent;
+  scales.beta = diffusion_composition(spec);
   scales.q0.resize(z.size());
   scales.K.resize(z.size());
   // The kinematics in blocks: the per-point fields of every height at once would be a temporary
@@ -138,6 +139,7 @@ DiscreteModel::DiscreteModel(const ContinuumCase& spec) : spec_(spec), grid_(mak
   q0_ = std::move(scales.q0);
   K_ = std::move(scales.K);
   m_ = scales.dbar_exponent;
+  beta_ = scales.beta;
   alpha_ = spec.factors.asymmetry_alpha;
   d_S_ = spec.d_S;
   d_L_ = spec.d_L();
@@ -159,19 +161,23 @@ DiscreteModel::DiscreteModel(const ContinuumCase& spec) : spec_(spec), grid_(mak
 
 double DiscreteModel::dbar(double c) const { return fixed_dbar_ ? d_fixed_ : mixture_diameter(d_S_, d_L_, c); }
 
-bool DiscreteModel::peclet_independent_of_c() const { return alpha_ == 0.0 && (fixed_dbar_ || d_L_ == d_S_); }
+bool DiscreteModel::peclet_independent_of_c() const {
+  return alpha_ == 0.0 && beta_ == 0.0 && (fixed_dbar_ || d_L_ == d_S_);
+}
 
 void DiscreteModel::face_closures(std::size_t f, double c, double& q, double& dq, double& D, double& dD) const {
   q = q0_[f] * asymmetry_factor(alpha_, c);
   dq = q0_[f] * asymmetry_factor_dc(alpha_);
   const double d = dbar(c);
   const double dd = fixed_dbar_ ? 0.0 : mixture_diameter_dc(d_S_, d_L_);
+  // D = K dbar^m (1 - beta c): the product rule over the two c-dependent factors.
+  const double f_c = composition_factor(beta_, c);
   if (m_ == 2) {
-    D = K_[f] * d * d;
-    dD = 2.0 * K_[f] * d * dd;
+    D = K_[f] * d * d * f_c;
+    dD = K_[f] * (2.0 * d * dd * f_c - d * d * beta_);
   } else {
-    D = K_[f] * d;
-    dD = K_[f] * dd;
+    D = K_[f] * d * f_c;
+    dD = K_[f] * (dd * f_c - d * beta_);
   }
 }
 
@@ -240,6 +246,7 @@ ClosureDerivative DiscreteModel::closure_derivative(const ContinuumCase& plus, c
     d.dK[f] = (up.K[f] - down.K[f]) / span;
   }
   d.dalpha = (plus.factors.asymmetry_alpha - minus.factors.asymmetry_alpha) / span;
+  d.dbeta = (up.beta - down.beta) / span;
   return d;
 }
 
@@ -267,9 +274,10 @@ void DiscreteModel::parameter_rhs(const double* c, const std::vector<ClosureDeri
     const double left = ci * (1.0 - cj), right = cj * (1.0 - ci);
     for (std::size_t k = 0; k < derivatives.size(); ++k) {
       const ClosureDerivative& x = derivatives[k];
-      // q = q0 (1 - alpha c), D = K dbar^m: their derivatives in x at this face concentration.
+      // q = q0 (1 - alpha c), D = K dbar^m (1 - beta c): their derivatives in x at this face
+      // concentration.
       const double dq = x.dq0[f] * asymmetry_factor(alpha_, face_c) - q0_[f] * face_c * x.dalpha;
-      const double dD = x.dK[f] * d_m;
+      const double dD = x.dK[f] * d_m * composition_factor(beta_, face_c) - K_[f] * d_m * face_c * x.dbeta;
       const double da = along_q.da * dq + along_D.da * dD, db = along_q.db * dq + along_D.db * dD;
       const double dJ = da * left - db * right;
       out[k * n + f] -= dJ / grid_.widths[f];

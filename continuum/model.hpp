@@ -23,6 +23,7 @@ Grid make_grid(const GridSpec& spec, double H);
 struct ClosureDerivative {
   std::vector<double> dq0, dK;
   double dalpha = 0.0;
+  double dbeta = 0.0;  // of the diffusion's composition factor 1 - beta c
 };
 
 class DiscreteModel {
@@ -79,6 +80,7 @@ class DiscreteModel {
   std::vector<double> a_, b_;
   int m_ = 2;
   double alpha_ = 0.0;
+  double beta_ = 0.0;  // D *= 1 - beta c
   double d_S_ = 1.0, d_L_ = 1.0;
   bool fixed_dbar_ = false;
   double d_fixed_ = 1.0;
@@ -90,6 +92,7 @@ class DiscreteModel {
 struct ClosureScales {
   std::vector<double> q0, K;
   int dbar_exponent = 2;
+  double beta = 0.0;  // D = K dbar^m (1 - beta c)
 };
 ClosureScales closure_scales(const ContinuumCase& spec, const std::vector<double>& z);
 

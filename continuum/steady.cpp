@@ -8,6 +8,7 @@
 #include "common/stopwatch.hpp"
 #include "continuum/closures.hpp"
 #include "continuum/solver.hpp"
+#include "continuum/terms.hpp"
 
 #include <algorithm>
 #include <array>
@@ -201,9 +202,9 @@ ShotProfile steady_independent_of_c(const ContinuumCase& spec, const Grid& grid)
   return {s, std::move(U)};
 }
 
-// q/D depends on c (asymmetry or concentration-weighted dbar): RK4 in u with steps small enough
-// that |du| <= 0.02 per step, on closure scales tabulated at the half steps. The plan (sub-steps
-// and tabulated scales) is shared by the solve and its parameter derivatives.
+// q/D depends on c (asymmetry, composition-dependent diffusion or concentration-weighted dbar): RK4 in u with steps
+// small enough that |du| <= 0.02 per step, on closure scales tabulated at the half steps. The plan (sub-steps and
+// tabulated scales) is shared by the solve and its parameter derivatives.
 struct ShootingPlan {
   std::vector<std::size_t> substeps;
   std::vector<double> z;  // the tabulation heights: 2 per sub-step, then the top centre
@@ -215,7 +216,8 @@ ShootingPlan shooting_plan(const ContinuumCase& spec, const Grid& grid) {
   ShootingPlan plan;
   plan.substeps.assign(n - 1, 1);
   const ClosureScales ends = closure_scales(spec, grid.centres);
-  const double dm = dbar_power(d_low, ends.dbar_exponent);
+  // The smallest D over c: dbar at its smallest and the composition factor at c = 1.
+  const double dm = dbar_power(d_low, ends.dbar_exponent) * composition_factor(ends.beta, 1.0);
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const double K = std::min(ends.K[i], ends.K[i + 1]) * dm;
     const double q = std::max(std::fabs(ends.q0[i]), std::fabs(ends.q0[i + 1]));
@@ -232,15 +234,15 @@ ShootingPlan shooting_plan(const ContinuumCase& spec, const Grid& grid) {
 }
 
 // The logit profile u shot upwards from u[0] = s. T is double for the solve and SteadyDual for
-// its derivatives; q0(node), K(node) and alpha give the closure scales in that type.
+// its derivatives; q0(node), K(node), alpha and beta give the closure scales in that type.
 template <class T, class Q0, class KScale>
 void shoot_logits(const ContinuumCase& spec, const Grid& grid, const ShootingPlan& plan, int m, const Q0& q0,
-                  const KScale& K, const T& alpha, const T& s, std::vector<T>& u) {
+                  const KScale& K, const T& alpha, const T& beta, const T& s, std::vector<T>& u) {
   const std::size_t n = grid.size();
   const auto rate = [&](std::size_t node, const T& v) {
     const T c = logistic_of(v);
     const T d = spec.d_mean ? T(*spec.d_mean) : c * spec.d_L() + (1.0 - c) * spec.d_S;
-    const T r = ratio_of(q0(node) * (1.0 - alpha * c), K(node) * dbar_power(d, m));
+    const T r = ratio_of(q0(node) * (1.0 - alpha * c), K(node) * dbar_power(d, m) * (1.0 - beta * c));
     return clamp_value(r, 1e300);
   };
   u.resize(n);
@@ -272,7 +274,7 @@ ShotProfile steady_dependent_on_c(const ContinuumCase& spec, const Grid& grid, c
   const auto K = [&](std::size_t node) { return scales.K[node]; };
   std::vector<double> u(n);
   const auto shoot = [&](double s) {
-    shoot_logits(spec, grid, plan, scales.dbar_exponent, q0, K, spec.factors.asymmetry_alpha, s, u);
+    shoot_logits(spec, grid, plan, scales.dbar_exponent, q0, K, spec.factors.asymmetry_alpha, scales.beta, s, u);
     double mass = 0.0;
     for (std::size_t i = 0; i < n; ++i) mass += grid.widths[i] * logistic(u[i]);
     return mass - spec.c_mean * spec.H;
@@ -313,7 +315,7 @@ ShotProfile steady_dependent_on_c(const ContinuumCase& spec, const Grid& grid, c
 }
 
 bool independent_of_c(const ContinuumCase& spec) {
-  return spec.factors.asymmetry_alpha == 0.0 && (spec.d_mean || spec.R == 1.0);
+  return spec.factors.asymmetry_alpha == 0.0 && diffusion_composition(spec) == 0.0 && (spec.d_mean || spec.R == 1.0);
 }
 
 }  // namespace
@@ -342,7 +344,7 @@ namespace {
 // are linear in the parameter (ParameterInfo::linear), second order in the span otherwise.
 struct DualScales {
   std::vector<SteadyDual> q0, K;
-  SteadyDual alpha;
+  SteadyDual alpha, beta;
   int dbar_exponent = 2;
 };
 
@@ -354,6 +356,7 @@ DualScales dual_scales(const ContinuumCase& spec, const std::vector<ClosurePertu
   out.q0.assign(base.q0.begin(), base.q0.end());
   out.K.assign(base.K.begin(), base.K.end());
   out.alpha = SteadyDual(spec.factors.asymmetry_alpha);
+  out.beta = SteadyDual(base.beta);
   for (std::size_t k = 0; k < perturbations.size(); ++k) {
     const ClosurePerturbation& p = perturbations[k];
     const ClosureScales up = closure_scales(p.plus, z), down = closure_scales(p.minus, z);
@@ -362,6 +365,7 @@ DualScales dual_scales(const ContinuumCase& spec, const std::vector<ClosurePertu
       out.K[j].d[k + 1] = (up.K[j] - down.K[j]) / p.span;
     }
     out.alpha.d[k + 1] = (p.plus.factors.asymmetry_alpha - p.minus.factors.asymmetry_alpha) / p.span;
+    out.beta.d[k + 1] = (up.beta - down.beta) / p.span;
   }
   return out;
 }
@@ -422,12 +426,14 @@ ContinuumResult solve_steady(const ContinuumCase& spec, const std::vector<Closur
   const Grid grid = make_grid(spec.grid, spec.H);
   const std::size_t n = grid.size(), count = perturbations.size();
   std::vector<SteadyDual> u;
-  // The quadrature path has no asymmetry factor to differentiate: a derivative in alpha at
-  // alpha = 0 goes through the shooting path (the same profile to its discretisation error).
-  bool moves_alpha = false;
+  // The quadrature path has no c-dependent factor to differentiate: a derivative in alpha at
+  // alpha = 0 (or in beta at beta = 0) goes through the shooting path (the same profile to its
+  // discretisation error).
+  bool moves_factor = false;
   for (const ClosurePerturbation& p : perturbations)
-    moves_alpha = moves_alpha || p.plus.factors.asymmetry_alpha != p.minus.factors.asymmetry_alpha;
-  if (independent_of_c(spec) && !moves_alpha) {
+    moves_factor = moves_factor || p.plus.factors.asymmetry_alpha != p.minus.factors.asymmetry_alpha ||
+                   diffusion_composition(p.plus) != diffusion_composition(p.minus);
+  if (independent_of_c(spec) && !moves_factor) {
     u = dual_relative_logits(spec, grid, perturbations, steady_independent_of_c(spec, grid).s);
   } else {
     const ShootingPlan plan = shooting_plan(spec, grid);
@@ -437,7 +443,7 @@ ContinuumResult solve_steady(const ContinuumCase& spec, const std::vector<Closur
     start.d[0] = 1.0;
     shoot_logits(
         spec, grid, plan, scales.dbar_exponent, [&](std::size_t j) { return scales.q0[j]; },
-        [&](std::size_t j) { return scales.K[j]; }, scales.alpha, start, u);
+        [&](std::size_t j) { return scales.K[j]; }, scales.alpha, scales.beta, start, u);
   }
   // The mass sum h_i c_i is held: ds/dx_k = -sum h c' du/dx_k / sum h c' du/ds.
   double mass_by_s = 0.0;

@@ -15,6 +15,19 @@ double temperature_start_S_T(double, double R) { return default_shear_segregatio
 double jing_default_kappa(double, double R) { return jing_f_k(R) / jing_f_g(R); }
 double default_A(double, double) { return default_shear_diffusivity; }
 double asymmetry_start_alpha(double, double) { return 0.2; }
+// Half the factor-of-3 fall of B from mixed to large-rich layers in the 8 d bed
+// (bench/steady/results/diagnosis.md).
+double composition_start_beta(double, double) { return 0.3; }
+// beta < 1 keeps D > 0 in a layer of large grains only, so the steady logit stays finite.
+Range composition_range() { return Range::closed(0.0, 0.95); }
+ParameterInfo composition_beta() {
+  return {"beta",
+          "1",
+          "D falls with the large-grain fraction: D *= 1 - beta c",
+          composition_range(),
+          nullptr,
+          composition_start_beta};
+}
 // Mid-range of the inertial numbers of the seed cell's sheared layer (0.01 to 0.08).
 double inertial_start_I_0(double, double) { return 0.05; }
 
@@ -72,6 +85,21 @@ const std::vector<DiffusionTermInfo>& diffusion_terms() {
         needs_temperature()},
        [](const double* p, const PointKinematics& k) { return p[0] * std::sqrt(k.T); },
        1},
+      {{"shear_rate_composition",
+        "D = A gdot dbar^2 (1 - beta c): the shear-rate law, falling where large grains collect",
+        {{"A", "1", "dimensionless diffusivity at c = 0", Range::positive(), default_A}, composition_beta()},
+        needs_shear()},
+       [](const double* p, const PointKinematics& k) { return p[0] * k.gdot; },
+       2,
+       1},
+      {{"temperature_composition",
+        "D = B dbar sqrt(T) (1 - beta c): the temperature law, falling where large grains collect (MSD "
+        "diffusivity of the 8 d bed)",
+        {{"B", "1", "dimensionless diffusivity at c = 0", Range::positive(), nullptr}, composition_beta()},
+        needs_temperature()},
+       [](const double* p, const PointKinematics& k) { return p[0] * std::sqrt(k.T); },
+       1,
+       1},
   };
   return table;
 }
@@ -80,6 +108,16 @@ const ParameterInfo& asymmetry_parameter() {
   static const ParameterInfo alpha{
       "alpha", "1", "asymmetry: q *= 1 - alpha c", Range::closed(0.0, 1.0), nullptr, asymmetry_start_alpha};
   return alpha;
+}
+
+double diffusion_composition(const ContinuumCase& spec) {
+  const auto& info = find_diffusion_term(spec.diffusion.name, "/continuum/diffusion/term");
+  if (info.composition_parameter < 0) return 0.0;
+  const auto k = static_cast<std::size_t>(info.composition_parameter);
+  if (k >= spec.diffusion.parameters.size())
+    throw InputError("/continuum/diffusion: the " + spec.diffusion.name + " term needs its parameter " +
+                     info.parameters[k].name);
+  return spec.diffusion.parameters[k];
 }
 
 namespace {

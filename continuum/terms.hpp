@@ -6,7 +6,8 @@
 //
 // Every segregation term is a velocity scale q(z) that does not depend on c; the terms are summed
 // and then multiplied by the optional factors (asymmetry in c, pressure weakening in z). Every
-// diffusion term is D(z, c) = coefficient(z) * dbar(c)^exponent.
+// diffusion term is D(z, c) = coefficient(z) * dbar(c)^exponent, times (1 - beta c) for the terms
+// with a composition parameter beta (diffusion that falls where large grains collect).
 #include "continuum/case.hpp"
 #include "continuum/closures.hpp"
 
@@ -64,12 +65,16 @@ struct SegregationTermInfo : TermInfo {
 struct DiffusionTermInfo : TermInfo {
   double (*coefficient)(const double* parameters, const PointKinematics& point);
   int dbar_exponent;  // D = coefficient * dbar^dbar_exponent
+  // Index of the parameter beta of D *= 1 - beta c, or -1 for a term without that factor.
+  int composition_parameter = -1;
 };
 
 const std::vector<SegregationTermInfo>& segregation_terms();
 const std::vector<DiffusionTermInfo>& diffusion_terms();
 // The parameter of the asymmetry factor q *= 1 - alpha c (/continuum/factors/asymmetry/alpha).
 const ParameterInfo& asymmetry_parameter();
+// beta of the case's diffusion term (D *= 1 - beta c); 0 for a term without it.
+double diffusion_composition(const ContinuumCase& spec);
 
 // InputError "<pointer>: unknown segregation term 'x' (did you mean 'y'?); known: ..."
 const SegregationTermInfo& find_segregation_term(const std::string& name, const std::string& pointer);

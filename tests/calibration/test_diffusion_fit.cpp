@@ -104,18 +104,48 @@ TEST(Diffusion, FitsTheShearRateAndTemperatureLaws) {
   // D(z) = 0.01 (1 + z/10) written as A gdot dbar^2 with gdot = D / (A dbar^2), A = 0.042.
   const auto frames = random_walk_frames(4000, 60, 0.02, 9);
   const DiffusionProfile profile = measure_diffusion(frames, settings());
-  std::vector<double> gdot, T, dbar;
+  std::vector<double> gdot, T, dbar, c;
   for (double z : profile.z) {
     dbar.push_back(1.25);
     gdot.push_back(known_D(z) / (0.042 * 1.25 * 1.25));
     T.push_back(std::pow(0.3 + 0.01 * z, 2.0));  // sqrt(T) not proportional to D
+    c.push_back(0.05 * z);                       // D does not depend on it here
   }
-  const DiffusionLawFits laws = fit_diffusion_laws(profile, gdot, T, dbar);
+  const DiffusionLawFits laws = fit_diffusion_laws(profile, gdot, T, dbar, c);
   ASSERT_TRUE(laws.shear_rate.identifiable) << laws.shear_rate.reason;
   EXPECT_NEAR(laws.shear_rate.value("A"), 0.042, 3 * laws.shear_rate.error("A"));
   EXPECT_LT(laws.shear_rate.error("A"), 0.01 * 0.042);  // 0.4 % measured: the check above is tight
   EXPECT_EQ(laws.preferred, "shear_rate");
   EXPECT_GT(laws.shear_rate.r_squared, laws.temperature.r_squared);
+  // The composition variant finds no fall with c: beta within 3 errors of 0.
+  const FitResult& with_c = laws.shear_rate_composition;
+  ASSERT_EQ(with_c.size(), 2u);
+  EXPECT_LT(std::fabs(with_c.value("beta")), 3 * with_c.error("beta"));
+}
+
+// D = A gdot dbar^2 (1 - beta c) with A = 0.042 and beta = 0.6: the composition law recovers both
+// within 3 errors and is preferred by AIC; the plain law misses the fall with c.
+TEST(Diffusion, FitsTheCompositionDependentLaw) {
+  const auto frames = random_walk_frames(4000, 60, 0.02, 9);
+  const DiffusionProfile profile = measure_diffusion(frames, settings());
+  std::vector<double> gdot, T, dbar, c;
+  for (double z : profile.z) {
+    const double cz = 0.05 * z;  // 0.15-0.85 over the walkers' heights
+    c.push_back(cz);
+    dbar.push_back(1.0 + 0.5 * cz);
+    gdot.push_back(known_D(z) / (0.042 * dbar.back() * dbar.back() * (1.0 - 0.6 * cz)));
+    T.push_back(std::pow(0.3 + 0.01 * z, 2.0));
+  }
+  const DiffusionLawFits laws = fit_diffusion_laws(profile, gdot, T, dbar, c);
+  const FitResult& fit = laws.shear_rate_composition;
+  ASSERT_TRUE(fit.identifiable) << fit.reason;
+  EXPECT_NEAR(fit.value("A"), 0.042, 3 * fit.error("A"));
+  EXPECT_NEAR(fit.value("beta"), 0.6, 3 * fit.error("beta"));
+  EXPECT_LT(fit.error("beta"), 0.05);  // a few per cent measured: the check above is tight
+  EXPECT_EQ(laws.preferred, "shear_rate_composition");
+  EXPECT_LT(fit.aic, laws.shear_rate.aic - 10.0);
+  EXPECT_EQ(&laws.of("shear_rate_composition"), &fit);
+  EXPECT_THROW(laws.of("nonsense"), RunError);
 }
 
 TEST(Diffusion, SparseBinsAreNotIdentifiable) {

@@ -105,6 +105,27 @@ TEST(Sensitivities, PressureWeakeningParametersInTheRightHandSide) {
   expect_rhs_derivatives_match(weakened_case(40), weakening_knobs(), " (pressure weakening)");
 }
 
+// D = A gdot dbar^2 (1 - beta c) on the coupled case: beta enters the face coefficients through c.
+ContinuumCase composition_case(long cells) {
+  ContinuumCase spec = coupled_case(cells);
+  spec.diffusion = {"shear_rate_composition", {0.042, 0.6}};
+  return spec;
+}
+
+std::vector<Knob> composition_knobs() {
+  return {{"A", [](ContinuumCase& c) -> double& { return c.diffusion.parameters[0]; }},
+          {"beta", [](ContinuumCase& c) -> double& { return c.diffusion.parameters[1]; }},
+          {"S", [](ContinuumCase& c) -> double& { return c.segregation[0].parameters[0]; }}};
+}
+
+TEST(Sensitivities, CompositionDiffusionParametersInTheRightHandSide) {
+  expect_rhs_derivatives_match(composition_case(40), composition_knobs(), " (composition diffusion)");
+  ContinuumCase fixed = composition_case(40);
+  fixed.d_mean = 1.25;
+  fixed.factors.asymmetry_alpha = 0.0;
+  expect_rhs_derivatives_match(fixed, composition_knobs(), " (composition diffusion, fixed dbar)");
+}
+
 // CVODES sensitivities against central differences of two whole runs per parameter.
 void expect_trajectories_match(ContinuumCase spec, const std::vector<Knob>& knob_list) {
   spec.initial.kind = InitialSpec::Kind::mixed;
@@ -157,6 +178,10 @@ TEST(Sensitivities, TrajectoriesMatchCentralDifferencesOfWholeRuns) {
 
 TEST(Sensitivities, PressureWeakeningTrajectoriesMatchCentralDifferences) {
   expect_trajectories_match(weakened_case(60), weakening_knobs());
+}
+
+TEST(Sensitivities, CompositionDiffusionTrajectoriesMatchCentralDifferences) {
+  expect_trajectories_match(composition_case(60), composition_knobs());
 }
 
 TEST(Sensitivities, AReusedSolverRunsWithoutThemAsAFreshOne) {

@@ -101,6 +101,21 @@ TEST(SteadySensitivities, TemperatureDrivenLawAndDiffusion) {
   EXPECT_LT(worst_relative_gap(spec, knobs), tolerance);
 }
 
+// D = B dbar sqrt(T) (1 - beta c): the composition factor moves the solve onto the shooting path
+// even at a fixed dbar, and beta is differentiated like alpha.
+TEST(SteadySensitivities, CompositionDependentDiffusion) {
+  for (const bool fixed_dbar : {true, false}) {
+    ContinuumCase spec = testing::rich_case(60);
+    spec.segregation = {{"shear_rate", {0.08}}};
+    spec.diffusion = {"temperature_composition", {0.3, 0.6}};
+    if (!fixed_dbar) spec.d_mean.reset();
+    std::vector<Knob> knobs{{"S", [](ContinuumCase& c) -> double& { return c.segregation[0].parameters[0]; }},
+                            {"B", [](ContinuumCase& c) -> double& { return c.diffusion.parameters[0]; }},
+                            {"beta", [](ContinuumCase& c) -> double& { return c.diffusion.parameters[1]; }}};
+    EXPECT_LT(worst_relative_gap(spec, knobs), tolerance) << (fixed_dbar ? "fixed dbar" : "dbar(c)");
+  }
+}
+
 TEST(SteadySensitivities, MassIsHeld) {
   ContinuumCase spec = testing::anchor_case(80);
   spec.d_mean.reset();

@@ -128,6 +128,69 @@ TEST(SteadyState, ImplicitExactSolutionWithConcentrationWeightedDiameter) {
   std::printf("implicit dbar(c): max error %.3g, %.3f ms\n", worst, 1e3 * r.stats.wall_seconds);
 }
 
+// D = A gdot d^2 (1 - beta c) at fixed d with q = S gdot: du/dz = (S / (A d^2)) / (1 - beta c),
+// whose integral is u - beta ln(1 + e^u) = (S / (A d^2)) z + K (the left side increases with u
+// for beta < 1, so a bisection in u inverts it).
+double composition_profile(double z, double K, double slope, double beta) {
+  double lo = -745.0, hi = 745.0;
+  const double target = slope * z + K;
+  for (int k = 0; k < 200; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    const double value = mid - beta * (mid > 0 ? mid + std::log1p(std::exp(-mid)) : std::log1p(std::exp(mid)));
+    if (value < target)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return 1.0 / (1.0 + std::exp(-0.5 * (lo + hi)));
+}
+
+ContinuumCase composition_case(long cells) {
+  ContinuumCase spec = anchor_case(cells);
+  spec.diffusion = {"shear_rate_composition", {0.042, 0.7}};
+  return spec;
+}
+
+TEST(SteadyState, ExactSolutionWithCompositionDependentDiffusion) {
+  ContinuumCase spec = composition_case(200);
+  spec.mode = ContinuumCase::Mode::steady;
+  const ContinuumResult r = solve(spec);
+  const double slope = 0.1 / (0.042 * 1.25 * 1.25), beta = 0.7;
+  double lo = -300.0, hi = 300.0;
+  for (int k = 0; k < 200; ++k) {
+    const double K = 0.5 * (lo + hi);
+    double mass = 0.0;
+    for (std::size_t i = 0; i < r.cells(); ++i) mass += r.widths[i] * composition_profile(r.z[i], K, slope, beta);
+    if (mass < 0.5 * 25.0)
+      lo = K;
+    else
+      hi = K;
+  }
+  const double K = 0.5 * (lo + hi);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < r.cells(); ++i)
+    worst = std::max(worst, std::fabs(r.profile(0)[i] - composition_profile(r.z[i], K, slope, beta)));
+  // The shooting path's RK4 with |du| <= 0.02 a step: its O(du^4) error is about 1e-8 of a logit
+  // over the bed; 1e-9 would fail if the composition factor were left out (it moves c by 0.3).
+  EXPECT_LT(worst, 1e-8);
+  std::printf("composition diffusion: max error %.3g\n", worst);
+}
+
+// The finite-volume state the transient run settles on is the steady solve's profile to the
+// grid's second-order error: the face concentration of 1 - beta c is the mean of two cells.
+TEST(SteadyState, TransientReachesTheCompositionSteadyState) {
+  ContinuumCase spec = composition_case(400);
+  const ContinuumResult transient = solve(spec);
+  spec.mode = ContinuumCase::Mode::steady;
+  const ContinuumResult steady = solve(spec);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < steady.cells(); ++i)
+    worst = std::max(worst, std::fabs(transient.final_profile()[i] - steady.profile(0)[i]));
+  // h = 0.0625 and the logit's curvature through 1 - beta c: (h^2 / 8) |d2 c / dz2| ~ 1e-4.
+  EXPECT_LT(worst, 3e-4);
+  std::printf("composition diffusion, transient against steady: max %.3g\n", worst);
+}
+
 }  // namespace
 }  // namespace granseg::continuum
 
