@@ -4,6 +4,7 @@
 #include "common/errors.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <utility>
@@ -142,6 +143,9 @@ Json study_record(const StudyMixture& m) {
 }
 
 std::uint64_t check_study_dem_file(const std::string& dem_path, const Json& resolved_dem, const std::string& origin) {
+  std::error_code ignored;
+  if (!std::filesystem::is_regular_file(dem_path, ignored))
+    throw InputError("study: " + dem_path + " (given for " + origin + "): no such file");
   if (!is_hdf5_file(dem_path))
     throw InputError("study: " + dem_path + " (given for " + origin +
                      ") is not a granseg DEM file (HDF5); LAMMPS dumps are calibrated by `granseg calibrate`");

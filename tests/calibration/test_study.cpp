@@ -91,7 +91,9 @@ TEST_F(StudyCommand, TwoTinyMixturesEndToEnd) {
   // on this bed s ln R M^b stops 3.5 of its (too small) errors short and still gets its delta AIC.
   for (const Json& model : summary["joint"]["models"]) {
     const std::string reason = model["fit"]["quality"].value("reason", "");
-    if (reason.rfind("not converged", 0) == 0) EXPECT_TRUE(model["delta_aic"].is_number()) << model["model"];
+    if (reason.rfind("not converged", 0) == 0) {
+      EXPECT_TRUE(model["delta_aic"].is_number()) << model["model"];
+    }
   }
   EXPECT_EQ(summary["joint"]["models"][0]["held_out"]["count"], 2);  // s ln R: both mixtures predicted
   for (const char* piece : {"## The joint fit across mixtures", "| s_ln_R |", "## Horizontal segregation",
@@ -126,6 +128,9 @@ TEST_F(StudyCommand, TwoTinyMixturesEndToEnd) {
   const auto short_list = run_granseg(dir, "study tiny_M1.json tiny_M3.json -o bad --dem out/tiny_M1/dem.h5");
   EXPECT_EQ(short_list.status, 2) << short_list.err;
   EXPECT_NE(short_list.err.find("--dem gives 1 DEM file(s) for 2 case(s)"), std::string::npos) << short_list.err;
+  const auto missing = run_granseg(dir, "study tiny_M1.json -o bad --dem out/none.h5");
+  EXPECT_EQ(missing.status, 2) << missing.err;
+  EXPECT_NE(missing.err.find("out/none.h5 (given for tiny_M1.json): no such file"), std::string::npos) << missing.err;
   EXPECT_FALSE(fs::exists(dir / "bad"));
 }
 
