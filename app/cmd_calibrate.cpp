@@ -14,6 +14,7 @@
 #include "calibration/bed_ensemble.hpp"
 #include "calibration/closure_file.hpp"
 #include "calibration/dem_profiles.hpp"
+#include "calibration/frame_bed.hpp"
 #include "calibration/frame_calibration.hpp"
 #include "calibration/lammps_dump_reader.hpp"
 #include "calibration/report_settings.hpp"
@@ -21,6 +22,7 @@
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -40,7 +42,8 @@ struct CalibrateOptions {
   double R = 1.5;
   double timestep = 1.0;
   double wall_velocity = 0.0;
-  double bin_width = 0.5;
+  double bin_width = 0.0;          // 0: the method's own (0.25 inverse, as the DEM; 0.5 local)
+  std::string method = "inverse";  // LAMMPS: "inverse" (the granseg file's pipeline) or "local"
   bool list_laws = false;
   std::vector<std::string> dump_only_given;  // LAMMPS-only options the user gave
 };
@@ -55,6 +58,15 @@ void print_summary(std::size_t what, const std::string& unit, const std::string&
   };
   std::cout << "calibrate: " << what << " " << unit << " -> " << output << "\n  segregation law " << law("segregation")
             << "\n  diffusion law " << law("diffusion") << "\n";
+}
+
+// The report block of --case (or of the stored case), resolved; `origin` prefixes its errors.
+calibration::ReportSettings report_settings(const Json& report, const std::string& origin, Json& resolved_report) {
+  try {
+    return calibration::read_report_settings(report, resolved_report);
+  } catch (const InputError& e) {
+    throw InputError(origin + ": " + e.what());
+  }
 }
 
 void calibrate_granseg_files(const CalibrateOptions& o, const std::vector<std::string>& paths) {
@@ -73,12 +85,7 @@ void calibrate_granseg_files(const CalibrateOptions& o, const std::vector<std::s
     report = stored.resolved["report"];
   }
   Json resolved_report;
-  calibration::ReportSettings settings;
-  try {
-    settings = calibration::read_report_settings(report, resolved_report);
-  } catch (const InputError& e) {
-    throw InputError(origin + ": " + e.what());
-  }
+  const calibration::ReportSettings settings = report_settings(report, origin, resolved_report);
   const calibration::BedData bed =
       calibration::load_bed_ensemble(paths, calibration::bed_scene(stored.scene), settings.calibration.bed_threshold,
                                      settings.calibration.fit_fraction, &std::cerr);
@@ -95,13 +102,52 @@ void calibrate_granseg_files(const CalibrateOptions& o, const std::vector<std::s
     print_summary(bed.records(), "profile records", o.output, closure);
 }
 
+// Dumps through the granseg file's pipeline: the frames as a bed, the fit window, the inverse
+// fits and the law selection of `calibrate dem.h5` (calibration/frame_bed.hpp says what a frame
+// cannot give).
+void calibrate_dumps_inverse(const CalibrateOptions& o, const std::vector<std::string>& paths,
+                             const std::vector<dem::Frame>& frames) {
+  Json report = Json::object();
+  if (!o.case_path.empty()) {
+    CaseDocument doc = CaseDocument::load(o.case_path);
+    if (doc.has_block("report")) report = doc.source()["report"];
+  }
+  Json resolved_report;
+  const calibration::ReportSettings settings =
+      report_settings(report, o.case_path.empty() ? std::string("calibrate") : o.case_path, resolved_report);
+  calibration::FrameBedSettings fb;
+  fb.R = o.R;
+  if (o.bin_width > 0.0) fb.bin_width = o.bin_width;
+  fb.bed_threshold = settings.calibration.bed_threshold;
+  fb.source =
+      paths.size() == 1 ? paths.front() : paths.front() + " (and " + std::to_string(paths.size() - 1) + " more)";
+  const calibration::BedData bed = calibration::bed_from_frames(frames, fb, settings.calibration.fit_fraction);
+  const calibration::Calibration cal = calibration::calibrate(bed, settings.calibration);
+  Json closure = calibration::closure_json(bed, cal, resolved_report);
+  closure["settings"]["data"] = o.data;
+  closure["settings"]["types"] = o.types;
+  closure["settings"]["timestep"] = o.timestep;
+  closure["settings"]["wall_velocity"] = o.wall_velocity;
+  closure["settings"]["method"] = o.method;
+  closure["settings"]["bin_width"] = fb.bin_width;
+  calibration::write_closure_file(o.output, closure);
+  print_summary(frames.size(), "frames", o.output, closure);
+}
+
 void calibrate_dumps(const CalibrateOptions& o, const std::vector<std::string>& paths) {
-  if (!o.case_path.empty())
-    throw InputError("calibrate: --case applies to granseg DEM files; LAMMPS dumps take --types, --R, --timestep");
+  if (o.method != "inverse" && o.method != "local")
+    throw InputError("calibrate: --method must be inverse or local, got '" + o.method + "'");
+  if (!o.case_path.empty() && o.method == "local")
+    throw InputError(
+        "calibrate: --case applies to granseg DEM files and to --method inverse; --method local takes "
+        "--types, --R, --timestep");
   if (o.types.empty()) throw InputError("calibrate: --types is required, e.g. --types small=1,large=2,wall=3");
   if (!(o.R >= 1.0)) throw InputError("calibrate: --R must be >= 1, got " + std::to_string(o.R));
   if (!(o.timestep > 0.0)) throw InputError("calibrate: --timestep must be > 0, got " + std::to_string(o.timestep));
-  if (!(o.bin_width > 0.0)) throw InputError("calibrate: --bin-width must be > 0, got " + std::to_string(o.bin_width));
+  const bool bin_width_given =
+      std::find(o.dump_only_given.begin(), o.dump_only_given.end(), "--bin-width") != o.dump_only_given.end();
+  if (bin_width_given && !(o.bin_width > 0.0 && std::isfinite(o.bin_width)))
+    throw InputError("calibrate: --bin-width must be > 0, got " + std::to_string(o.bin_width));
   if (!std::isfinite(o.wall_velocity))
     throw InputError("calibrate: --wall-velocity must be a finite number, got " + std::to_string(o.wall_velocity));
   calibration::DumpReadOptions read;
@@ -109,15 +155,17 @@ void calibrate_dumps(const CalibrateOptions& o, const std::vector<std::string>& 
   read.timestep = o.timestep;
   read.wall_velocity = o.wall_velocity;
   const auto frames = calibration::read_lammps_dumps(paths, read);
+  if (o.method == "inverse") return calibrate_dumps_inverse(o, paths, frames);
   calibration::FrameCalibrationSettings settings;
   settings.R = o.R;
-  settings.bin_width = o.bin_width;
+  if (o.bin_width > 0.0) settings.bin_width = o.bin_width;
   const calibration::FrameCalibration cal = calibration::calibrate_frames(frames, settings);
   calibration::ClosureContent content = cal.closure;
   content.settings["data"] = o.data;
   content.settings["types"] = o.types;
   content.settings["timestep"] = o.timestep;
   content.settings["wall_velocity"] = o.wall_velocity;
+  content.settings["method"] = o.method;
   const Json closure = calibration::make_closure_json(content);
   calibration::write_closure_file(o.output, closure);
   print_summary(frames.size(), "frames", o.output, closure);
@@ -163,16 +211,21 @@ void add_calibrate_command(CLI::App& parent) {
                   "on their mean), or LAMMPS dump files or patterns "
                   "(dump custom: id type radius x y z vx vy vz)");
   cmd->add_option("-o,--output", options->output, "Closure file to write (JSON)");
-  cmd->add_option(
-      "--case", options->case_path,
-      "granseg DEM file only: take the report settings from this case (default: the case stored in the file)");
+  cmd->add_option("--case", options->case_path,
+                  "take the report settings from this case (default: the case stored in a granseg DEM file; for LAMMPS "
+                  "dumps with --method inverse, the defaults)");
   std::vector<CLI::Option*> dump_only = {
       cmd->add_option("--types", options->types, "LAMMPS: atom types per role, e.g. small=1,large=2,wall=3"),
       cmd->add_option("--R", options->R, "LAMMPS: size ratio d_L/d_S"),
       cmd->add_option("--timestep", options->timestep,
                       "LAMMPS: time of one timestep (when the dump has no ITEM: TIME)"),
       cmd->add_option("--wall-velocity", options->wall_velocity, "LAMMPS: bottom wall speed U"),
-      cmd->add_option("--bin-width", options->bin_width, "LAMMPS: coarse-graining bin width")};
+      cmd->add_option("--bin-width", options->bin_width,
+                      "LAMMPS: coarse-graining bin width (default 0.25 with --method inverse, as the DEM's; 0.5 "
+                      "local)"),
+      cmd->add_option("--method", options->method,
+                      "LAMMPS: inverse (default: the frames as a bed, through the fit window, inverse fits and "
+                      "law selection of a granseg DEM file) or local (regressions of each frame's omega_L)")};
   cmd->add_flag("--list-laws", options->list_laws, "List the candidate segregation laws and exit");
   cmd->callback([options, dump_only] {
     options->dump_only_given.clear();

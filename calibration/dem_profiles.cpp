@@ -40,18 +40,6 @@ void require_finite_series(const std::string& path, const std::string& field, co
                        std::to_string(i % s.bins()) + "] is not finite");
 }
 
-// Where the profile first / last reaches `level`, interpolated between bin centres.
-double crossing(const std::string& path, const std::vector<double>& z, const std::vector<double>& f, double level,
-                bool from_top) {
-  const std::size_t n = z.size();
-  for (std::size_t s = 0; s + 1 < n; ++s) {
-    const std::size_t a = from_top ? n - 1 - s : s, b = from_top ? a - 1 : a + 1;
-    if (f[a] < level && f[b] >= level) return z[a] + (level - f[a]) / (f[b] - f[a]) * (z[b] - z[a]);
-    if (f[a] >= level) return z[a];
-  }
-  throw InputError(path + ": /observables/profiles/phi never reaches " + format_number(level) + ": no bed found");
-}
-
 }  // namespace
 
 StoredDisplacementSums read_displacement_sums(const std::string& dem_path, double fit_end_time) {
@@ -162,6 +150,18 @@ DiffusionProfile diffusion_from_sums(const StoredDisplacementSums& sums, double 
   return out;
 }
 
+// Where the profile first / last reaches `level`, interpolated between bin centres.
+double bed_edge(const std::string& what, const std::vector<double>& z, const std::vector<double>& f, double level,
+                bool from_top) {
+  const std::size_t n = z.size();
+  for (std::size_t s = 0; s + 1 < n; ++s) {
+    const std::size_t a = from_top ? n - 1 - s : s, b = from_top ? a - 1 : a + 1;
+    if (f[a] < level && f[b] >= level) return z[a] + (level - f[a]) / (f[b] - f[a]) * (z[b] - z[a]);
+    if (f[a] >= level) return z[a];
+  }
+  throw InputError(what + " never reaches " + format_number(level) + ": no bed found");
+}
+
 bool is_hdf5_file(const std::string& path) {
   static const char signature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
   std::ifstream in(path, std::ios::binary);
@@ -237,8 +237,10 @@ BedData load_bed_profiles(const std::string& dem_path, const BedScene& scene, do
   const auto mean_phi = time_average(phi.value, phi.bins(), 0, phi.step.size());
   const double peak = *std::max_element(mean_phi.begin(), mean_phi.end());
   if (!(peak > 0)) throw InputError(dem_path + ": /observables/profiles/phi is zero everywhere: no bed found");
-  const double z_lo = crossing(dem_path, phi.coordinate, mean_phi, bed_threshold * peak, false);
-  const double z_hi = crossing(dem_path, phi.coordinate, mean_phi, bed_threshold * peak, true);
+  const double z_lo =
+      bed_edge(dem_path + ": /observables/profiles/phi", phi.coordinate, mean_phi, bed_threshold * peak, false);
+  const double z_hi =
+      bed_edge(dem_path + ": /observables/profiles/phi", phi.coordinate, mean_phi, bed_threshold * peak, true);
   if (!(z_hi > z_lo + 4 * bed.d_S))
     throw InputError(dem_path + ": /observables/profiles/phi: the bed is thinner than 4 d_S; nothing to compare");
   std::size_t first = 0, count = 0;

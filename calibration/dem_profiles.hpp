@@ -33,6 +33,12 @@ struct StoredDemCase {
 // does not parse.
 StoredDemCase read_stored_dem_case(const std::string& dem_path);
 
+// Where the solid-fraction profile f(z) first (from the bottom) or last (from_top) reaches
+// `level`, interpolated between bin centres: an edge of the bed. InputError "<what> never
+// reaches ..." when it does not (`what` names the profile, e.g. "<file>: /observables/profiles/phi").
+double bed_edge(const std::string& what, const std::vector<double>& z, const std::vector<double>& f, double level,
+                bool from_top);
+
 // What the bed needs to know of the scene.
 struct BedScene {
   double R = 1.5;  // d_L / d_S

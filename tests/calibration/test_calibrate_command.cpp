@@ -150,14 +150,14 @@ TEST_F(CalibrateCommand, ListLawsPrintsEveryCandidateAndWritesNothing) {
   EXPECT_FALSE(fs::exists(dir / "closure.json"));
 }
 
-// --bin-width is the coarse-graining grid: 0.25 on the 12 d cell gives 48 bins, so the
+// --bin-width is the coarse-graining grid of the local method: 0.25 on the 12 d cell gives 48 bins, so the
 // kinematic tables have their nodes 0.25 apart (between the end points carried to 0 and H).
 TEST_F(CalibrateCommand, BinWidthSetsTheCoarseGrainingGrid) {
   std::string err;
-  ASSERT_EQ(
-      run("calibrate 'run.*.dump' --types small=1,large=2,wall=3 --timestep 0.01 --bin-width 0.25 -o closure.json", dir,
-          err),
-      0)
+  ASSERT_EQ(run("calibrate 'run.*.dump' --types small=1,large=2,wall=3 --timestep 0.01 --method local --bin-width 0.25 "
+                "-o closure.json",
+                dir, err),
+            0)
       << err;
   const Json closure = read_closure_file((dir / "closure.json").string());
   EXPECT_EQ(closure["settings"]["bin_width"], 0.25);
@@ -177,7 +177,7 @@ TEST_F(CalibrateCommand, BinWidthSetsTheCoarseGrainingGrid) {
 TEST_F(CalibrateCommand, TheSizeRatioEntersTheMixtureDiameter) {
   write_dumps(dir, 10, Flow::couette, "couette");
   std::string err;
-  const std::string base = "calibrate 'couette.*.dump' --types small=1,large=2,wall=3 --timestep 0.01 ";
+  const std::string base = "calibrate 'couette.*.dump' --types small=1,large=2,wall=3 --timestep 0.01 --method local ";
   ASSERT_EQ(run(base + "-o r15.json", dir, err), 0) << err;
   ASSERT_EQ(run(base + "--R 2 -o r2.json", dir, err), 0) << err;
   const Json r15 = read_closure_file((dir / "r15.json").string());

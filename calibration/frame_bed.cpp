@@ -1,0 +1,168 @@
+#include "calibration/frame_bed.hpp"
+
+#include "calibration/bed_calibration.hpp"
+#include "common/errors.hpp"
+#include "common/provenance.hpp"
+#include "continuum/closures.hpp"
+#include "dem/coarse_grain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace granseg::calibration {
+
+namespace {
+
+using dem::CgField;
+
+void check_frames(const std::vector<dem::Frame>& frames, const std::string& source) {
+  if (frames.size() < 3)
+    throw InputError(source + ": " + std::to_string(frames.size()) +
+                     " frames; the inverse fits need at least 3 (write the dump more often or run longer)");
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    if (frames[k].id != frames[0].id)
+      throw InputError(source + ": frame " + std::to_string(k) + " (t = " + format_number(frames[k].time) +
+                       ") holds other particles than frame 0");
+    if (!(frames[k].time > frames[k - 1].time))
+      throw InputError(source + ": frame times must increase (frame " + std::to_string(k) + ")");
+  }
+}
+
+// The DEM's default displacement lags (1, 2, 4, 8, 16 samples) with the dump's interval as the
+// sample interval, those shorter than the window.
+std::vector<std::size_t> diffusion_lags(std::size_t frames) {
+  std::vector<std::size_t> lags;
+  for (std::size_t lag : {1, 2, 4, 8, 16})
+    if (lag < frames) lags.push_back(lag);
+  return lags;
+}
+
+}  // namespace
+
+StoredDisplacementSums displacement_sums(const std::vector<dem::Frame>& frames, const std::vector<std::size_t>& lags,
+                                         double z_lo, double bin_width, std::size_t bins) {
+  StoredDisplacementSums sums;
+  if (frames.size() < 2) return sums;
+  const double interval = (frames.back().time - frames.front().time) / static_cast<double>(frames.size() - 1);
+  for (std::size_t b = 0; b < bins; ++b) sums.z.push_back(z_lo + (static_cast<double>(b) + 0.5) * bin_width);
+  for (std::size_t lag : lags) sums.lag_time.push_back(static_cast<double>(lag) * interval);
+  const std::size_t L = lags.size();
+  sums.count.assign(2 * L * bins, 0.0);
+  sums.sum_dz.assign(2 * L * bins, 0.0);
+  sums.sum_dz2.assign(2 * L * bins, 0.0);
+  for (std::size_t l = 0; l < L; ++l)
+    for (std::size_t k = 0; k + lags[l] < frames.size(); ++k) {
+      const dem::Frame& a = frames[k];
+      const dem::Frame& b = frames[k + lags[l]];
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        if (a.species[i] == dem::Species::wall) continue;
+        const double u = (a.z[i] - z_lo) / bin_width;
+        if (u < 0.0 || u >= static_cast<double>(bins)) continue;
+        const std::size_t sp = a.species[i] == dem::Species::large ? 1 : 0;
+        const std::size_t at = (sp * L + l) * bins + static_cast<std::size_t>(u);
+        const double dz = b.z[i] - a.z[i];
+        sums.count[at] += 1.0;
+        sums.sum_dz[at] += dz;
+        sums.sum_dz2[at] += dz * dz;
+      }
+    }
+  sums.records = 1;
+  return sums;
+}
+
+BedData bed_from_frames(const std::vector<dem::Frame>& frames, const FrameBedSettings& s, double fit_fraction) {
+  check_frames(frames, s.source);
+  const dem::CellGeometry& cell = frames.front().cell;
+  if (!(cell.z_top > cell.z_bottom)) throw InputError(s.source + ": the cell has no height (z_top <= z_bottom)");
+  const dem::CgGrid grid = dem::CgGrid::with_spacing(cell.z_bottom, cell.z_top, s.bin_width);
+  dem::CgSettings cg;
+  cg.width = s.kernel_width;
+  dem::CgFieldSet fields;
+  for (CgField f : {CgField::c, CgField::phi, CgField::rho, CgField::vx, CgField::shear_rate, CgField::T,
+                    CgField::omega_L, CgField::omega_S})
+    fields.set(static_cast<std::size_t>(f));
+  const std::size_t nb = grid.bins, nf = frames.size();
+  std::vector<dem::CgProfile> profiles;
+  profiles.reserve(nf);
+  std::vector<double> mean_phi(nb, 0.0);
+  for (const auto& frame : frames) {
+    profiles.push_back(dem::coarse_grain_profile(frame, dem::CgAxis::z, grid, cg, fields));
+    for (std::size_t b = 0; b < nb; ++b) mean_phi[b] += profiles.back()[CgField::phi][b] / static_cast<double>(nf);
+  }
+
+  // The bed, as load_bed_profiles finds it in a granseg file.
+  const std::vector<double> centres = grid.centres();
+  const double peak = *std::max_element(mean_phi.begin(), mean_phi.end());
+  if (!(peak > 0)) throw InputError(s.source + ": the frames hold no flowing particles: no bed found");
+  const std::string what = s.source + ": the frames' mean phi";
+  const double z_lo = bed_edge(what, centres, mean_phi, s.bed_threshold * peak, false);
+  const double z_hi = bed_edge(what, centres, mean_phi, s.bed_threshold * peak, true);
+  if (!(z_hi > z_lo + 4 * s.d_S)) throw InputError(s.source + ": the bed is thinner than 4 d_S; nothing to calibrate");
+  BedData bed;
+  bed.source = s.source;
+  bed.R = s.R;
+  bed.d_S = s.d_S;
+  bed.U = cell.wall_velocity;
+  bed.z_offset = z_lo;
+  bed.H = z_hi - z_lo;
+  std::vector<std::size_t> inside;
+  for (std::size_t b = 0; b < nb; ++b)
+    if (centres[b] >= z_lo && centres[b] <= z_hi) {
+      inside.push_back(b);
+      bed.z.push_back(centres[b] - z_lo);
+    }
+
+  // Hydrostatic pressure per frame: the top load (the flowing weight over the cell's area, the
+  // seed paper's) plus the weight above, from the frame's own density profile.
+  double flowing_mass = 0.0;
+  for (std::size_t i = 0; i < frames.front().size(); ++i)
+    if (frames.front().species[i] != dem::Species::wall) flowing_mass += frames.front().mass[i];
+  const double load = flowing_mass * s.gravity / (cell.length_x * cell.width);
+  std::ostringstream data;
+  data.precision(17);
+  std::vector<double> p(nb);
+  for (std::size_t k = 0; k < nf; ++k) {
+    const dem::CgProfile& pr = profiles[k];
+    double above = load;
+    for (std::size_t b = nb; b-- > 0;) {
+      above += 0.5 * pr[CgField::rho][b] * s.gravity * grid.spacing();
+      p[b] = above;
+      above += 0.5 * pr[CgField::rho][b] * s.gravity * grid.spacing();
+    }
+    bed.times.push_back(frames[k].time);
+    data << frames[k].time << ' ';
+    for (std::size_t b : inside) {
+      const double c = std::clamp(pr[CgField::c][b], 0.0, 1.0);
+      const double phi = pr[CgField::phi][b];
+      bed.c.push_back(c);
+      bed.phi.push_back(phi);
+      bed.vx.push_back(pr[CgField::vx][b]);
+      bed.shear_rate.push_back(pr[CgField::shear_rate][b]);
+      bed.T.push_back(pr[CgField::T][b]);
+      bed.p.push_back(p[b]);
+      bed.I.push_back(continuum::inertial_number(
+          pr[CgField::shear_rate][b], continuum::mixture_diameter(s.d_S, s.d_S * s.R, c), p[b], phi, s.density));
+      bed.omega_L.push_back(pr[CgField::omega_L][b]);
+      bed.omega_S.push_back(pr[CgField::omega_S][b]);
+      data << c << ' ' << pr[CgField::vx][b] << ' ';
+    }
+  }
+  bed.data_hash = hash_text(data.str());
+
+  // The MSD over the fit window's frames, summed exactly as the DEM sums its displacements (per
+  // species, lag and 1 d bin of the height at the window's start, every frame an origin) and
+  // fitted by the same estimator (diffusion_from_sums), so a dump of a granseg run gives the
+  // granseg file's D.
+  const std::size_t window = fit_window_records(bed.times, fit_fraction);
+  const std::vector<std::size_t> lags = diffusion_lags(window);
+  if (lags.size() >= 3) {
+    const auto bins = static_cast<std::size_t>(std::ceil((cell.z_top - cell.z_bottom) / s.diffusion_bin_width));
+    const std::vector<dem::Frame> window_frames(frames.begin(), frames.begin() + static_cast<std::ptrdiff_t>(window));
+    bed.diffusion =
+        diffusion_from_sums(displacement_sums(window_frames, lags, cell.z_bottom, s.diffusion_bin_width, bins), z_lo);
+  }
+  return bed;
+}
+
+}  // namespace granseg::calibration

@@ -1,0 +1,41 @@
+#pragma once
+// Particle frames (LAMMPS dumps, or any dem::Frame series) seen as a bed, the same BedData a
+// granseg DEM file gives (dem_profiles.hpp), so that frames are calibrated by the same inverse
+// fits, fit window and law selection as a granseg run (bed_calibration.hpp). What a frame cannot
+// give is said where it is made:
+// - the pressure is hydrostatic (a dump has no contact forces): the top presses with the flowing
+//   weight, the seed paper's load, plus the weight above;
+// - the profiles are instantaneous (a granseg record averages its interval's samples);
+// - the diffusivity is the frames' MSD (measure_diffusion) over the fit window, on 1 d bins and
+//   lags of about 0.5, 1, 2, 4 and 8 time units, like the DEM's displacement sums.
+#include "calibration/dem_profiles.hpp"
+#include "dem/frame.hpp"
+
+#include <string>
+#include <vector>
+
+namespace granseg::calibration {
+
+struct FrameBedSettings {
+  double R = 1.5;  // d_L / d_S
+  double d_S = 1.0;
+  double bin_width = 0.25;                   // coarse-graining bins (the DEM's default)
+  double kernel_width = 2.0;                 // Lucy support radius (seed paper: 2 d)
+  double density = 6.0 / 3.141592653589793;  // material density (m(d=1) = 1)
+  double gravity = 1.0;
+  double bed_threshold = 0.5;        // the bed: mean phi above this share of its peak
+  double diffusion_bin_width = 1.0;  // MSD bins, as the DEM's displacement sums
+  std::string source;                // named in messages and in BedData::source
+};
+
+// The displacement sums of the DEM (dem::DisplacementSums, as a file stores them) from frames:
+// every frame an origin, `lags` in frames, the lag times from the frames' mean interval, bins of
+// `bin_width` from `z_lo` by the height at the origin, per species (0 small, 1 large).
+StoredDisplacementSums displacement_sums(const std::vector<dem::Frame>& frames, const std::vector<std::size_t>& lags,
+                                         double z_lo, double bin_width, std::size_t bins);
+
+// InputError for fewer than 3 frames, frames that hold other particles than the first, times that
+// do not increase, or no bed. The fit window's end sets the frames the MSD uses.
+BedData bed_from_frames(const std::vector<dem::Frame>& frames, const FrameBedSettings& settings, double fit_fraction);
+
+}  // namespace granseg::calibration
