@@ -68,6 +68,7 @@ BedCalibrationSettings parse_bed_calibration_settings(const JsonReader& report) 
   s.rtol = report.number("rtol", 1e-6, Range::open(0.0, 1.0));
   s.atol = report.number("atol", 1e-10, Range::positive());
   s.bed_threshold = report.number("bed_threshold", 0.5, Range::open(0.0, 1.0));
+  s.diffusion_composition = report.boolean("diffusion_composition", false);
   s.gradients = report.choice("gradients", {"sensitivities", "finite_differences"}, "sensitivities") == "sensitivities"
                     ? InverseFitSettings::Gradients::sensitivities
                     : InverseFitSettings::Gradients::finite_differences;
@@ -156,7 +157,7 @@ void add_kinematic_law_fits(const BedData& bed, const KinematicProfiles& kp, Cal
 // Diffusion: the MSD profile on the bed, the two laws fitted to it, the preferred one (or the
 // published A when neither is identifiable), and their plotted fits.
 void calibrate_diffusion(const BedData& bed, const KinematicProfiles& kp, const std::vector<double>& c_mean,
-                         Calibration& cal) {
+                         bool with_composition, Calibration& cal) {
   const auto& gdot = cal.kinematics.shear_rate.value;
   DiffusionProfile dp;
   std::vector<double> g_d, T_d, dbar_d, c_d;
@@ -177,7 +178,7 @@ void calibrate_diffusion(const BedData& bed, const KinematicProfiles& kp, const 
     dbar_d.push_back(c * bed.R * bed.d_S + (1 - c) * bed.d_S);
     c_d.push_back(c);
   }
-  if (!dp.z.empty()) cal.diffusion = fit_diffusion_laws(dp, g_d, T_d, dbar_d, c_d);
+  if (!dp.z.empty()) cal.diffusion = fit_diffusion_laws(dp, g_d, T_d, dbar_d, c_d, with_composition);
   if (!cal.diffusion.preferred.empty()) {
     cal.diffusion_law = cal.diffusion.preferred;
     cal.diffusion_parameters.clear();
@@ -345,7 +346,7 @@ Calibration calibrate(const BedData& bed, const BedCalibrationSettings& settings
   const auto c_mean = time_average(bed.c, nb, 0, cal.fit_records);
   const auto omega_mean = time_average(bed.omega_L, nb, 0, cal.fit_records);
   add_kinematic_law_fits(bed, kp, cal);
-  calibrate_diffusion(bed, kp, c_mean, cal);
+  calibrate_diffusion(bed, kp, c_mean, settings.diffusion_composition, cal);
   const LocalStarts starts = local_regression_starts(bed, kp, c_mean, omega_mean, cal);
   const continuum::ContinuumCase base = shared_base_case(bed, kp, cal, settings);
   const auto& wanted = settings.candidates.empty() ? segregation_law_names() : settings.candidates;

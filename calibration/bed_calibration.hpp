@@ -28,6 +28,10 @@ struct BedCalibrationSettings {
   double rtol = 1e-6, atol = 1e-10;
   double bed_threshold = 0.5;           // bed edges: where the mean solid fraction crosses this share of its peak
   std::vector<std::string> candidates;  // subset of segregation_law_names(), default all
+  // Whether the composition-dependent diffusion laws (D *= 1 - beta c) compete in the MSD fits'
+  // selection. Off by default: on the 8 d ladder they made the law average's steady prediction
+  // worse in 7 of 36 case-fractions and better in 5 (bench/steady/results/README.md).
+  bool diffusion_composition = false;
   // The inverse fit's Jacobian: "sensitivities" (CVODES forward sensitivities) or
   // "finite_differences" (central differences of whole runs).
   InverseFitSettings::Gradients gradients = InverseFitSettings::Gradients::sensitivities;

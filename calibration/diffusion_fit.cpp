@@ -283,7 +283,7 @@ const FitResult& DiffusionLawFits::of(const std::string& law) const {
 
 DiffusionLawFits fit_diffusion_laws(const DiffusionProfile& profile, const std::vector<double>& gdot,
                                     const std::vector<double>& T, const std::vector<double>& dbar,
-                                    const std::vector<double>& c) {
+                                    const std::vector<double>& c, bool with_composition) {
   const std::size_t n = profile.z.size();
   if (gdot.size() != n || dbar.size() != n || c.size() != n || (!T.empty() && T.size() != n))
     throw InputError("diffusion laws: gdot, T, dbar and c must have one value per diffusion bin (" + std::to_string(n) +
@@ -309,7 +309,8 @@ DiffusionLawFits fit_diffusion_laws(const DiffusionProfile& profile, const std::
   double best = HUGE_VAL;
   for (const auto& [name, fit] : out.all()) {
     const double criterion = corrected_aic(*fit);
-    if (fit->identifiable && criterion < best) {
+    const bool eligible = with_composition || fit->size() == 1;
+    if (eligible && fit->identifiable && criterion < best) {
       best = criterion;
       out.preferred = name;
     }

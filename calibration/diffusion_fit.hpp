@@ -60,9 +60,10 @@ struct DiffusionLawFits {
 double corrected_aic(const FitResult& fit);
 
 // gdot, T, dbar and the large-grain fraction c at the profile's bin centres (T may be empty: no
-// temperature law).
+// temperature law). Every law is fitted; the composition laws compete for `preferred` only with
+// `with_composition`.
 DiffusionLawFits fit_diffusion_laws(const DiffusionProfile& profile, const std::vector<double>& gdot,
                                     const std::vector<double>& T, const std::vector<double>& dbar,
-                                    const std::vector<double>& c);
+                                    const std::vector<double>& c, bool with_composition = true);
 
 }  // namespace granseg::calibration

@@ -36,7 +36,7 @@ void calibrate_frame_diffusion(const std::vector<dem::Frame>& frames, const Fram
     dbar_d.push_back(s.d_S * (cc * s.R + (1.0 - cc)));
     c_d.push_back(cc);
   }
-  out.diffusion_laws = fit_diffusion_laws(out.diffusion, g_d, T_d, dbar_d, c_d);
+  out.diffusion_laws = fit_diffusion_laws(out.diffusion, g_d, T_d, dbar_d, c_d, false);
 }
 
 // The closure file's content: the best local law by AIC, the preferred diffusion law, the

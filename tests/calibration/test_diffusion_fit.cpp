@@ -145,6 +145,12 @@ TEST(Diffusion, FitsTheCompositionDependentLaw) {
   EXPECT_EQ(laws.preferred, "shear_rate_composition");
   EXPECT_LT(fit.aic, laws.shear_rate.aic - 10.0);
   EXPECT_EQ(&laws.of("shear_rate_composition"), &fit);
+  // Without the composition laws in the selection (report/diffusion_composition false) they are
+  // still fitted, and a one-parameter law is preferred.
+  const DiffusionLawFits plain = fit_diffusion_laws(profile, gdot, T, dbar, c, false);
+  ASSERT_FALSE(plain.preferred.empty());
+  EXPECT_EQ(plain.of(plain.preferred).size(), 1u) << plain.preferred;
+  EXPECT_TRUE(plain.shear_rate_composition.identifiable);
   EXPECT_THROW(laws.of("nonsense"), RunError);
 }
 

@@ -35,16 +35,21 @@ TEST(ReportSettings, AnAbsentBlockReadsAsTheDefaults) {
   EXPECT_EQ(s.calibration.cells, 100);
   // The resolved block names every default, as the closure file records it.
   for (const char* key : {"plots", "python", "plot_script", "realisations", "fit_fraction", "cells", "rtol", "atol",
-                          "bed_threshold", "gradients"})
+                          "bed_threshold", "gradients", "diffusion_composition"})
     EXPECT_TRUE(resolved.contains(key)) << key << " missing from " << resolved.dump();
   EXPECT_EQ(resolved["python"], default_plot_python);
 }
 
 TEST(ReportSettings, GivenKeysAreReadAndResolved) {
   Json resolved;
-  const ReportSettings s = read_report_settings(
-      Json{{"plots", false}, {"realisations", 3}, {"fit_fraction", 0.25}, {"candidates", {"shear_rate"}}}, resolved);
+  const ReportSettings s = read_report_settings(Json{{"plots", false},
+                                                     {"realisations", 3},
+                                                     {"fit_fraction", 0.25},
+                                                     {"candidates", {"shear_rate"}},
+                                                     {"diffusion_composition", true}},
+                                                resolved);
   EXPECT_FALSE(s.plots);
+  EXPECT_TRUE(s.calibration.diffusion_composition);
   EXPECT_EQ(s.realisations, 3);
   EXPECT_EQ(s.calibration.fit_fraction, 0.25);
   ASSERT_EQ(s.calibration.candidates.size(), 1u);
