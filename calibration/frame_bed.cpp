@@ -40,6 +40,24 @@ std::vector<std::size_t> diffusion_lags(std::size_t frames) {
 
 }  // namespace
 
+double top_load(const dem::Frame& frame, double gravity) {
+  double flowing_mass = 0.0;
+  for (std::size_t i = 0; i < frame.size(); ++i)
+    if (frame.species[i] != dem::Species::wall) flowing_mass += frame.mass[i];
+  return flowing_mass * gravity / (frame.cell.length_x * frame.cell.width);
+}
+
+std::vector<double> hydrostatic_pressure(const std::vector<double>& rho, double spacing, double gravity, double load) {
+  std::vector<double> p(rho.size());
+  double above = load;
+  for (std::size_t b = rho.size(); b-- > 0;) {
+    above += 0.5 * rho[b] * gravity * spacing;  // the bin's upper half lies above its centre
+    p[b] = above;
+    above += 0.5 * rho[b] * gravity * spacing;
+  }
+  return p;
+}
+
 StoredDisplacementSums displacement_sums(const std::vector<dem::Frame>& frames, const std::vector<std::size_t>& lags,
                                          double z_lo, double bin_width, std::size_t bins) {
   StoredDisplacementSums sums;
@@ -113,23 +131,13 @@ BedData bed_from_frames(const std::vector<dem::Frame>& frames, const FrameBedSet
       bed.z.push_back(centres[b] - z_lo);
     }
 
-  // Hydrostatic pressure per frame: the top load (the flowing weight over the cell's area, the
-  // seed paper's) plus the weight above, from the frame's own density profile.
-  double flowing_mass = 0.0;
-  for (std::size_t i = 0; i < frames.front().size(); ++i)
-    if (frames.front().species[i] != dem::Species::wall) flowing_mass += frames.front().mass[i];
-  const double load = flowing_mass * s.gravity / (cell.length_x * cell.width);
+  // Hydrostatic pressure per frame, from the frame's own density profile.
+  const double load = top_load(frames.front(), s.gravity);
   std::ostringstream data;
   data.precision(17);
-  std::vector<double> p(nb);
   for (std::size_t k = 0; k < nf; ++k) {
     const dem::CgProfile& pr = profiles[k];
-    double above = load;
-    for (std::size_t b = nb; b-- > 0;) {
-      above += 0.5 * pr[CgField::rho][b] * s.gravity * grid.spacing();
-      p[b] = above;
-      above += 0.5 * pr[CgField::rho][b] * s.gravity * grid.spacing();
-    }
+    const std::vector<double> p = hydrostatic_pressure(pr[CgField::rho], grid.spacing(), s.gravity, load);
     bed.times.push_back(frames[k].time);
     data << frames[k].time << ' ';
     for (std::size_t b : inside) {

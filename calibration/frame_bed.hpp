@@ -28,6 +28,12 @@ struct FrameBedSettings {
   std::string source;                // named in messages and in BedData::source
 };
 
+// The hydrostatic pressure of a frame series' scene on bins of `spacing` (top first): the top
+// load, the flowing weight over the cell's area (the seed paper's), plus the weight of the
+// density profile `rho` above each bin centre. A dump has no contact forces to measure p from.
+double top_load(const dem::Frame& frame, double gravity);
+std::vector<double> hydrostatic_pressure(const std::vector<double>& rho, double spacing, double gravity, double load);
+
 // The displacement sums of the DEM (dem::DisplacementSums, as a file stores them) from frames:
 // every frame an origin, `lags` in frames, the lag times from the frames' mean interval, bins of
 // `bin_width` from `z_lo` by the height at the origin, per species (0 small, 1 large).

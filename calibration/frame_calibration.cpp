@@ -1,5 +1,6 @@
 #include "calibration/frame_calibration.hpp"
 
+#include "calibration/frame_bed.hpp"
 #include "common/errors.hpp"
 #include "common/linear_interpolation.hpp"
 #include "common/provenance.hpp"
@@ -135,14 +136,8 @@ FrameCalibration calibrate_frames(const std::vector<dem::Frame>& frames, const F
   out.c_mean = c_mean;
   // Hydrostatic pressure: the top presses with the flowing weight (the seed paper's load), plus
   // the weight of the material above; a dump has no contact forces to measure it from.
-  const double area = cell.length_x * cell.width;
-  std::vector<double> p(nb, 0.0);
-  double above = flowing_mass * s.gravity / area;
-  for (std::size_t b = nb; b-- > 0;) {
-    above += 0.5 * rho[b] * s.gravity * grid.spacing();
-    p[b] = above;
-    above += 0.5 * rho[b] * s.gravity * grid.spacing();
-  }
+  const std::vector<double> p =
+      hydrostatic_pressure(rho, grid.spacing(), s.gravity, top_load(frames.front(), s.gravity));
   // The kinematic fits use the bins where the kernel sees bulk material only: within a kernel
   // width of the lowest or highest flowing particle the coarse-grained fields are averages over
   // a truncated kernel. The tables
