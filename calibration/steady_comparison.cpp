@@ -158,9 +158,15 @@ BandParameters band_parameters(const Json& closure, const PredictionCandidate& l
   }
   // The diffusion parameters (the MSD fit's, with their correlations), independent of the
   // segregation fit: a block of their own in the covariance.
-  const Json& diffusion = closure["diffusion"];
-  const Json& dpar = diffusion["parameters"];
-  const Json& dcov = diffusion["covariance"];
+  // A const Json's operator[] must not be given a missing key (an assertion, or undefined
+  // behaviour without one): absent blocks read as null.
+  static const Json absent;
+  const auto member = [](const Json& j, const char* key) -> const Json& {
+    return j.is_object() && j.contains(key) ? j[key] : absent;
+  };
+  const Json& diffusion = member(closure, "diffusion");
+  const Json& dpar = member(diffusion, "parameters");
+  const Json& dcov = member(diffusion, "covariance");
   const auto& d_terms = continuum::find_diffusion_term(law.spec.diffusion.name, "/diffusion/law").parameters;
   const std::size_t n = out.names.size();  // the segregation block's size
   std::vector<std::size_t> d_index;
