@@ -60,8 +60,17 @@ void print_summary(std::size_t what, const std::string& unit, const std::string&
             << "\n  diffusion law " << law("diffusion") << "\n";
 }
 
-// The report block of --case (or of the stored case), resolved; `origin` prefixes its errors.
-calibration::ReportSettings report_settings(const Json& report, const std::string& origin, Json& resolved_report) {
+// The report settings of --case's report block when --case is given, else of `fallback` (the
+// stored case's block, or none), resolved; the case file or `fallback_origin` prefixes errors.
+calibration::ReportSettings report_settings(const CalibrateOptions& o, const Json& fallback,
+                                            const std::string& fallback_origin, Json& resolved_report) {
+  Json report = fallback;
+  std::string origin = fallback_origin;
+  if (!o.case_path.empty()) {
+    CaseDocument doc = CaseDocument::load(o.case_path);
+    report = doc.has_block("report") ? doc.source()["report"] : Json::object();
+    origin = o.case_path;
+  }
   try {
     return calibration::read_report_settings(report, resolved_report);
   } catch (const InputError& e) {
@@ -75,17 +84,10 @@ void calibrate_granseg_files(const CalibrateOptions& o, const std::vector<std::s
     throw InputError("calibrate: " + option + " applies to LAMMPS dumps; " + path +
                      " is a granseg DEM file, whose scene comes from the case it stores");
   const calibration::StoredDemCase stored = calibration::read_stored_dem_case(path);
-  Json report = Json::object();
-  std::string origin = path + ": /parameters/case";
-  if (!o.case_path.empty()) {
-    CaseDocument doc = CaseDocument::load(o.case_path);
-    if (doc.has_block("report")) report = doc.source()["report"];
-    origin = o.case_path;
-  } else if (stored.resolved.contains("report")) {
-    report = stored.resolved["report"];
-  }
   Json resolved_report;
-  const calibration::ReportSettings settings = report_settings(report, origin, resolved_report);
+  const calibration::ReportSettings settings =
+      report_settings(o, stored.resolved.contains("report") ? stored.resolved["report"] : Json::object(),
+                      path + ": /parameters/case", resolved_report);
   const calibration::BedData bed =
       calibration::load_bed_ensemble(paths, calibration::bed_scene(stored.scene), settings.calibration.bed_threshold,
                                      settings.calibration.fit_fraction, &std::cerr);
@@ -107,14 +109,8 @@ void calibrate_granseg_files(const CalibrateOptions& o, const std::vector<std::s
 // cannot give).
 void calibrate_dumps_inverse(const CalibrateOptions& o, const std::vector<std::string>& paths,
                              const std::vector<dem::Frame>& frames) {
-  Json report = Json::object();
-  if (!o.case_path.empty()) {
-    CaseDocument doc = CaseDocument::load(o.case_path);
-    if (doc.has_block("report")) report = doc.source()["report"];
-  }
   Json resolved_report;
-  const calibration::ReportSettings settings =
-      report_settings(report, o.case_path.empty() ? std::string("calibrate") : o.case_path, resolved_report);
+  const calibration::ReportSettings settings = report_settings(o, Json::object(), "calibrate", resolved_report);
   calibration::FrameBedSettings fb;
   fb.R = o.R;
   if (o.bin_width > 0.0) fb.bin_width = o.bin_width;

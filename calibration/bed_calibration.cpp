@@ -476,13 +476,10 @@ Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolv
       {"velocity", cal.kinematics.velocity.to_json()},
       {"velocity_with_floor", cal.kinematics.velocity_floor.to_json()},
       {"temperature_law", cal.kinematics.temperature_law.to_json()},
-      {"diffusion_shear_rate", cal.diffusion.shear_rate.to_json()},
-      {"diffusion_temperature", cal.diffusion.temperature.to_json()},
-      {"diffusion_shear_rate_composition", cal.diffusion.shear_rate_composition.to_json()},
-      {"diffusion_temperature_composition", cal.diffusion.temperature_composition.to_json()},
       {"candidates", candidates},
       {"local_segregation", local},
       {"continuum", continuum_block(best->spec)}};
+  content.fits.update(cal.diffusion.to_json());
   content.data_hash = bed.data_hash;
   content.settings = resolved_settings;
   return make_closure_json(content);

@@ -1,6 +1,7 @@
 #include "calibration/diffusion_fit.hpp"
 
 #include "common/errors.hpp"
+#include "common/json_input.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -36,15 +37,20 @@ void check_settings(const std::vector<dem::Frame>& frames, const DiffusionSettin
                        std::to_string(frames.size() - 1) + "]");
     if (k > 0 && s.lags[k] <= s.lags[k - 1]) throw InputError("diffusion: lags must increase");
   }
-  for (std::size_t k = 1; k < frames.size(); ++k) {
-    if (frames[k].id != frames[0].id)
-      throw InputError("diffusion: frame " + std::to_string(k) + " holds other particles than frame 0");
-    if (!(frames[k].time > frames[k - 1].time))
-      throw InputError("diffusion: frame times must increase (frame " + std::to_string(k) + ")");
-  }
+  check_frame_series(frames, "diffusion");
 }
 
 }  // namespace
+
+void check_frame_series(std::span<const dem::Frame> frames, const std::string& what) {
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    if (frames[k].id != frames[0].id)
+      throw InputError(what + ": frame " + std::to_string(k) + " (t = " + format_number(frames[k].time) +
+                       ") holds other particles than frame 0");
+    if (!(frames[k].time > frames[k - 1].time))
+      throw InputError(what + ": frame times must increase (frame " + std::to_string(k) + ")");
+  }
+}
 
 namespace {
 
@@ -208,16 +214,24 @@ DiffusionProfile measure_diffusion(const std::vector<dem::Frame>& frames, const 
 
 namespace {
 
-FitResult fit_proportional(const DiffusionProfile& profile, const std::vector<double>& regressor,
-                           const std::string& name, const std::string& unit, const std::string& model) {
+// D on the columns' linear combination over the identifiable bins where the first column (the
+// law's regressor) is positive, weighted by 1 / D_error^2.
+FitResult fit_columns(const DiffusionProfile& profile, const std::vector<std::vector<double>>& columns,
+                      const std::vector<std::string>& names, const std::vector<std::string>& units,
+                      const std::string& model) {
   std::vector<double> X, y, w;
   for (std::size_t k = 0; k < profile.z.size(); ++k) {
-    if (!profile.identifiable[k] || !(regressor[k] > 0) || !(profile.D_error[k] > 0)) continue;
-    X.push_back(regressor[k]);
+    if (!profile.identifiable[k] || !(columns.front()[k] > 0) || !(profile.D_error[k] > 0)) continue;
+    for (const auto& column : columns) X.push_back(column[k]);
     y.push_back(profile.D[k]);
     w.push_back(1.0 / (profile.D_error[k] * profile.D_error[k]));
   }
-  return linear_fit(X, y, w, {name}, {unit}, model);
+  return linear_fit(X, y, w, names, units, model);
+}
+
+FitResult fit_proportional(const DiffusionProfile& profile, const std::vector<double>& regressor,
+                           const std::string& name, const std::string& unit, const std::string& model) {
+  return fit_columns(profile, {regressor}, {name}, {unit}, model);
 }
 
 // D = K x (1 - beta c), linear in (K, E = K beta): D = K x - E x c. The fit of (K, E) is mapped
@@ -225,15 +239,9 @@ FitResult fit_proportional(const DiffusionProfile& profile, const std::vector<do
 // with c, or one that would vanish in a large-grain layer, is not this law).
 FitResult fit_with_composition(const DiffusionProfile& profile, const std::vector<double>& regressor,
                                const std::vector<double>& c, const std::string& name, const std::string& model) {
-  std::vector<double> X, y, w;
-  for (std::size_t k = 0; k < profile.z.size(); ++k) {
-    if (!profile.identifiable[k] || !(regressor[k] > 0) || !(profile.D_error[k] > 0)) continue;
-    X.push_back(regressor[k]);
-    X.push_back(-regressor[k] * c[k]);
-    y.push_back(profile.D[k]);
-    w.push_back(1.0 / (profile.D_error[k] * profile.D_error[k]));
-  }
-  FitResult fit = linear_fit(X, y, w, {name, "K_beta"}, {"1", "1"}, model);
+  std::vector<double> minus_xc(regressor.size());
+  for (std::size_t k = 0; k < regressor.size(); ++k) minus_xc[k] = -regressor[k] * c[k];
+  FitResult fit = fit_columns(profile, {regressor, minus_xc}, {name, "K_beta"}, {"1", "1"}, model);
   if (fit.size() != 2) return fit;
   // The fit judged E = K beta; its reason speaks of beta.
   for (auto at = fit.reason.find("K_beta"); at != std::string::npos; at = fit.reason.find("K_beta"))
@@ -279,6 +287,12 @@ const FitResult& DiffusionLawFits::of(const std::string& law) const {
   for (const auto& [name, fit] : all())
     if (name == law) return *fit;
   throw RunError("diffusion laws: no fit named '" + law + "'");
+}
+
+nlohmann::json DiffusionLawFits::to_json() const {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, fit] : all()) out["diffusion_" + name] = fit->to_json();
+  return out;
 }
 
 DiffusionLawFits fit_diffusion_laws(const DiffusionProfile& profile, const std::vector<double>& gdot,

@@ -9,6 +9,8 @@
 #include "calibration/least_squares.hpp"
 #include "dem/frame.hpp"
 
+#include <span>
+#include <string>
 #include <vector>
 
 namespace granseg::calibration {
@@ -37,6 +39,11 @@ struct DiffusionProfile {
   std::vector<std::size_t> samples;  // displacements used per bin (all lags)
 };
 
+// InputError "<what>: frame k (t = ...) holds other particles than frame 0" or "<what>: frame
+// times must increase (frame k)": every reader of a frame series needs the same particles in the
+// same order at increasing times.
+void check_frame_series(std::span<const dem::Frame> frames, const std::string& what);
+
 // Frames must hold the same particles in the same order (as the readers deliver them).
 // InputError for fewer than 2 frames, mismatched frames, or bad settings.
 DiffusionProfile measure_diffusion(const std::vector<dem::Frame>& frames, const DiffusionSettings& settings);
@@ -54,6 +61,8 @@ struct DiffusionLawFits {
   std::vector<std::pair<std::string, const FitResult*>> all() const;
   // RunError for a name that is not a diffusion term.
   const FitResult& of(const std::string& law) const;
+  // {"diffusion_<name>": fit} for every law, as a closure file's "fits" block holds them.
+  nlohmann::json to_json() const;
 };
 
 // AIC + 2k(k+1)/(n-k-1), the small-sample AIC (infinite when n <= k + 1).

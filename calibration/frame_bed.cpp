@@ -20,13 +20,7 @@ void check_frames(const std::vector<dem::Frame>& frames, const std::string& sour
   if (frames.size() < 3)
     throw InputError(source + ": " + std::to_string(frames.size()) +
                      " frames; the inverse fits need at least 3 (write the dump more often or run longer)");
-  for (std::size_t k = 1; k < frames.size(); ++k) {
-    if (frames[k].id != frames[0].id)
-      throw InputError(source + ": frame " + std::to_string(k) + " (t = " + format_number(frames[k].time) +
-                       ") holds other particles than frame 0");
-    if (!(frames[k].time > frames[k - 1].time))
-      throw InputError(source + ": frame times must increase (frame " + std::to_string(k) + ")");
-  }
+  check_frame_series(frames, source);
 }
 
 // The DEM's default displacement lags (1, 2, 4, 8, 16 samples) with the dump's interval as the
@@ -58,7 +52,7 @@ std::vector<double> hydrostatic_pressure(const std::vector<double>& rho, double 
   return p;
 }
 
-StoredDisplacementSums displacement_sums(const std::vector<dem::Frame>& frames, const std::vector<std::size_t>& lags,
+StoredDisplacementSums displacement_sums(std::span<const dem::Frame> frames, const std::vector<std::size_t>& lags,
                                          double z_lo, double bin_width, std::size_t bins) {
   StoredDisplacementSums sums;
   if (frames.size() < 2) return sums;
@@ -166,7 +160,7 @@ BedData bed_from_frames(const std::vector<dem::Frame>& frames, const FrameBedSet
   const std::vector<std::size_t> lags = diffusion_lags(window);
   if (lags.size() >= 3) {
     const auto bins = static_cast<std::size_t>(std::ceil((cell.z_top - cell.z_bottom) / s.diffusion_bin_width));
-    const std::vector<dem::Frame> window_frames(frames.begin(), frames.begin() + static_cast<std::ptrdiff_t>(window));
+    const std::span<const dem::Frame> window_frames(frames.data(), window);
     bed.diffusion =
         diffusion_from_sums(displacement_sums(window_frames, lags, cell.z_bottom, s.diffusion_bin_width, bins), z_lo);
   }

@@ -11,6 +11,7 @@
 #include "calibration/dem_profiles.hpp"
 #include "dem/frame.hpp"
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,7 @@ std::vector<double> hydrostatic_pressure(const std::vector<double>& rho, double 
 // The displacement sums of the DEM (dem::DisplacementSums, as a file stores them) from frames:
 // every frame an origin, `lags` in frames, the lag times from the frames' mean interval, bins of
 // `bin_width` from `z_lo` by the height at the origin, per species (0 small, 1 large).
-StoredDisplacementSums displacement_sums(const std::vector<dem::Frame>& frames, const std::vector<std::size_t>& lags,
+StoredDisplacementSums displacement_sums(std::span<const dem::Frame> frames, const std::vector<std::size_t>& lags,
                                          double z_lo, double bin_width, std::size_t bins);
 
 // InputError for fewer than 3 frames, frames that hold other particles than the first, times that

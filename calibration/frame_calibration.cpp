@@ -70,11 +70,8 @@ void fill_closure(const FrameCalibrationSettings& s, double H, std::size_t nf, d
   cl.fits = {{"velocity", out.kinematics.velocity.to_json()},
              {"velocity_with_floor", out.kinematics.velocity_floor.to_json()},
              {"temperature_law", out.kinematics.temperature_law.to_json()},
-             {"diffusion_shear_rate", out.diffusion_laws.shear_rate.to_json()},
-             {"diffusion_temperature", out.diffusion_laws.temperature.to_json()},
-             {"diffusion_shear_rate_composition", out.diffusion_laws.shear_rate_composition.to_json()},
-             {"diffusion_temperature_composition", out.diffusion_laws.temperature_composition.to_json()},
              {"local_segregation", laws}};
+  cl.fits.update(out.diffusion_laws.to_json());
   cl.data_hash = data_hash;
   cl.settings = {{"R", s.R},
                  {"d_S", s.d_S},

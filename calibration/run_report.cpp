@@ -236,7 +236,8 @@ void parameters_section(std::ostringstream& md, const BedData& bed, const Calibr
   for (const auto& law : cal.plotted_fits)
     if (law.name.rfind(local_segregation_prefix, 0) == 0) parameter_rows(md, "local " + law.title, law.fit);
   for (const auto& cand : cal.candidates) parameter_rows(md, "inverse " + cand.name + ": " + cand.terms, cand.fit);
-  md << "\nDiffusion used in every candidate (smallest AIC among the MSD fits): " << cal.diffusion_law << " law,";
+  md << "\nDiffusion used in every candidate (smallest corrected AIC among the MSD fits): " << cal.diffusion_law
+     << " law,";
   const auto& terms = continuum::find_diffusion_term(cal.diffusion_law, "/diffusion/law").parameters;
   for (std::size_t k = 0; k < terms.size() && k < cal.diffusion_parameters.size(); ++k)
     md << " " << terms[k].name << " = " << num(cal.diffusion_parameters[k]);

@@ -82,20 +82,50 @@ double implicit_invariant(double c, double dS, double dL) {
   return dS * dS * std::log(c) - dL * dL * std::log1p(-c) - (dL - dS) * (dL - dS) * c;
 }
 
-// Solves the implicit relation for c at height z and constant K by bisection in the logit.
-double implicit_profile(double z, double K, double S_over_A, double dS, double dL) {
+// c = 1 / (1 + e^-u) for the u where invariant(u) = target, by 200 bisections in u (the
+// invariant increases with u): round-off exact.
+template <class Invariant>
+double invert_in_logit(const Invariant& invariant, double target) {
   double lo = -745.0, hi = 745.0;
-  const double target = S_over_A * z + K;
   for (int k = 0; k < 200; ++k) {
     const double mid = 0.5 * (lo + hi);
-    const double c = 1.0 / (1.0 + std::exp(-mid));
-    const double value = implicit_invariant(c, dS, dL);
-    if (value < target)
+    if (invariant(mid) < target)
       lo = mid;
     else
       hi = mid;
   }
   return 1.0 / (1.0 + std::exp(-0.5 * (lo + hi)));
+}
+
+// The constant K of an exact profile c(z, K) (increasing in K) that holds the solver's own
+// finite-volume mass sum h_i c_i = mass, by 200 bisections.
+template <class Profile>
+double mass_constant(const ContinuumResult& r, double mass, const Profile& profile) {
+  double lo = -300.0, hi = 300.0;
+  for (int k = 0; k < 200; ++k) {
+    const double K = 0.5 * (lo + hi);
+    double sum = 0.0;
+    for (std::size_t i = 0; i < r.cells(); ++i) sum += r.widths[i] * profile(r.z[i], K);
+    if (sum < mass)
+      lo = K;
+    else
+      hi = K;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// The largest |c - exact| of the result's first profile.
+template <class Profile>
+double max_gap(const ContinuumResult& r, double K, const Profile& profile) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < r.cells(); ++i) worst = std::max(worst, std::fabs(r.profile(0)[i] - profile(r.z[i], K)));
+  return worst;
+}
+
+// Solves the implicit relation for c at height z and constant K.
+double implicit_profile(double z, double K, double S_over_A, double dS, double dL) {
+  return invert_in_logit([&](double u) { return implicit_invariant(1.0 / (1.0 + std::exp(-u)), dS, dL); },
+                         S_over_A * z + K);
 }
 
 TEST(SteadyState, ImplicitExactSolutionWithConcentrationWeightedDiameter) {
@@ -107,22 +137,8 @@ TEST(SteadyState, ImplicitExactSolutionWithConcentrationWeightedDiameter) {
   spec.segregation[0].parameters = {0.3};
   const ContinuumResult r = solve(spec);
   const double S_over_A = 0.3 / 0.042, dS = 1.0, dL = 2.0;
-  // K from the same finite-volume mass the solver uses.
-  double lo = -300.0, hi = 300.0;
-  for (int k = 0; k < 200; ++k) {
-    const double K = 0.5 * (lo + hi);
-    double mass = 0.0;
-    for (std::size_t i = 0; i < r.cells(); ++i) mass += r.widths[i] * implicit_profile(r.z[i], K, S_over_A, dS, dL);
-    if (mass < 0.4 * 25.0)
-      lo = K;
-    else
-      hi = K;
-  }
-  const double K = 0.5 * (lo + hi);
-  double worst = 0.0;
-  for (std::size_t i = 0; i < r.cells(); ++i) {
-    worst = std::max(worst, std::fabs(r.profile(0)[i] - implicit_profile(r.z[i], K, S_over_A, dS, dL)));
-  }
+  const auto exact = [&](double z, double K) { return implicit_profile(z, K, S_over_A, dS, dL); };
+  const double worst = max_gap(r, mass_constant(r, 0.4 * 25.0, exact), exact);
   // Both sides are round-off exact (bisections to 200 halvings): 2.9e-13 measured.
   EXPECT_LT(worst, 1e-12);
   std::printf("implicit dbar(c): max error %.3g, %.3f ms\n", worst, 1e3 * r.stats.wall_seconds);
@@ -130,19 +146,12 @@ TEST(SteadyState, ImplicitExactSolutionWithConcentrationWeightedDiameter) {
 
 // D = A gdot d^2 (1 - beta c) at fixed d with q = S gdot: du/dz = (S / (A d^2)) / (1 - beta c),
 // whose integral is u - beta ln(1 + e^u) = (S / (A d^2)) z + K (the left side increases with u
-// for beta < 1, so a bisection in u inverts it).
+// for beta < 1).
 double composition_profile(double z, double K, double slope, double beta) {
-  double lo = -745.0, hi = 745.0;
-  const double target = slope * z + K;
-  for (int k = 0; k < 200; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    const double value = mid - beta * (mid > 0 ? mid + std::log1p(std::exp(-mid)) : std::log1p(std::exp(mid)));
-    if (value < target)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  return 1.0 / (1.0 + std::exp(-0.5 * (lo + hi)));
+  const auto invariant = [&](double u) {
+    return u - beta * (u > 0 ? u + std::log1p(std::exp(-u)) : std::log1p(std::exp(u)));
+  };
+  return invert_in_logit(invariant, slope * z + K);
 }
 
 ContinuumCase composition_case(long cells) {
@@ -156,23 +165,12 @@ TEST(SteadyState, ExactSolutionWithCompositionDependentDiffusion) {
   spec.mode = ContinuumCase::Mode::steady;
   const ContinuumResult r = solve(spec);
   const double slope = 0.1 / (0.042 * 1.25 * 1.25), beta = 0.7;
-  double lo = -300.0, hi = 300.0;
-  for (int k = 0; k < 200; ++k) {
-    const double K = 0.5 * (lo + hi);
-    double mass = 0.0;
-    for (std::size_t i = 0; i < r.cells(); ++i) mass += r.widths[i] * composition_profile(r.z[i], K, slope, beta);
-    if (mass < 0.5 * 25.0)
-      lo = K;
-    else
-      hi = K;
-  }
-  const double K = 0.5 * (lo + hi);
-  double worst = 0.0;
-  for (std::size_t i = 0; i < r.cells(); ++i)
-    worst = std::max(worst, std::fabs(r.profile(0)[i] - composition_profile(r.z[i], K, slope, beta)));
-  // The shooting path's RK4 with |du| <= 0.02 a step: its O(du^4) error is about 1e-8 of a logit
-  // over the bed; 1e-9 would fail if the composition factor were left out (it moves c by 0.3).
-  EXPECT_LT(worst, 1e-8);
+  const auto exact = [&](double z, double K) { return composition_profile(z, K, slope, beta); };
+  const double worst = max_gap(r, mass_constant(r, 0.5 * 25.0, exact), exact);
+  // The shooting path's RK4 with |du| <= 0.02 a step on this smooth rate: 2e-13 measured, the
+  // bisections' round-off (the O(du^4) truncation is below it). Without the composition factor c
+  // moves by about 0.1.
+  EXPECT_LT(worst, 1e-11);
   std::printf("composition diffusion: max error %.3g\n", worst);
 }
 
