@@ -19,6 +19,7 @@
 #include "calibration/lammps_dump_reader.hpp"
 #include "calibration/report_settings.hpp"
 #include "calibration/segregation_laws.hpp"
+#include "calibration/start_pooling.hpp"
 #include "common/case_document.hpp"
 #include "common/errors.hpp"
 
@@ -45,6 +46,7 @@ struct CalibrateOptions {
   double bin_width = 0.0;          // 0: the method's own (0.25 inverse, as the DEM; 0.5 local)
   std::string method = "inverse";  // LAMMPS: "inverse" (the granseg file's pipeline) or "local"
   bool list_laws = false;
+  bool pool_starts = false;                  // granseg files: starts of one mixture, one law fitted to all
   std::vector<std::string> dump_only_given;  // LAMMPS-only options the user gave
 };
 
@@ -102,6 +104,47 @@ void calibrate_granseg_files(const CalibrateOptions& o, const std::vector<std::s
                   o.output, closure);
   else
     print_summary(bed.records(), "profile records", o.output, closure);
+}
+
+// --pool-starts: each file one start of the same mixture, calibrated on its own (its fit window,
+// kinematics, diffusion, candidates), then one law fitted to all starts (calibration/start_pooling.hpp).
+// The closure is the first file's, with the pooled laws as its candidates and the pooling's
+// numbers and verdict under fits/start_pooling.
+void calibrate_pooled_starts(const CalibrateOptions& o, const std::vector<std::string>& paths) {
+  if (paths.size() < 2)
+    throw InputError("calibrate: --pool-starts needs at least two granseg DEM files (starts of one mixture), got " +
+                     std::to_string(paths.size()));
+  std::vector<calibration::StoredDemCase> stored;
+  std::vector<Json> resolved;
+  for (const auto& path : paths) {
+    stored.push_back(calibration::read_stored_dem_case(path));
+    resolved.push_back(stored.back().resolved);
+  }
+  calibration::require_starts_of_one_case(paths, resolved);
+  Json resolved_report;
+  const calibration::ReportSettings settings = report_settings(
+      o, stored.front().resolved.contains("report") ? stored.front().resolved["report"] : Json::object(),
+      paths.front() + ": /parameters/case", resolved_report);
+  std::vector<calibration::BedData> beds;
+  std::vector<calibration::Calibration> cals;
+  beds.reserve(paths.size());
+  cals.reserve(paths.size());
+  for (std::size_t j = 0; j < paths.size(); ++j) {
+    beds.push_back(calibration::load_bed_data(paths[j], calibration::bed_scene(stored[j].scene),
+                                              settings.calibration.bed_threshold, settings.calibration.fit_fraction));
+    cals.push_back(calibration::calibrate(beds.back(), settings.calibration));
+  }
+  std::vector<calibration::CalibratedMixture> starts;
+  for (std::size_t j = 0; j < paths.size(); ++j) starts.push_back({paths[j], &beds[j], &cals[j], &stored[j].scene});
+  const calibration::StartPooling pooling = calibration::pool_starts(starts);
+  Json closure =
+      calibration::closure_json(beds.front(), calibration::pooled_calibration(pooling, cals.front()), resolved_report);
+  closure["fits"]["start_pooling"] = pooling.to_json();
+  closure["settings"]["data"] = paths;
+  closure["settings"]["pool_starts"] = true;
+  calibration::write_closure_file(o.output, closure);
+  print_summary(paths.size(), "starts pooled", o.output, closure);
+  std::cout << "  " << pooling.verdict << "\n";
 }
 
 // Dumps through the granseg file's pipeline: the frames as a bed, the fit window, the inverse
@@ -178,7 +221,10 @@ void run_calibrate(const CalibrateOptions& o) {
   std::vector<std::string> granseg_files;
   for (const auto& p : paths)
     if (calibration::is_hdf5_file(p)) granseg_files.push_back(p);
-  if (granseg_files.empty()) return calibrate_dumps(o, paths);
+  if (granseg_files.empty()) {
+    if (o.pool_starts) throw InputError("calibrate: --pool-starts takes granseg DEM files (.h5), not LAMMPS dumps");
+    return calibrate_dumps(o, paths);
+  }
   if (granseg_files.size() != paths.size()) {
     std::string dump;
     for (const auto& p : paths)
@@ -193,6 +239,7 @@ void run_calibrate(const CalibrateOptions& o) {
                      " is not: LAMMPS dumps cannot be mixed with granseg DEM files (give only .h5 realisations " +
                      "of one case, or only dumps)");
   }
+  if (o.pool_starts) return calibrate_pooled_starts(o, granseg_files);
   calibrate_granseg_files(o, granseg_files);
 }
 
@@ -222,6 +269,9 @@ void add_calibrate_command(CLI::App& parent) {
       cmd->add_option("--method", options->method,
                       "LAMMPS: inverse (default: the frames as a bed, through the fit window, inverse fits and "
                       "law selection of a granseg DEM file) or local (regressions of each frame's omega_L)")};
+  cmd->add_flag("--pool-starts", options->pool_starts,
+                "granseg files: each one start (e.g. mixed, inverse) of one mixture; fit one law to all of them "
+                "and say whether the starts agree");
   cmd->add_flag("--list-laws", options->list_laws, "List the candidate segregation laws and exit");
   cmd->callback([options, dump_only] {
     options->dump_only_given.clear();

@@ -33,7 +33,10 @@ void require_same_case(const std::vector<std::string>& paths, const std::vector<
     const std::string pointer = patch.front()["path"].get<std::string>();
     throw InputError(paths[m] + ": /parameters/case" + pointer + " = " + value_at(mine, pointer) + ", but " +
                      paths.front() + " has " + value_at(reference, pointer) +
-                     ": the realisations of an ensemble must be the same case but for the seed");
+                     ": the realisations of an ensemble must be the same case but for the seed" +
+                     (pointer == "/dem/mixture/start"
+                          ? std::string(" (two starts of one mixture: --pool-starts fits one law to both)")
+                          : std::string()));
   }
 }
 

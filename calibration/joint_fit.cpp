@@ -176,20 +176,7 @@ FitResult fit_parameterised(const std::vector<JointMixture>& mixtures, const Par
   return fit;
 }
 
-// Whether a fit's values can be scored (held out, transferred, compared by AIC): identifiable, or
-// stopped short of the optimum with finite values. The errors of a joint fit treat its tens of
-// thousands of residuals as independent, while C_L(z, t) is correlated over z and t, so they are
-// far too small: on the paper's six mixtures the driver stops 0.55-2.2 of them short, a 0.4-1.2 %
-// change of s, far inside the 20-50 % by which one case's S varies between realisations
-// (bed_calibration.hpp). Scoring the values where the driver stopped measures what is reported;
-// the fit's status stays in its quality block.
-bool usable(const FitResult& fit) {
-  if (fit.identifiable) return true;
-  if (!fit.stopped_short || !std::isfinite(fit.rss)) return false;
-  for (const auto& p : fit.parameters)
-    if (!std::isfinite(p.value) || !std::isfinite(p.standard_error)) return false;
-  return true;
-}
+bool usable(const FitResult& fit) { return joint_fit_usable(fit); }
 
 std::vector<double> fitted_values(const FitResult& fit) {
   std::vector<double> g;
@@ -294,6 +281,21 @@ Json predictions_json(const std::string& law_name, const std::vector<HeldOutMixt
 }
 
 }  // namespace
+
+// Whether a fit's values can be scored (held out, transferred, compared by AIC): identifiable, or
+// stopped short of the optimum with finite values. The errors of a joint fit treat its tens of
+// thousands of residuals as independent, while C_L(z, t) is correlated over z and t, so they are
+// far too small: on the paper's six mixtures the driver stops 0.55-2.2 of them short, a 0.4-1.2 %
+// change of s, far inside the 20-50 % by which one case's S varies between realisations
+// (bed_calibration.hpp). Scoring the values where the driver stopped measures what is reported;
+// the fit's status stays in its quality block.
+bool joint_fit_usable(const FitResult& fit) {
+  if (fit.identifiable) return true;
+  if (!fit.stopped_short || !std::isfinite(fit.rss)) return false;
+  for (const auto& p : fit.parameters)
+    if (!std::isfinite(p.value) || !std::isfinite(p.standard_error)) return false;
+  return true;
+}
 
 const std::vector<JointModel>& joint_models() {
   static const std::vector<JointModel> models = {JointModel::s_ln_R, JointModel::S_per_R, JointModel::s_ln_R_M};

@@ -74,6 +74,10 @@ struct JointTransfer {
   Json to_json() const;
 };
 
+// Whether a joint fit's values can be scored (held out, transferred, compared by AIC): identifiable,
+// or stopped short of the optimum with finite values and errors (joint_fit.cpp says why).
+bool joint_fit_usable(const FitResult& fit);
+
 // One model; check_poolable first (InputError naming the mixture).
 JointFit fit_joint(const std::vector<JointMixture>& mixtures, JointModel model, const JointFitSettings& settings = {});
 // Every model of joint_models(), with delta AIC.
