@@ -190,17 +190,22 @@ void calibrate_diffusion(const BedData& bed, const KinematicProfiles& kp, const 
   }
   for (const auto& [name, law] : cal.diffusion.all()) {
     if (dp.z.empty()) break;
-    const bool shear = name.rfind("shear_rate", 0) == 0;
-    const bool composition = law->size() == 2;
+    // The curve is the continuum's own D of the term (continuum/terms.hpp), at the fitted values;
+    // a fit that is not identifiable is drawn as zero.
+    const auto& term = continuum::find_diffusion_term(name, "diffusion fit");
+    std::vector<double> values(term.parameters.size(), 0.0);
+    for (std::size_t k = 0; law->identifiable && k < values.size() && k < law->size(); ++k)
+      values[k] = law->parameters[k].value;
     PlottedFit d{"diffusion_" + name, law->model, "z  [d_S]", "D  [d_S sqrt(g d_S)]", false, {}, {}, {}, *law};
     for (std::size_t b = 0; b < dp.z.size(); ++b) {
       if (!dp.identifiable[b]) continue;
       d.x.push_back(dp.z[b]);
       d.y.push_back(dp.D[b]);
-      const double coef = law->identifiable && law->size() >= 1 ? law->parameters[0].value : 0.0;
-      const double factor = composition && law->identifiable ? 1.0 - law->parameters[1].value * c_d[b] : 1.0;
-      d.model.push_back(factor *
-                        (shear ? coef * g_d[b] * dbar_d[b] * dbar_d[b] : coef * dbar_d[b] * std::sqrt(T_d[b])));
+      continuum::PointKinematics point;
+      point.z = dp.z[b];
+      point.gdot = g_d[b];
+      point.T = T_d[b];
+      d.model.push_back(continuum::diffusion_value(term, values.data(), point, dbar_d[b], c_d[b]));
     }
     if (!d.x.empty()) cal.plotted_fits.push_back(d);
   }

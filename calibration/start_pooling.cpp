@@ -82,8 +82,12 @@ std::string make_verdict(const StartPooling& p) {
                   " (starts' own choices: " + join(p.own_preferred) + "); ";
   v += "delta AIC of one law over one fit per start " + format_number(law.delta_aic, 4);
   if (p.agree) return v + ": the starts agree on one law";
-  return v + ": the starts do not agree (" +
-         (same_own ? std::string("they want different values of it") : std::string("they prefer different laws")) + ")";
+  const bool own_agree = std::all_of(p.own_preferred.begin(), p.own_preferred.end(),
+                                     [&](const std::string& s) { return s == p.own_preferred.front(); });
+  const std::string why = same_own    ? "they want different values of it"
+                          : own_agree ? "each prefers " + p.own_preferred.front() + " on its own, but not pooled"
+                                      : "they prefer different laws";
+  return v + ": the starts do not agree (" + why + ")";
 }
 
 Json finite_or_null(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }

@@ -104,6 +104,12 @@ const std::vector<DiffusionTermInfo>& diffusion_terms() {
   return table;
 }
 
+double diffusion_value(const DiffusionTermInfo& info, const double* parameters, const PointKinematics& point,
+                       double dbar, double c) {
+  const double D = info.coefficient(parameters, point) * dbar_power(dbar, info.dbar_exponent);
+  return info.composition_parameter < 0 ? D : D * composition_factor(parameters[info.composition_parameter], c);
+}
+
 const ParameterInfo& asymmetry_parameter() {
   static const ParameterInfo alpha{
       "alpha", "1", "asymmetry: q *= 1 - alpha c", Range::closed(0.0, 1.0), nullptr, asymmetry_start_alpha};

@@ -75,6 +75,12 @@ const std::vector<DiffusionTermInfo>& diffusion_terms();
 const ParameterInfo& asymmetry_parameter();
 // beta of the case's diffusion term (D *= 1 - beta c); 0 for a term without it.
 double diffusion_composition(const ContinuumCase& spec);
+// D of a diffusion term at one point, from the row alone: coefficient(parameters, point) *
+// dbar^dbar_exponent, times 1 - beta c for a term with a composition parameter. For callers that
+// need D itself (the calibration's plotted fits); the model's assembly keeps its own factors,
+// since it also needs their derivatives.
+double diffusion_value(const DiffusionTermInfo& info, const double* parameters, const PointKinematics& point,
+                       double dbar, double c);
 
 // InputError "<pointer>: unknown segregation term 'x' (did you mean 'y'?); known: ..."
 const SegregationTermInfo& find_segregation_term(const std::string& name, const std::string& pointer);
