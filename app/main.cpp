@@ -16,6 +16,7 @@ void add_calibrate_command(CLI::App& parent);
 void add_compare_command(CLI::App& parent);
 void add_dem_command(CLI::App& parent);
 void add_dem_export_command(CLI::App& parent);  // attaches to `dem`: keep its entry after dem's
+void add_dem_import_command(CLI::App& parent);  // attaches to `dem`: keep its entry after dem's
 }  // namespace granseg::app
 
 namespace {
@@ -31,7 +32,8 @@ const std::vector<CommandEntry> command_table = {
     {"calibrate", granseg::app::add_calibrate_command},
     {"compare", granseg::app::add_compare_command},
     {"dem", granseg::app::add_dem_command},
-    {"dem export-lammps", granseg::app::add_dem_export_command},  // last: attaches to "dem"
+    {"dem export-lammps", granseg::app::add_dem_export_command},  // after "dem": attaches to it
+    {"dem import-lammps", granseg::app::add_dem_import_command},  // after "dem": attaches to it
 };
 
 }  // namespace

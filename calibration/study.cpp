@@ -188,7 +188,8 @@ fs::path run_study(const StudyRequest& request) {
                     report_markdown(pc.name, dem_report, a.bed, a.cal, a.cmp, a.steady, clock.times(), {}));
     write_text_file(sub / summary_file_name, summary_json(a.bed, a.cal, a.cmp, a.steady, clock.times()).dump(2) + "\n");
     MixturePrediction prediction = predict_mixture(m, pc, a, request.settings);
-    prediction.horizontal = measure_horizontal((sub / "dem.h5").string());
+    prediction.horizontal = measure_horizontal(
+        (sub / "dem.h5").string(), m.dem_file.empty() ? (request.output / m.name / "dem.h5").string() : m.dem_file);
     outcome.predictions.push_back(std::move(prediction));
   }
   outcome.trends = paper_trends(outcome.predictions);

@@ -1,5 +1,6 @@
 #include "calibration/study_horizontal.hpp"
 
+#include "common/h5file.hpp"
 #include "dem/cg_map_series.hpp"
 #include "dem/dem_output.hpp"
 
@@ -7,12 +8,19 @@
 
 namespace granseg::calibration {
 
-MixtureHorizontal measure_horizontal(const std::string& dem_path) {
+MixtureHorizontal measure_horizontal(const std::string& dem_path, const std::string& shown_as) {
   MixtureHorizontal out;
+  // A file written without snapshots (dem/output/snapshots/interval 0) has no maps to give; that
+  // is a missing measurement of the study, not a failure of it. A damaged file still throws.
+  if (!H5File::open_read(dem_path).exists("/particles/flowing/position")) {
+    out.reason =
+        shown_as + " holds no particle snapshots (dem/output/snapshots/interval was 0); the y-z maps need them";
+    return out;
+  }
   const std::vector<dem::Frame> frames = dem::read_snapshots(dem_path);
   out.snapshots = frames.size();
   if (frames.size() < 3) {
-    out.reason = dem_path + " holds " + std::to_string(frames.size()) +
+    out.reason = shown_as + " holds " + std::to_string(frames.size()) +
                  " particle snapshot(s); the y-z maps need the start and at least 2 more";
     return out;
   }

@@ -29,6 +29,7 @@ struct MixtureHorizontal {
 // The y-z map and the wall enrichment of the snapshots in `dem_path` (a granseg DEM file). A file
 // with fewer than 3 snapshots (a baseline and a window of at least 2 blocks) is not measured, and
 // says so; the window then has min(study_map_blocks, snapshots - 1) blocks.
-MixtureHorizontal measure_horizontal(const std::string& dem_path);
+// `shown_as` names the file in the reasons (the study reads a copy in its temporary folder).
+MixtureHorizontal measure_horizontal(const std::string& dem_path, const std::string& shown_as);
 
 }  // namespace granseg::calibration
