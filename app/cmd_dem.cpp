@@ -79,6 +79,16 @@ void run_dem(const DemOptions& options) {
 
 }  // namespace
 
+CLI::App* dem_command(CLI::App& parent) {
+  try {
+    return parent.get_subcommand("dem");
+  } catch (const CLI::OptionNotFound&) {
+    CLI::App* dem = parent.add_subcommand("dem", "Embedded DEM of the confined shear cell");
+    dem->require_subcommand(1);
+    return dem;
+  }
+}
+
 void add_dem_command(CLI::App& parent) {
   auto options = std::make_shared<DemOptions>();
   CLI::App* cmd = parent.add_subcommand(

@@ -70,13 +70,7 @@ void run_export(const ExportOptions& options) {
 }  // namespace
 
 void add_dem_export_command(CLI::App& parent) {
-  CLI::App* dem = nullptr;
-  try {
-    dem = parent.get_subcommand("dem");
-  } catch (const CLI::OptionNotFound&) {
-    dem = parent.add_subcommand("dem", "Embedded DEM of the confined shear cell");
-    dem->require_subcommand(1);
-  }
+  CLI::App* dem = dem_command(parent);
   auto options = std::make_shared<ExportOptions>();
   CLI::App* cmd = dem->add_subcommand(
       "export-lammps", "Write the case's DEM scene as a LAMMPS input deck and data file (in.granseg, data.granseg)");

@@ -4,6 +4,7 @@
 // runs. A thin layer over calibration/dump_import.hpp: the scene (R, U, the box) and the
 // coarse-graining (bin width, kernel, displacement bins) come from the case, the dumps' box must
 // be the case's, and the output is written atomically (nothing under its name on an error).
+#include "app/cli_paths.hpp"
 #include "app/commands.hpp"
 #include "calibration/dump_import.hpp"
 #include "calibration/lammps_dump_reader.hpp"
@@ -12,6 +13,7 @@
 #include "dem/output_config.hpp"
 #include "dem/scene_config.hpp"
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -31,6 +33,7 @@ struct ImportOptions {
 };
 
 void run_import(const ImportOptions& o) {
+  const std::filesystem::path output = checked_output_file(o.output, "dem.h5");
   CaseDocument doc = CaseDocument::load(o.case_path);
   const JsonReader dem_block = doc.block("dem");
   const dem::SceneConfig scene = dem::parse_scene_config(dem_block);
@@ -57,7 +60,7 @@ void run_import(const ImportOptions& o) {
   settings.source =
       paths.size() == 1 ? paths.front() : paths.front() + " (and " + std::to_string(paths.size() - 1) + " more)";
   const calibration::DumpImportSummary summary =
-      calibration::import_frames(frames, doc.resolved(), doc.seed(), settings, o.output);
+      calibration::import_frames(frames, doc.resolved(), doc.seed(), settings, output);
   std::string lags;
   for (int lag : summary.lags) lags += (lags.empty() ? "" : ", ") + std::to_string(lag);
   std::cout << "dem import-lammps: " << summary.frames << " frames of " << settings.source << " -> " << o.output
@@ -68,13 +71,7 @@ void run_import(const ImportOptions& o) {
 }  // namespace
 
 void add_dem_import_command(CLI::App& parent) {
-  CLI::App* dem = nullptr;
-  try {
-    dem = parent.get_subcommand("dem");
-  } catch (const CLI::OptionNotFound&) {
-    dem = parent.add_subcommand("dem", "Embedded DEM of the confined shear cell");
-    dem->require_subcommand(1);
-  }
+  CLI::App* dem = dem_command(parent);
   auto options = std::make_shared<ImportOptions>();
   CLI::App* cmd = dem->add_subcommand("import-lammps",
                                       "Write LAMMPS dumps of a case's scene as a granseg DEM file (profiles, scalars, "

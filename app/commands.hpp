@@ -9,6 +9,10 @@ namespace granseg::app {
 constexpr int exit_input_error = 2;  // bad case file, key, value, dump line or closure file
 constexpr int exit_run_error = 3;    // the run failed (solver, instability, I/O)
 
+// The `dem` command, for the subcommands that attach to it (export-lammps, import-lammps): the one
+// app/cmd_dem.cpp added, or a bare one when the table did not add it first (app/cmd_dem.cpp).
+CLI::App* dem_command(CLI::App& parent);
+
 // The one table of subcommands (defined in main.cpp).
 struct CommandEntry {
   const char* name;

@@ -147,9 +147,10 @@ std::uint64_t check_study_dem_file(const std::string& dem_path, const Json& reso
   if (!std::filesystem::is_regular_file(dem_path, ignored))
     throw InputError("study: " + dem_path + " (given for " + origin + "): no such file");
   if (!is_hdf5_file(dem_path))
-    throw InputError("study: " + dem_path + " (given for " + origin +
-                     ") is not a granseg DEM file (HDF5); make one from LAMMPS dumps with `granseg dem import-lammps DUMPS "
-                     "--case CASE.json --types ... -o dem.h5`");
+    throw InputError(
+        "study: " + dem_path + " (given for " + origin +
+        ") is not a granseg DEM file (HDF5); make one from LAMMPS dumps with `granseg dem import-lammps DUMPS "
+        "--case CASE.json --types ... -o dem.h5`");
   const StoredDemCase stored = read_stored_dem_case(dem_path);
   if (!stored.resolved.contains("dem")) throw InputError("study: " + dem_path + ": its stored case has no dem block");
   std::map<std::string, Json> want, got;

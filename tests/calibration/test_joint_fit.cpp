@@ -1,6 +1,7 @@
 #include "calibration/joint_fit.hpp"
 
 #include "common/errors.hpp"
+#include "shear_band_case.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,28 +12,7 @@
 namespace granseg::calibration {
 namespace {
 
-// The inverse-fit tests' shear band (test_inverse_fit.cpp) on 20 cells: gdot = 0.5 exp(-z/3) +
-// 1e-3 over a 25 d bed, D = 0.042 gdot dbar^2, hydrostatic pressure for the kinematic law.
-continuum::ContinuumCase base_case(double R) {
-  continuum::ContinuumCase spec;
-  spec.H = 25.0;
-  spec.R = R;
-  spec.c_mean = 0.5;
-  spec.grid.cells = 20;
-  continuum::ShearRateSpec shear;
-  shear.gamma0 = 0.5;
-  shear.length = 3.0;
-  shear.floor = 1e-3;
-  spec.kinematics.shear_rate = shear;
-  continuum::PressureSpec pressure;
-  pressure.load = 10.0;
-  spec.kinematics.pressure = pressure;
-  spec.kinematics.solid_fraction = continuum::SolidFractionSpec{};
-  spec.diffusion = {"shear_rate", {0.042}};
-  spec.solver.rtol = 1e-7;
-  spec.solver.atol = 1e-10;
-  return spec;
-}
+continuum::ContinuumCase base_case(double R) { return testing::shear_band_case(R); }
 
 // A mixture of the kinematic law at (S, kappa): C_L(z, t) from the continuum on 25 bins at 11
 // times over 400 time units, from a start at the composition's mean C_L with a small ripple, plus

@@ -4,6 +4,7 @@
 #include "calibration/inverse_fit.hpp"
 #include "calibration/segregation_laws.hpp"
 #include "common/errors.hpp"
+#include "shear_band_case.hpp"
 #include "tests/common/temp_folder_test.hpp"
 #include "tiny_run_cache.hpp"
 
@@ -19,24 +20,7 @@
 namespace granseg::calibration {
 namespace {
 
-// The joint-fit tests' shear band (test_joint_fit.cpp) on 20 cells: gdot = 0.5 exp(-z/3) + 1e-3
-// over a 25 d bed, D = 0.042 gdot dbar^2.
-continuum::ContinuumCase base_case() {
-  continuum::ContinuumCase spec;
-  spec.H = 25.0;
-  spec.R = 1.5;
-  spec.c_mean = 0.5;
-  spec.grid.cells = 20;
-  continuum::ShearRateSpec shear;
-  shear.gamma0 = 0.5;
-  shear.length = 3.0;
-  shear.floor = 1e-3;
-  spec.kinematics.shear_rate = shear;
-  spec.diffusion = {"shear_rate", {0.042}};
-  spec.solver.rtol = 1e-7;
-  spec.solver.atol = 1e-10;
-  return spec;
-}
+continuum::ContinuumCase base_case() { return testing::shear_band_case(1.5); }
 
 // One start of a mixture whose C_L(z, t) the shear_rate law makes at S: from a mixed start
 // (C_L = 0.5 with a ripple) or an inverse one (large grains below), on 25 bins at 11 times over
