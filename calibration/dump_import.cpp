@@ -30,14 +30,7 @@ dem::CgFieldSet frame_fields() {
 // their origin (displacement_sums of frame_bed.hpp, restricted to one end frame).
 dem::DisplacementSums sums_ending_at(const std::vector<dem::Frame>& frames, std::size_t end,
                                      const std::vector<int>& lags, const dem::CgGrid& bins, double interval) {
-  dem::DisplacementSums sums;
-  sums.lags = lags;
-  sums.sample_interval = interval;
-  sums.bins = bins;
-  const std::size_t n = 2 * lags.size() * bins.bins;
-  sums.count.assign(n, 0.0);
-  sums.sum_dz.assign(n, 0.0);
-  sums.sum_dz2.assign(n, 0.0);
+  dem::DisplacementSums sums = dem::DisplacementSums::zero(lags, interval, bins);
   const double width = bins.spacing();
   for (std::size_t l = 0; l < lags.size(); ++l) {
     const auto lag = static_cast<std::size_t>(lags[l]);

@@ -61,16 +61,19 @@ DisplacementTracker::DisplacementTracker(CgGrid bins, std::vector<int> lags, dou
   reset_sums();
 }
 
-void DisplacementTracker::reset_sums() {
-  sums_ = DisplacementSums{};
-  sums_.lags = lags_;
-  sums_.sample_interval = sample_interval_;
-  sums_.bins = bins_;
-  const std::size_t n = 2 * lags_.size() * bins_.bins;
-  sums_.count.assign(n, 0.0);
-  sums_.sum_dz.assign(n, 0.0);
-  sums_.sum_dz2.assign(n, 0.0);
+DisplacementSums DisplacementSums::zero(const std::vector<int>& lags, double sample_interval, const CgGrid& bins) {
+  DisplacementSums sums;
+  sums.lags = lags;
+  sums.sample_interval = sample_interval;
+  sums.bins = bins;
+  const std::size_t n = 2 * lags.size() * bins.bins;
+  sums.count.assign(n, 0.0);
+  sums.sum_dz.assign(n, 0.0);
+  sums.sum_dz2.assign(n, 0.0);
+  return sums;
 }
+
+void DisplacementTracker::reset_sums() { sums_ = DisplacementSums::zero(lags_, sample_interval_, bins_); }
 
 void DisplacementTracker::sample(const Frame& frame) {
   std::vector<std::size_t> order;

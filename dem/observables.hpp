@@ -45,6 +45,8 @@ struct DisplacementSums {
     return (static_cast<std::size_t>(species) * lags.size() + lag) * bins.bins + bin;
   }
   std::vector<std::size_t> dims() const { return {2, lags.size(), bins.bins}; }
+  // Empty sums (all counts 0) over these lags and bins.
+  static DisplacementSums zero(const std::vector<int>& lags, double sample_interval, const CgGrid& bins);
 };
 
 // Everything a DisplacementTracker holds, for checkpoints: restored on --resume, the windows
