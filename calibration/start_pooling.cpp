@@ -172,8 +172,8 @@ StartPooling pool_starts(const std::vector<CalibratedMixture>& starts, const Joi
   if (out.preferred.empty()) {
     std::string reasons;
     for (const auto& l : out.laws) reasons += "; " + l.law + ": " + l.skipped;
-    throw InputError("pooling starts: no law could be fitted to every start" +
-                     (reasons.empty() ? std::string(" (the starts share no candidate law)") : reasons));
+    throw RunError("pooling starts: no law could be fitted to every start" +
+                   (reasons.empty() ? std::string(" (the starts share no candidate law)") : reasons));
   }
   const bool same_own = std::all_of(out.own_preferred.begin(), out.own_preferred.end(),
                                     [&](const std::string& s) { return s == out.preferred; });

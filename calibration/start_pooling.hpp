@@ -58,7 +58,8 @@ struct StartPooling {
 void require_starts_of_one_case(const std::vector<std::string>& paths, const std::vector<Json>& resolved);
 
 // Pools every law that each start's calibration holds as a candidate. InputError for fewer than
-// two starts, starts of different mixtures (R, M or geometry), or when no law can be pooled.
+// two starts or starts of different mixtures (R, M or geometry); RunError when no law can be
+// pooled (every pooled fit failed or was not usable), with each law's reason.
 StartPooling pool_starts(const std::vector<CalibratedMixture>& starts, const JointFitSettings& settings = {});
 
 // The first start's calibration with the pooled laws in place of its own: every candidate that
