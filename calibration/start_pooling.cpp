@@ -192,13 +192,13 @@ Json StartPooling::to_json() const {
       continue;
     }
     entry["fit"] = l.joint.fit.to_json();
-    entry["separate_aic"] = l.separate_aic;
-    entry["delta_aic"] = l.delta_aic;
+    entry["separate_aic"] = finite_or_null(l.separate_aic);
+    entry["delta_aic"] = finite_or_null(l.delta_aic);
     Json per_start = Json::array();
     for (std::size_t j = 0; j < starts.size(); ++j)
       per_start.push_back(
           {{"name", starts[j]},
-           {"own_rms", l.own_rms[j]},
+           {"own_rms", finite_or_null(l.own_rms[j])},
            {"pooled_rms", finite_or_null(j < l.joint.mixture_rms.size() ? l.joint.mixture_rms[j] : nan)},
            {"held_out_rms", finite_or_null(l.held_out_rms[j])}});
     entry["starts"] = per_start;

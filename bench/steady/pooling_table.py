@@ -24,6 +24,10 @@ def fail(message):
     sys.exit(2)
 
 
+def number(x, spec):
+    return "n/a" if x is None else format(x, spec)
+
+
 def ratio(held_out, own):
     return "n/a" if held_out is None or not own else f"{held_out / own:.2f}"
 
@@ -53,7 +57,8 @@ def main(argv):
         agree += bool(pooling["agree"])
         ratios = ", ".join(ratio(s["held_out_rms"], s["own_rms"]) for s in starts)
         lines.append(f"| {mixture} | {f} | {', '.join(pooling['own_preferred'])} | {pooling['preferred']} | "
-                     f"{law['delta_aic']:+.1f} | {difference:.1f} | {ratios} | {'yes' if pooling['agree'] else 'no'} |")
+                     f"{number(law['delta_aic'], '+.1f')} | {number(difference, '.1f')} | {ratios} | "
+                     f"{'yes' if pooling['agree'] else 'no'} |")
     lines += ["", f"The starts agree on one law in {agree} of {len(paths)} mixture-fractions."]
     emit(lines, args.markdown, "w")
     return 0
