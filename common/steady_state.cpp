@@ -128,7 +128,9 @@ std::string describe_steady(const SteadyAssessment& a, const SteadySettings& set
          (a.trend_ok ? " (within " : " (beyond ") + g(settings.z) +
          " standard errors); the window's halves' C_L "
          "profiles: chi2 per bin " +
-         g(a.profile_chi2) + (a.profiles_ok ? " (agree)" : " (differ)");
+         g(a.profile_chi2) + (a.profiles_ok ? " (agree)" : " (differ)") +
+         (a.length_ok ? std::string()
+                      : "; the window is shorter than the approach to dx_95 = " + g(a.dx95) + " (run longer)");
 }
 
 SteadyAssessment assess_steady(const std::vector<double>& x, const std::vector<double>& y,
@@ -200,7 +202,6 @@ SteadyAssessment assess_steady(const std::vector<double>& x, const std::vector<d
       a.profiles_ok = a.profile_chi2 <= settings.z * settings.z;
     }
   }
-  a.steady = a.trend_ok && a.profiles_ok;
 
   // dx_95 on a running mean over a fifth of a batch: long enough to damp the sample noise, short
   // against the relaxation (a centred mean over one batch moved the crossing of an exponential
@@ -242,8 +243,13 @@ SteadyAssessment assess_steady(const std::vector<double>& x, const std::vector<d
       const double slope = x_hi > x_lo ? std::fabs(smooth_at(x_hi) - smooth_at(x_lo)) / (x_hi - x_lo) : 0.0;
       const double from_noise = slope > 0.0 ? sd / slope : 0.0;
       a.dx95_error = std::sqrt(from_mean * from_mean + from_noise * from_noise);
+      // Only an approach that stands out of the plateau's own scatter has a length to wait for:
+      // in a series that starts on its plateau the 95 % crossing falls anywhere in the noise.
+      if (std::fabs(a.value - start) > settings.z * sd)
+        a.length_ok = a.window_end - a.window_start >= a.dx95 - x.front();
     }
   }
+  a.steady = a.trend_ok && a.profiles_ok && a.length_ok;
   return a;
 }
 

@@ -16,7 +16,13 @@
 //       freedom), or by less than `trend_floor` in absolute terms (a series with no noise at all);
 //     - profiles: the mean profiles of the window's two halves agree within their errors,
 //       mean over bins of (m2 - m1)^2 / (se1^2 + se2^2) <= z^2 (the expectation of each term is 1
-//       whatever the correlation between neighbouring bins).
+//       whatever the correlation between neighbouring bins);
+//     - length: the window is at least as long as the approach before it, from the series' start
+//       to dx_95 (step 4), when that approach stands out of the noise (the change from the start
+//       to the steady mean exceeds z times the smoothed series' scatter over the window). A short window has a large
+//       trend error, so a pause in a slow rise passes the trend test: an 8 d R = 2 bed stopped at SI 0.30 after 300 d
+//       while two other seeds of it went on to 0.39-0.42 (bench/steady/results). Sampling the plateau for as long as it
+//       took to reach it is the usual rule for equilibration.
 //  4. dx_95: the first x at which SI, smoothed by a running mean over a fifth of a batch, has
 //     completed 95 % of its change from the start (the first smoothed value) to the steady mean.
 //     Its error combines the steady mean's error (the crossings of the 95 % level moved by +-1
@@ -77,6 +83,7 @@ struct SteadyAssessment {
   bool trend_ok = false;
   double profile_chi2 = 0.0;  // mean of (m2 - m1)^2 / (se1^2 + se2^2) over bins; 0 without profiles
   bool profiles_ok = true;    // true without profiles
+  bool length_ok = true;      // the length test above (true when there is no approach to wait for)
   double dx95 = 0.0;          // x where 95 % of the change from the start is first reached
   double dx95_error = 0.0;
   bool dx95_found = false;

@@ -120,15 +120,16 @@ TEST_F(SteadyCommands, CompareSteadyRefusesARunThatIsNotSteady) {
   EXPECT_FALSE(fs::exists(dir / "cmp.h5"));
 }
 
-// A tiny mixed bed that is steady within a few checks, through the whole `granseg run`: every
-// steady output of the report exists and holds numbers.
+// A tiny mixed R = 2 bed that reaches its plateau and is judged steady at about 370 d (measured;
+// the R = 1.5 tiny bed still rises at 120 d), through the whole `granseg run`: every steady
+// output of the report exists and holds numbers.
 TEST_F(SteadyCommands, RunOnASteadyBedMakesTheSteadyComparisonItsHeadline) {
   write("case.json", Json::parse(R"({"schema": 1, "name": "tiny_steady", "seed": 3,
-    "dem": {"box": {"length_x": 6, "width": 5},
-            "mixture": {"size_ratio": 1.5, "mass_ratio": 1, "total_mass": 150, "start": "mixed"},
+    "dem": {"box": {"length_x": 8, "width": 5},
+            "mixture": {"size_ratio": 2, "mass_ratio": 1, "total_mass": 220, "start": "mixed"},
             "contact": {"stiffness": 10000, "dt_fraction": 0.02},
             "settle": {"min_time": 1, "max_time": 2},
-            "run": {"shear_displacement": 120, "until_steady": true, "steady_check": 10}, "threads": 1,
+            "run": {"shear_displacement": 600, "until_steady": true, "steady_check": 10}, "threads": 1,
             "output": {"profiles": {"interval": 0.25}, "scalars": {"interval": 0.125},
                        "width_profiles": {"interval": 0}, "snapshots": {"interval": 5},
                        "displacements": {"sample_interval": 0.125, "lags": [1, 2, 4], "interval": 2.5},

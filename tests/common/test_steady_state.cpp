@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -51,6 +52,55 @@ Series relaxing(std::size_t n, double tau, double plateau, double sigma, std::ui
     }
   }
   return s;
+}
+
+// SI rising linearly from 0 to 0.3 over x = 0 .. 200, then flat with AR(1) noise up to x_end.
+Series rise_then_plateau(double x_end, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Series s;
+  const auto n = static_cast<std::size_t>(x_end) + 1;
+  const std::vector<double> noise = ar1(n, 0.9, 0.01, rng);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double x = static_cast<double>(k);
+    s.x.push_back(x);
+    s.y.push_back(0.3 * std::min(x / 200.0, 1.0) + noise[k]);
+  }
+  return s;
+}
+
+// The length test: a plateau sampled for less than the approach took is a pause, not yet a
+// steady state, however flat it is (the trend test alone passed the 8 d R = 2 bed's pause at
+// 300 d, bench/steady/results); the same plateau sampled for longer is steady.
+TEST(SteadyState, APlateauShorterThanTheApproachIsNotYetSteady) {
+  const Series pause = rise_then_plateau(320.0, 11);
+  const SteadyAssessment a = assess_steady(pause.x, pause.y, {}, {}, 0);
+  ASSERT_TRUE(a.judged);
+  EXPECT_TRUE(a.trend_ok) << describe_steady(a);  // flat over its window
+  ASSERT_TRUE(a.dx95_found);
+  EXPECT_NEAR(a.dx95, 190.0, 15.0);  // 95 % of the rise at x = 190; a batch-fifth running mean
+  EXPECT_FALSE(a.length_ok) << describe_steady(a);
+  EXPECT_FALSE(a.steady);
+  EXPECT_NE(describe_steady(a).find("shorter than the approach"), std::string::npos) << describe_steady(a);
+  const Series longer = rise_then_plateau(700.0, 11);
+  const SteadyAssessment b = assess_steady(longer.x, longer.y, {}, {}, 0);
+  EXPECT_TRUE(b.length_ok) << describe_steady(b);
+  EXPECT_TRUE(b.steady) << describe_steady(b);
+}
+
+// A series that starts on its plateau has no approach to wait for: its 95 % crossing is noise.
+// This one (strongly correlated noise, seed 125, found by scanning seeds) first crosses the 95 %
+// level at x = 219, after its window's start at 200, and is steady by the trend test; the
+// length test must not hold it back.
+TEST(SteadyState, NoiseOnAPlateauNeedsNoApproach) {
+  std::mt19937_64 rng(125);
+  const std::vector<double> y = ar1(400, 0.98, 0.01, rng);
+  std::vector<double> x(y.size());
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] = static_cast<double>(k);
+  const SteadyAssessment a = assess_steady(x, y, {}, {}, 0);
+  ASSERT_TRUE(a.dx95_found);
+  EXPECT_GT(a.dx95 - x.front(), a.window_end - a.window_start);  // the crossing is late
+  EXPECT_TRUE(a.length_ok) << describe_steady(a);
+  EXPECT_TRUE(a.steady) << describe_steady(a);
 }
 
 TEST(BatchMean, IsTheClassicalErrorForIndependentBatches) {

@@ -87,9 +87,15 @@ TEST(SteadyMonitor, ARisingSeriesIsNotSteady) {
   EXPECT_FALSE(monitor.assess().steady);
 }
 
+// A tiny bed that truly reaches its plateau within the test: R = 2 sorts fast (SI 0.09 -> about
+// 0.58 by 150 d, measured). The R = 1.5 bed of tiny_cell_case still rises at 120 d (SI 0.27);
+// before the steady test's length rule it was judged steady at about 30 d, on a pause.
 granseg::Json tiny_steady_case(bool until_steady) {
   granseg::Json c = granseg::dem::testing::tiny_cell_case("tiny_steady", 3);
-  c["dem"]["run"] = granseg::Json::parse(R"({"shear_displacement": 120, "until_steady": )" +
+  c["dem"]["box"]["length_x"] = 8;  // 3 x (largest diameter + skin) at R = 2
+  c["dem"]["mixture"]["size_ratio"] = 2.0;
+  c["dem"]["mixture"]["total_mass"] = 220;
+  c["dem"]["run"] = granseg::Json::parse(R"({"shear_displacement": 450, "until_steady": )" +
                                          std::string(until_steady ? "true" : "false") + R"(, "steady_check": 10})");
   c["dem"]["output"] = granseg::Json::parse(R"({"profiles": {"interval": 0.25, "fields": "c,vx,phi"},
     "scalars": {"interval": 0.125}, "width_profiles": {"interval": 0}, "snapshots": {"interval": 0},
@@ -110,13 +116,12 @@ TEST(UntilSteady, TheOutputHoldsTheVerdictAndStopsNoLaterThanTheMaximum) {
     EXPECT_TRUE(file.exists(name)) << name;
   const bool steady = file.read_ints("/steady/steady").at(0) == 1;
   EXPECT_EQ(file.read_ints("/run/stopped_steady").at(0), report.stopped_steady ? 1 : 0);
-  // The tiny mixed bed has little to sort: it is judged steady at one of the first checks (at
-  // about a quarter of the 60 time units allowed, measured), so the run stops early, on a check
-  // (every 10 d = 5 time units), and its file says steady.
+  // The tiny R = 2 bed is judged steady at about 370 d of the 450 d allowed (measured), so the
+  // run stops early, on a check (every 10 d = 5 time units), and its file says steady.
   ASSERT_TRUE(report.stopped_steady);
   EXPECT_TRUE(steady);
   const double dt = file.read_doubles("/run/dt").at(0);
-  EXPECT_LT(static_cast<double>(report.end_step) * dt, 60.0);
+  EXPECT_LT(static_cast<double>(report.end_step) * dt, 225.0);
   const double t_end = static_cast<double>(report.end_step) * dt;
   EXPECT_NEAR(std::remainder(t_end, 5.0), 0.0, 2.0 * dt) << t_end;
   EXPECT_TRUE(file.exists("/steady/profiles/c/mean"));
