@@ -57,8 +57,7 @@ void run_import(const ImportOptions& o) {
   settings.cg = out.cg;
   settings.diffusion_bin_width = out.displacements.bin_width;
   settings.snapshot_every = o.snapshot_every;
-  settings.source =
-      paths.size() == 1 ? paths.front() : paths.front() + " (and " + std::to_string(paths.size() - 1) + " more)";
+  settings.source = calibration::describe_dump_paths(paths);
   const calibration::DumpImportSummary summary =
       calibration::import_frames(frames, doc.resolved(), doc.seed(), settings, output);
   std::string lags;
@@ -72,10 +71,10 @@ void run_import(const ImportOptions& o) {
 
 void add_dem_import_command(CLI::App& parent) {
   CLI::App* dem = dem_command(parent);
-  auto options = std::make_shared<ImportOptions>();
-  CLI::App* cmd = dem->add_subcommand("import-lammps",
-                                      "Write LAMMPS dumps of a case's scene as a granseg DEM file (profiles, scalars, "
-                                      "displacement sums, snapshots), for calibrate, compare and study --dem");
+  const auto [cmd, options] =
+      add_command<ImportOptions>(*dem, "import-lammps",
+                                 "Write LAMMPS dumps of a case's scene as a granseg DEM file (profiles, scalars, "
+                                 "displacement sums, snapshots), for calibrate, compare and study --dem");
   cmd->add_option("dumps", options->dumps, "LAMMPS dump custom files or patterns (id type radius x y z vx vy vz)")
       ->required();
   cmd->add_option("--case", options->case_path, "the case the dumps are a run of (its dem block: R, U, box)")

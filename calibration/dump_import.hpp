@@ -19,6 +19,7 @@
 //    series), bins of diffusion_bin_width from the bottom wall by the height at the origin;
 //  - /particles: every snapshot_every-th frame (the first always), for the y-z maps.
 // The file has no /steady verdict: its steady state is judged from its own records.
+#include "calibration/frame_bed.hpp"
 #include "common/json_input.hpp"
 #include "dem/coarse_grain.hpp"
 #include "dem/frame.hpp"
@@ -30,16 +31,12 @@
 
 namespace granseg::calibration {
 
-struct DumpImportSettings {
-  double R = 1.5;  // d_L / d_S (from the case)
-  double d_S = 1.0;
-  double bin_width = 0.25;                   // profile bins (the case's dem/output/bin_width)
-  dem::CgSettings cg;                        // kernel and width (the case's dem/output)
-  double density = 6.0 / 3.141592653589793;  // material density (m(d=1) = 1)
-  double gravity = 1.0;
-  double diffusion_bin_width = 1.0;  // the case's dem/output/displacements/bin_width
-  std::size_t snapshot_every = 1;    // >= 1
-  std::string source;                // the dumps, as /run/source records them
+// The scene's R, bins (the case's dem/output/bin_width), material and displacement bins
+// (dem/output/displacements/bin_width) as FrameSeriesSettings; source names the dumps as
+// /run/source records them.
+struct DumpImportSettings : FrameSeriesSettings {
+  dem::CgSettings cg;              // kernel and width (the case's dem/output)
+  std::size_t snapshot_every = 1;  // >= 1
 };
 
 struct DumpImportSummary {

@@ -52,6 +52,47 @@ std::vector<double> hydrostatic_pressure(const std::vector<double>& rho, double 
   return p;
 }
 
+FrameCoarseGraining frame_coarse_graining(const dem::Frame& first, const FrameSeriesSettings& scene,
+                                          const dem::CgSettings& cg, const dem::CgFieldSet& fields) {
+  const dem::CellGeometry& cell = first.cell;
+  if (!(cell.z_top > cell.z_bottom)) throw InputError(scene.source + ": the cell has no height (z_top <= z_bottom)");
+  return {dem::CgGrid::with_spacing(cell.z_bottom, cell.z_top, scene.bin_width), cg, fields, scene,
+          top_load(first, scene.gravity)};
+}
+
+dem::CgProfile frame_profile(const dem::Frame& frame, const FrameCoarseGraining& how) {
+  dem::CgProfile profile = dem::coarse_grain_profile(frame, dem::CgAxis::z, how.grid, how.cg, how.fields);
+  auto& c = profile.values[static_cast<std::size_t>(CgField::c)];
+  for (double& v : c) v = std::clamp(v, 0.0, 1.0);
+  const std::vector<double>& phi = profile[CgField::phi];
+  const std::vector<double>& gdot = profile[CgField::shear_rate];
+  std::vector<double> p = hydrostatic_pressure(profile[CgField::rho], how.grid.spacing(), how.scene.gravity, how.load);
+  std::vector<double> I(how.grid.bins);
+  for (std::size_t b = 0; b < how.grid.bins; ++b)
+    I[b] = continuum::inertial_number(gdot[b],
+                                      continuum::mixture_diameter(how.scene.d_S, how.scene.d_S * how.scene.R, c[b]),
+                                      p[b], phi[b], how.scene.density);
+  for (CgField f : {CgField::p, CgField::I}) profile.fields.set(static_cast<std::size_t>(f));
+  profile.values[static_cast<std::size_t>(CgField::p)] = std::move(p);
+  profile.values[static_cast<std::size_t>(CgField::I)] = std::move(I);
+  return profile;
+}
+
+void add_frame_pair(const dem::Frame& a, const dem::Frame& b, std::size_t lag_index, std::size_t lags,
+                    const HeightBins& bins, DisplacementArrays sums) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a.species[i] == dem::Species::wall) continue;
+    const double u = (a.z[i] - bins.z_lo) / bins.width;
+    if (u < 0.0 || u >= static_cast<double>(bins.count)) continue;
+    const std::size_t species = a.species[i] == dem::Species::large ? 1 : 0;
+    const std::size_t at = (species * lags + lag_index) * bins.count + static_cast<std::size_t>(u);
+    const double dz = b.z[i] - a.z[i];
+    sums.count[at] += 1.0;
+    sums.sum_dz[at] += dz;
+    sums.sum_dz2[at] += dz * dz;
+  }
+}
+
 StoredDisplacementSums displacement_sums(std::span<const dem::Frame> frames, const std::vector<std::size_t>& lags,
                                          double z_lo, double bin_width, std::size_t bins) {
   StoredDisplacementSums sums;
@@ -64,21 +105,9 @@ StoredDisplacementSums displacement_sums(std::span<const dem::Frame> frames, con
   sums.sum_dz.assign(2 * L * bins, 0.0);
   sums.sum_dz2.assign(2 * L * bins, 0.0);
   for (std::size_t l = 0; l < L; ++l)
-    for (std::size_t k = 0; k + lags[l] < frames.size(); ++k) {
-      const dem::Frame& a = frames[k];
-      const dem::Frame& b = frames[k + lags[l]];
-      for (std::size_t i = 0; i < a.size(); ++i) {
-        if (a.species[i] == dem::Species::wall) continue;
-        const double u = (a.z[i] - z_lo) / bin_width;
-        if (u < 0.0 || u >= static_cast<double>(bins)) continue;
-        const std::size_t sp = a.species[i] == dem::Species::large ? 1 : 0;
-        const std::size_t at = (sp * L + l) * bins + static_cast<std::size_t>(u);
-        const double dz = b.z[i] - a.z[i];
-        sums.count[at] += 1.0;
-        sums.sum_dz[at] += dz;
-        sums.sum_dz2[at] += dz * dz;
-      }
-    }
+    for (std::size_t k = 0; k + lags[l] < frames.size(); ++k)
+      add_frame_pair(frames[k], frames[k + lags[l]], l, L, {z_lo, bin_width, bins},
+                     {sums.count, sums.sum_dz, sums.sum_dz2});
   sums.records = 1;
   return sums;
 }
@@ -86,20 +115,20 @@ StoredDisplacementSums displacement_sums(std::span<const dem::Frame> frames, con
 BedData bed_from_frames(const std::vector<dem::Frame>& frames, const FrameBedSettings& s, double fit_fraction) {
   check_frames(frames, s.source);
   const dem::CellGeometry& cell = frames.front().cell;
-  if (!(cell.z_top > cell.z_bottom)) throw InputError(s.source + ": the cell has no height (z_top <= z_bottom)");
-  const dem::CgGrid grid = dem::CgGrid::with_spacing(cell.z_bottom, cell.z_top, s.bin_width);
   dem::CgSettings cg;
   cg.width = s.kernel_width;
   dem::CgFieldSet fields;
   for (CgField f : {CgField::c, CgField::phi, CgField::rho, CgField::vx, CgField::shear_rate, CgField::T,
                     CgField::omega_L, CgField::omega_S})
     fields.set(static_cast<std::size_t>(f));
+  const FrameCoarseGraining how = frame_coarse_graining(frames.front(), s, cg, fields);
+  const dem::CgGrid& grid = how.grid;
   const std::size_t nb = grid.bins, nf = frames.size();
   std::vector<dem::CgProfile> profiles;
   profiles.reserve(nf);
   std::vector<double> mean_phi(nb, 0.0);
   for (const auto& frame : frames) {
-    profiles.push_back(dem::coarse_grain_profile(frame, dem::CgAxis::z, grid, cg, fields));
+    profiles.push_back(frame_profile(frame, how));
     for (std::size_t b = 0; b < nb; ++b) mean_phi[b] += profiles.back()[CgField::phi][b] / static_cast<double>(nf);
   }
 
@@ -125,29 +154,23 @@ BedData bed_from_frames(const std::vector<dem::Frame>& frames, const FrameBedSet
       bed.z.push_back(centres[b] - z_lo);
     }
 
-  // Hydrostatic pressure per frame, from the frame's own density profile.
-  const double load = top_load(frames.front(), s.gravity);
   std::ostringstream data;
   data.precision(17);
   for (std::size_t k = 0; k < nf; ++k) {
     const dem::CgProfile& pr = profiles[k];
-    const std::vector<double> p = hydrostatic_pressure(pr[CgField::rho], grid.spacing(), s.gravity, load);
     bed.times.push_back(frames[k].time);
     data << frames[k].time << ' ';
     for (std::size_t b : inside) {
-      const double c = std::clamp(pr[CgField::c][b], 0.0, 1.0);
-      const double phi = pr[CgField::phi][b];
-      bed.c.push_back(c);
-      bed.phi.push_back(phi);
+      bed.c.push_back(pr[CgField::c][b]);
+      bed.phi.push_back(pr[CgField::phi][b]);
       bed.vx.push_back(pr[CgField::vx][b]);
       bed.shear_rate.push_back(pr[CgField::shear_rate][b]);
       bed.T.push_back(pr[CgField::T][b]);
-      bed.p.push_back(p[b]);
-      bed.I.push_back(continuum::inertial_number(
-          pr[CgField::shear_rate][b], continuum::mixture_diameter(s.d_S, s.d_S * s.R, c), p[b], phi, s.density));
+      bed.p.push_back(pr[CgField::p][b]);
+      bed.I.push_back(pr[CgField::I][b]);
       bed.omega_L.push_back(pr[CgField::omega_L][b]);
       bed.omega_S.push_back(pr[CgField::omega_S][b]);
-      data << c << ' ' << pr[CgField::vx][b] << ' ';
+      data << pr[CgField::c][b] << ' ' << pr[CgField::vx][b] << ' ';
     }
   }
   bed.data_hash = hash_text(data.str());

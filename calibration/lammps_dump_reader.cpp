@@ -469,4 +469,10 @@ std::vector<std::string> expand_dump_paths(const std::vector<std::string>& patte
   return paths;
 }
 
+std::string describe_dump_paths(const std::vector<std::string>& paths) {
+  if (paths.empty()) return "no dumps";
+  if (paths.size() == 1) return paths.front();
+  return paths.front() + " (and " + std::to_string(paths.size() - 1) + " more)";
+}
+
 }  // namespace granseg::calibration

@@ -49,4 +49,7 @@ std::vector<dem::Frame> read_lammps_dump(const std::string& path, const DumpRead
 // a pattern that matches nothing is an InputError. Plain paths pass through unchanged.
 std::vector<std::string> expand_dump_paths(const std::vector<std::string>& patterns);
 
+// The dumps as messages and provenance name them: the first path, and how many more there are.
+std::string describe_dump_paths(const std::vector<std::string>& paths);
+
 }  // namespace granseg::calibration
