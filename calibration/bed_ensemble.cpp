@@ -17,27 +17,17 @@ bool close_relative(double a, double b, double tolerance) {
   return std::abs(a - b) <= tolerance * std::max(std::abs(a), std::abs(b));
 }
 
-std::string value_at(const Json& doc, const std::string& pointer) {
-  const Json::json_pointer p(pointer);
-  return doc.contains(p) ? doc.at(p).dump() : std::string("(absent)");
-}
-
-// The members must be realisations of one case: the first JSON pointer at which a member's
-// reduced case differs from the first member's is the error.
+// The members must be realisations of one case.
 void require_same_case(const std::vector<std::string>& paths, const std::vector<StoredDemCase>& stored) {
-  const Json reference = case_without_realisation_keys(stored.front().resolved);
-  for (std::size_t m = 1; m < paths.size(); ++m) {
-    const Json mine = case_without_realisation_keys(stored[m].resolved);
-    const Json patch = Json::diff(reference, mine);
-    if (patch.empty()) continue;
-    const std::string pointer = patch.front()["path"].get<std::string>();
-    throw InputError(paths[m] + ": /parameters/case" + pointer + " = " + value_at(mine, pointer) + ", but " +
-                     paths.front() + " has " + value_at(reference, pointer) +
-                     ": the realisations of an ensemble must be the same case but for the seed" +
-                     (pointer == "/dem/mixture/start"
-                          ? std::string(" (two starts of one mixture: --pool-starts fits one law to both)")
-                          : std::string()));
-  }
+  std::vector<Json> reduced;
+  for (const auto& member : stored) reduced.push_back(case_without_realisation_keys(member.resolved));
+  require_same_reduced_case(
+      paths, reduced, "the realisations of an ensemble must be the same case but for the seed",
+      [](const std::string& pointer) {
+        return pointer == "/dem/mixture/start"
+                   ? std::string(" (two starts of one mixture: --pool-starts fits one law to both)")
+                   : std::string();
+      });
 }
 
 // The records all members share; their times must agree record by record.
@@ -177,6 +167,19 @@ Json case_without_realisation_keys(const Json& resolved) {
   }
   out["dem"] = dem;
   return out;
+}
+
+void require_same_reduced_case(const std::vector<std::string>& paths, const std::vector<Json>& reduced,
+                               const std::string& rule, const std::function<std::string(const std::string&)>& hint) {
+  for (std::size_t m = 1; m < paths.size() && m < reduced.size(); ++m) {
+    const Json patch = Json::diff(reduced.front(), reduced[m]);
+    if (patch.empty()) continue;
+    const std::string pointer = patch.front()["path"].get<std::string>();
+    const Json::json_pointer at(pointer);
+    const auto value = [&](const Json& doc) { return doc.contains(at) ? doc.at(at).dump() : std::string("(absent)"); };
+    throw InputError(paths[m] + ": /parameters/case" + pointer + " = " + value(reduced[m]) + ", but " + paths.front() +
+                     " has " + value(reduced.front()) + ": " + rule + (hint ? hint(pointer) : ""));
+  }
 }
 
 BedData load_bed_ensemble(const std::vector<std::string>& paths, const BedScene& scene, double bed_threshold,

@@ -24,6 +24,7 @@
 #include "calibration/dem_profiles.hpp"
 #include "common/json_input.hpp"
 
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -35,6 +36,15 @@ namespace granseg::calibration {
 // "output/lammps_dump/path") and progress printing ("output/progress"). The seed, the name and
 // the other blocks (report, calibration, continuum) do not move a particle.
 Json case_without_realisation_keys(const Json& resolved);
+
+// Stored cases that must be one scene, once each is reduced to the keys that must agree
+// (case_without_realisation_keys, or less): InputError at the first file whose reduced case
+// differs from the first file's, "<paths[m]>: /parameters/case<pointer> = <its value>, but
+// <paths[0]> has <that value>: <rule>", with `hint` added when it names a pointer (the first
+// difference's pointer in, a parenthesis or nothing out).
+void require_same_reduced_case(const std::vector<std::string>& paths, const std::vector<Json>& reduced,
+                               const std::string& rule,
+                               const std::function<std::string(const std::string&)>& hint = nullptr);
 
 // One path: exactly load_bed_data(path, ...). Two or more: the ensemble mean described above,
 // with `source` the paths joined by ", ", `data_hash` a hash over the members' data hashes in

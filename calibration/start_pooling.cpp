@@ -14,17 +14,11 @@ namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-const Candidate* find_candidate(const Calibration& cal, const std::string& law) {
-  for (const auto& c : cal.candidates)
-    if (c.name == law) return &c;
-  return nullptr;
-}
-
 // The laws every start holds as a candidate, in the first start's order.
 std::vector<std::string> common_laws(const std::vector<CalibratedMixture>& starts) {
   std::vector<std::string> laws;
   for (const auto& c : starts.front().cal->candidates)
-    if (std::all_of(starts.begin(), starts.end(), [&](const auto& s) { return find_candidate(*s.cal, c.name); }))
+    if (std::all_of(starts.begin(), starts.end(), [&](const auto& s) { return s.cal->candidate(c.name); }))
       laws.push_back(c.name);
   return laws;
 }
@@ -36,7 +30,7 @@ void pool_law(const std::vector<CalibratedMixture>& starts, PooledLaw& out, cons
   double separate_rss = 0.0;
   std::size_t separate_n = 0, separate_p = 0;
   for (std::size_t j = 0; j < starts.size(); ++j) {
-    const FitResult& own = find_candidate(*starts[j].cal, out.law)->fit;
+    const FitResult& own = starts[j].cal->candidate(out.law)->fit;
     const std::size_t n = (mixtures[j].window_records() - 1) * mixtures[j].observed.bins();
     if (own.n != n || !std::isfinite(own.rss)) {
       out.skipped = "start '" + starts[j].name + "' has no own fit of this law over its window to compare with";
@@ -59,8 +53,8 @@ void pool_law(const std::vector<CalibratedMixture>& starts, PooledLaw& out, cons
   for (const auto& h : out.joint.held_out)
     for (std::size_t j = 0; j < starts.size(); ++j)
       if (h.mixture == starts[j].name && h.predicted) out.held_out_rms[j] = h.rms;
-  const FitResult& a = find_candidate(*starts[0].cal, out.law)->fit;
-  const FitResult& b = find_candidate(*starts[1].cal, out.law)->fit;
+  const FitResult& a = starts[0].cal->candidate(out.law)->fit;
+  const FitResult& b = starts[1].cal->candidate(out.law)->fit;
   for (std::size_t k = 0; k < a.size() && k < b.size(); ++k) {
     const double e = std::hypot(a.parameters[k].standard_error, b.parameters[k].standard_error);
     out.difference_errors.push_back(std::abs(a.parameters[k].value - b.parameters[k].value) / e);
@@ -106,18 +100,10 @@ void require_starts_of_one_case(const std::vector<std::string>& paths, const std
     if (dem.contains("mixture") && dem["mixture"].is_object()) dem["mixture"].erase("start");
     return out;
   };
-  const Json reference = reduced(resolved.front());
-  for (std::size_t m = 1; m < paths.size(); ++m) {
-    const Json mine = reduced(resolved[m]);
-    const Json patch = Json::diff(reference, mine);
-    if (patch.empty()) continue;
-    const std::string pointer = patch.front()["path"].get<std::string>();
-    const Json::json_pointer at(pointer);
-    const auto value = [&](const Json& doc) { return doc.contains(at) ? doc[at].dump() : std::string("nothing"); };
-    throw InputError(paths[m] + ": /parameters/case" + pointer + " = " + value(mine) + ", but " + paths.front() +
-                     " has " + value(reference) +
-                     ": pooled starts must be one scene but for the seed, the start, the run length and the outputs");
-  }
+  std::vector<Json> scenes;
+  for (const auto& r : resolved) scenes.push_back(reduced(r));
+  require_same_reduced_case(
+      paths, scenes, "pooled starts must be one scene but for the seed, the start, the run length and the outputs");
 }
 
 const PooledLaw& StartPooling::preferred_law() const {
