@@ -428,10 +428,14 @@ Json continuum_block(const continuum::ContinuumCase& spec) {
   return block;
 }
 
+const Candidate* Calibration::candidate(const std::string& law) const {
+  for (const auto& cand : candidates)
+    if (cand.name == law) return &cand;
+  return nullptr;
+}
+
 Json closure_json(const BedData& bed, const Calibration& cal, const Json& resolved_settings) {
-  const Candidate* best = nullptr;
-  for (const auto& cand : cal.candidates)
-    if (cand.name == cal.preferred) best = &cand;
+  const Candidate* best = cal.candidate(cal.preferred);
   if (!best) throw RunError("no fitted candidate named '" + cal.preferred + "'");
   ClosureContent content;
   content.d_S = bed.d_S;

@@ -68,6 +68,8 @@ struct Calibration {
   std::vector<PlottedFit> plotted_fits;      // kinematic, diffusion and local fits with their data, for the plots
   std::vector<Candidate> candidates;
   std::string preferred;  // smallest AIC on the fit window
+  // The candidate of this law name, or nullptr.
+  const Candidate* candidate(const std::string& law) const;
 };
 
 // The number of records [0, n) of the fit window: those up to the first fit_fraction of the

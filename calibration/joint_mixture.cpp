@@ -73,18 +73,17 @@ std::string geometry_difference(const MixtureGeometry& a, const MixtureGeometry&
 
 JointMixture joint_mixture(const std::string& name, const std::string& law, const BedData& bed, const Calibration& cal,
                            const dem::SceneConfig& scene) {
-  for (const auto& cand : cal.candidates) {
-    if (cand.name != law) continue;
+  if (const Candidate* cand = cal.candidate(law)) {
     JointMixture m;
     m.name = name;
     m.law = law;
     m.R = bed.R;
     m.mass_ratio = scene.mixture.mass_ratio;
     m.geometry = mixture_geometry(scene);
-    m.base = cand.spec;
+    m.base = cand->spec;
     m.observed = ObservedProfiles{bed.times, bed.z, bed.c};
     m.fit_records = cal.fit_records;
-    if (cand.fit.identifiable) m.start = cand.values;
+    if (cand->fit.identifiable) m.start = cand->values;
     return m;
   }
   throw InputError("joint fit: mixture '" + name + "': its calibration has no candidate '" + law + "'");

@@ -48,13 +48,12 @@ std::vector<std::string> paths_in(const fs::path& folder, const std::vector<Real
 // The continuum stage: the preferred law's free run from the DEM's first profile.
 void write_preferred_prediction(const PipelineCase& pc, const fs::path& folder, const BedData& bed,
                                 const Calibration& cal) {
-  for (const auto& cand : cal.candidates) {
-    if (cand.name != cal.preferred) continue;
-    const continuum::ContinuumResult result = predict(cand.spec, bed, 0, bed.records() - 1);
-    Json stamped = pc.resolved;
-    stamped["continuum"] = continuum_block(cand.spec);
-    continuum::write_continuum_output((folder / continuum_file_name).string(), result, stamped, pc.seed);
-  }
+  const Candidate* preferred = cal.candidate(cal.preferred);
+  if (!preferred) return;
+  const continuum::ContinuumResult result = predict(preferred->spec, bed, 0, bed.records() - 1);
+  Json stamped = pc.resolved;
+  stamped["continuum"] = continuum_block(preferred->spec);
+  continuum::write_continuum_output((folder / continuum_file_name).string(), result, stamped, pc.seed);
 }
 
 // The headline: the steady profile, when the DEM reached it.

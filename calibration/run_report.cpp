@@ -297,10 +297,9 @@ void bottom_peak_section(std::ostringstream& md, const Calibration& cal, const C
     if (law.name == kinematic_law_name) {
       md << " The kinematic inverse term " << (law.bottom_peak ? "reproduces" : "does not reproduce")
          << " such a peak in its prediction";
-      for (const auto& cand : cal.candidates)
-        if (cand.name == kinematic_law_name && cand.fit.size() == 2)
-          md << " (fitted kappa = " << num(cand.fit.value(kinematic_law_kappa)) << " +- "
-             << num(cand.fit.error(kinematic_law_kappa)) << ")";
+      if (const Candidate* kinematic = cal.candidate(kinematic_law_name); kinematic && kinematic->fit.size() == 2)
+        md << " (fitted kappa = " << num(kinematic->fit.value(kinematic_law_kappa)) << " +- "
+           << num(kinematic->fit.error(kinematic_law_kappa)) << ")";
       md << (law.bottom_peak == cmp.dem_bottom_peak ? ", in agreement with the DEM." : ", unlike the DEM.");
     }
 }
@@ -341,8 +340,7 @@ Json summary_json(const BedData& bed, const Calibration& cal, const Comparison& 
   Json laws = Json::object();
   for (const auto& law : cmp.laws) {
     laws[law.name] = law_scores_json(law);
-    for (const auto& cand : cal.candidates)
-      if (cand.name == law.name) laws[law.name]["fit"] = cand.fit.to_json();
+    if (const Candidate* cand = cal.candidate(law.name)) laws[law.name]["fit"] = cand->fit.to_json();
   }
   Json out = {
       {"stage_seconds", stages},
