@@ -158,8 +158,7 @@ void calibrate_dumps_inverse(const CalibrateOptions& o, const std::vector<std::s
   fb.R = o.R;
   if (o.bin_width > 0.0) fb.bin_width = o.bin_width;
   fb.bed_threshold = settings.calibration.bed_threshold;
-  fb.source =
-      paths.size() == 1 ? paths.front() : paths.front() + " (and " + std::to_string(paths.size() - 1) + " more)";
+  fb.source = calibration::describe_dump_paths(paths);
   const calibration::BedData bed = calibration::bed_from_frames(frames, fb, settings.calibration.fit_fraction);
   const calibration::Calibration cal = calibration::calibrate(bed, settings.calibration);
   Json closure = calibration::closure_json(bed, cal, resolved_report);
@@ -246,9 +245,8 @@ void run_calibrate(const CalibrateOptions& o) {
 }  // namespace
 
 void add_calibrate_command(CLI::App& parent) {
-  auto options = std::make_shared<CalibrateOptions>();
-  CLI::App* cmd =
-      parent.add_subcommand("calibrate", "Fit closures (kinematics, diffusion, segregation laws) from DEM data");
+  const auto [cmd, options] = add_command<CalibrateOptions>(
+      parent, "calibrate", "Fit closures (kinematics, diffusion, segregation laws) from DEM data");
   cmd->add_option("data", options->data,
                   "granseg DEM outputs (.h5, recognised by content; several: realisations of one case, fitted "
                   "on their mean), or LAMMPS dump files or patterns "

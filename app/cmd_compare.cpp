@@ -252,9 +252,9 @@ void run_compare(const CompareOptions& o) {
 }  // namespace
 
 void add_compare_command(CLI::App& parent) {
-  auto options = std::make_shared<CompareOptions>();
-  CLI::App* cmd = parent.add_subcommand(
-      "compare", "Predictions of every law in a closure file against a granseg DEM output (RMS, SI, held-out skill)");
+  const auto [cmd, options] = add_command<CompareOptions>(
+      parent, "compare",
+      "Predictions of every law in a closure file against a granseg DEM output (RMS, SI, held-out skill)");
   cmd->add_option("case", options->case_path, "case file (JSON): report settings; an optional dem block is checked")
       ->required();
   cmd->add_option("closure", options->closure_path, "closure file (JSON) from granseg calibrate or granseg run")

@@ -90,9 +90,8 @@ CLI::App* dem_command(CLI::App& parent) {
 }
 
 void add_dem_command(CLI::App& parent) {
-  auto options = std::make_shared<DemOptions>();
-  CLI::App* cmd = parent.add_subcommand(
-      "dem", "Run the DEM shear cell of the case and write particle snapshots and coarse-grained observables");
+  const auto [cmd, options] = add_command<DemOptions>(
+      parent, "dem", "Run the DEM shear cell of the case and write particle snapshots and coarse-grained observables");
   cmd->add_option("case", options->case_path, "case file (JSON, schema 1) with a dem block");
   cmd->add_option("-o,--output", options->output, "output HDF5 file (default: <case name>.dem.h5)");
   cmd->add_option("--resume", options->resume,

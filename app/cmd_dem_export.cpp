@@ -71,9 +71,9 @@ void run_export(const ExportOptions& options) {
 
 void add_dem_export_command(CLI::App& parent) {
   CLI::App* dem = dem_command(parent);
-  auto options = std::make_shared<ExportOptions>();
-  CLI::App* cmd = dem->add_subcommand(
-      "export-lammps", "Write the case's DEM scene as a LAMMPS input deck and data file (in.granseg, data.granseg)");
+  const auto [cmd, options] = add_command<ExportOptions>(
+      *dem, "export-lammps",
+      "Write the case's DEM scene as a LAMMPS input deck and data file (in.granseg, data.granseg)");
   cmd->add_option("case", options->case_path, "case file (JSON, schema 1)")->required();
   cmd->add_option("-o,--output", options->folder, "output folder (default: lammps_<case name>)");
   cmd->add_flag("--unsettled", options->unsettled,

@@ -109,9 +109,8 @@ void run_solve(const SolveOptions& options) {
 }  // namespace
 
 void add_solve_command(CLI::App& parent) {
-  auto options = std::make_shared<SolveOptions>();
-  CLI::App* cmd = parent.add_subcommand(
-      "solve",
+  const auto [cmd, options] = add_command<SolveOptions>(
+      parent, "solve",
       "Solve the continuum block of a case: c(z,t) by CVODE (\"mode\": \"transient\") or the steady profile "
       "(\"mode\": \"steady\"); writes one HDF5 file (schema: continuum/CASE.md)");
   cmd->add_option("case", options->case_path, "case file (JSON, schema 1)");

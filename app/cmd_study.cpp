@@ -51,9 +51,8 @@ void run_study_command(const StudyOptions& options) {
 }  // namespace
 
 void add_study_command(CLI::App& parent) {
-  auto options = std::make_shared<StudyOptions>();
-  CLI::App* cmd = parent.add_subcommand(
-      "study",
+  const auto [cmd, options] = add_command<StudyOptions>(
+      parent, "study",
       "The seed paper's mixtures: a short calibration DEM run of each (mixed start), the fitted closure's steady "
       "profile and transient to the paper's length, held against the paper's statements (DIR/report.md, "
       "study.json, study.h5, a report folder per mixture)");

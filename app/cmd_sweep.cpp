@@ -74,9 +74,8 @@ void run_sweep_command(const SweepOptions& options) {
 }  // namespace
 
 void add_sweep_command(CLI::App& parent) {
-  auto options = std::make_shared<SweepOptions>();
-  CLI::App* cmd = parent.add_subcommand(
-      "sweep",
+  const auto [cmd, options] = add_command<SweepOptions>(
+      parent, "sweep",
       "Run the continuum block of a case for many values of numeric keys, in parallel; writes one HDF5 table "
       "(/sweep/parameters/{names,values}, /sweep/{final_SI,t95,stop_time,steps}, /sweep/profiles with --profiles)");
   cmd->footer("--set POINTER=VALUES names a numeric key of the case by JSON pointer and the values it takes.\n" +
