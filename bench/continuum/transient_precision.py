@@ -29,6 +29,7 @@ solve_ivp for SciPy (median of --scipy-repeats). Writes results/transient_precis
 """
 import argparse
 import csv
+import itertools
 import json
 import os
 import statistics
@@ -41,7 +42,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 import scipy_reference as ref  # noqa: E402
-from table_rows import print_row  # noqa: E402
+from table_rows import print_header, print_row  # noqa: E402
 
 ANCHOR_CASE = os.path.join(ROOT, "cases", "continuum", "anchor.json")
 TIMES = [1e2, 1e3, 1e4, 1e5]
@@ -163,22 +164,22 @@ def main(argv):
     rows = []
     # 2. granseg
     print("\ngranseg (CVODE BDF, analytic band Jacobian, exponentially fitted flux)")
-    print(f"{'cells':>6} {'rtol':>7} {'err@1e2':>9} {'err@1e3':>9} {'err@1e4':>9} {'err@1e5':>9} {'max':>9} "
-          f"{'cpu ms':>8} {'steps':>6} {'mass':>8}")
-    for n in cells:
-        for rtol in rtols:
-            r = granseg_run(driver, n, rtol, rtol * ATOL_OVER_RTOL, args.repeats)
-            if "failed" not in r:
-                r["error_by_time"] = rms_by_time(r.pop("profiles"), R)
-                r["error"] = max(r["error_by_time"])
-            rows.append(r)
-            print_row(f"{n:>6} {rtol:>7.0e}", r,
-                      lambda r: " ".join(f"{e:>9.2e}" for e in r["error_by_time"]) +
-                      f" {r['error']:>9.2e} {r['cpu'] * 1e3:>8.3f} {r['steps']:>6} {r['mass_drift']:>8.1e}")
+    print_header(("cells", 6), ("rtol", 7), ("err@1e2", 9), ("err@1e3", 9), ("err@1e4", 9), ("err@1e5", 9),
+                 ("max", 9), ("cpu ms", 8), ("steps", 6), ("mass", 8))
+    for n, rtol in itertools.product(cells, rtols):
+        r = granseg_run(driver, n, rtol, rtol * ATOL_OVER_RTOL, args.repeats)
+        if "failed" not in r:
+            r["error_by_time"] = rms_by_time(r.pop("profiles"), R)
+            r["error"] = max(r["error_by_time"])
+        rows.append(r)
+        print_row(f"{n:>6} {rtol:>7.0e}", r,
+                  lambda r: " ".join(f"{e:>9.2e}" for e in r["error_by_time"]) +
+                  f" {r['error']:>9.2e} {r['cpu'] * 1e3:>8.3f} {r['steps']:>6} {r['mass_drift']:>8.1e}")
 
     # 3. SciPy
     print("\nSciPy solve_ivp (process CPU, median of repeats)")
-    print(f"{'method':>6} {'jac':>9} {'flux':>9} {'cells':>6} {'rtol':>7} {'max err':>9} {'cpu ms':>8} {'nfev':>6}")
+    print_header(("method", 6), ("jac", 9), ("flux", 9), ("cells", 6), ("rtol", 7), ("max err", 9), ("cpu ms", 8),
+                 ("nfev", 6))
     for method, jacobian in SCIPY_CONFIGS:
         for scheme in ref.SCHEMES:
             for n in (RADAU_CELLS if method == "Radau" and not args.quick else scipy_cells):

@@ -31,6 +31,7 @@ average is recorded with the results.
 """
 import argparse
 import csv
+import itertools
 import json
 import os
 import resource
@@ -46,7 +47,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 import scipy_reference as ref  # noqa: E402
-from table_rows import print_row  # noqa: E402
+from table_rows import print_header, print_row  # noqa: E402
 
 ANCHOR_CASE = os.path.join(ROOT, "cases", "continuum", "anchor.json")
 CELLS = [50, 100, 200, 400, 800, 1600]
@@ -196,18 +197,17 @@ def main(argv):
     rows = []
 
     print("granseg transient (CVODE BDF + band Jacobian), anchor to t = 1e8")
-    print(f"{'cells':>6} {'rtol':>8} {'RMS error':>10} {'wall ms':>9} {'cpu ms':>8} {'steps':>6} {'rhs':>6} "
-          f"{'mass drift':>10}")
-    for n in cells:
-        for rtol in rtols:
-            r = run_driver(driver, n, args.repeats, rtol=rtol)
-            rows.append(r)
-            print_row(f"{n:>6} {rtol:>8.0e}", r,
-                      lambda r: f"{r['error']:>10.2e} {r['wall'] * 1e3:>9.3f} {r['cpu'] * 1e3:>8.3f} "
-                      f"{r['steps']:>6} {r['nfev']:>6} {r['mass_drift']:>10.1e}")
+    print_header(("cells", 6), ("rtol", 8), ("RMS error", 10), ("wall ms", 9), ("cpu ms", 8), ("steps", 6),
+                 ("rhs", 6), ("mass drift", 10))
+    for n, rtol in itertools.product(cells, rtols):
+        r = run_driver(driver, n, args.repeats, rtol=rtol)
+        rows.append(r)
+        print_row(f"{n:>6} {rtol:>8.0e}", r,
+                  lambda r: f"{r['error']:>10.2e} {r['wall'] * 1e3:>9.3f} {r['cpu'] * 1e3:>8.3f} "
+                  f"{r['steps']:>6} {r['nfev']:>6} {r['mass_drift']:>10.1e}")
 
     print("\ngranseg steady mode")
-    print(f"{'cells':>6} {'max/RMS error':>14} {'wall ms':>9} {'cpu ms':>8}")
+    print_header(("cells", 6), ("max/RMS error", 14), ("wall ms", 9), ("cpu ms", 8))
     for n in cells:
         r = run_driver(driver, n, max(args.repeats, 11), steady=True)
         rows.append(r)
@@ -220,7 +220,8 @@ def main(argv):
 
     for scheme in ref.SCHEMES:
         print(f"\n{SCIPY_LABEL[scheme]}: solve_ivp BDF, tridiagonal jac_sparsity")
-        print(f"{'cells':>6} {'rtol':>8} {'RMS error':>10} {'wall ms':>9} {'cpu ms':>8} {'nfev':>6} {'njev':>5}")
+        print_header(("cells", 6), ("rtol", 8), ("RMS error", 10), ("wall ms", 9), ("cpu ms", 8), ("nfev", 6),
+                     ("njev", 5))
         for n in ([50, 200] if args.quick else SCIPY_CELLS[scheme]):
             for rtol in ([1e-4, 1e-6] if args.quick else SCIPY_RTOLS):
                 r = run_scipy(scheme, n, rtol, args.scipy_repeats)
