@@ -271,7 +271,7 @@ void add_calibrate_command(CLI::App& parent) {
                 "granseg files: each one start (e.g. mixed, inverse) of one mixture; fit one law to all of them "
                 "and say whether the starts agree");
   cmd->add_flag("--list-laws", options->list_laws, "List the candidate segregation laws and exit");
-  cmd->callback([options, dump_only] {
+  cmd->callback([options = options, dump_only] {
     options->dump_only_given.clear();
     for (const CLI::Option* option : dump_only)
       if (option->count() > 0) options->dump_only_given.push_back(option->get_name());

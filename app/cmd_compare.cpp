@@ -266,7 +266,7 @@ void add_compare_command(CLI::App& parent) {
   cmd->add_flag("--per-time", options->per_time, "also print the RMS of every law at every DEM output time");
   cmd->add_flag("--steady", options->steady,
                 "also hold every law's steady profile (with its 2-sigma band) against the DEM's steady profile");
-  cmd->callback([options] { run_compare(*options); });
+  cmd->callback([options = options] { run_compare(*options); });
 }
 
 }  // namespace granseg::app

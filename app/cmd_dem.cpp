@@ -100,7 +100,7 @@ void add_dem_command(CLI::App& parent) {
   cmd->add_option("--threads", options->threads, "OpenMP threads (0: OpenMP default; default: the case's)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--list-fields", options->list_fields, "list the coarse-grained fields and kernels, then exit");
-  cmd->callback([cmd, options] {
+  cmd->callback([cmd = cmd, options = options] {
     if (!cmd->get_subcommands().empty()) return;  // a sub-command of dem (export-lammps) ran instead
     run_dem(*options);
   });

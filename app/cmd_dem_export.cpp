@@ -86,7 +86,7 @@ void add_dem_export_command(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", options->threads, "OpenMP threads for the settling run (default: the case's)")
       ->check(CLI::NonNegativeNumber);
-  cmd->callback([options] { run_export(*options); });
+  cmd->callback([options = options] { run_export(*options); });
 }
 
 }  // namespace granseg::app

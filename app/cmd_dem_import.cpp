@@ -83,7 +83,7 @@ void add_dem_import_command(CLI::App& parent) {
   cmd->add_option("--timestep", options->timestep, "time of one timestep (when the dump has no ITEM: TIME)");
   cmd->add_option("--snapshot-every", options->snapshot_every, "keep every N-th frame as a particle snapshot");
   cmd->add_option("-o,--output", options->output, "the granseg DEM file to write (.h5)")->required();
-  cmd->callback([options] { run_import(*options); });
+  cmd->callback([options = options] { run_import(*options); });
 }
 
 }  // namespace granseg::app

@@ -48,7 +48,7 @@ void add_run_command(CLI::App& parent) {
   cmd->add_option("case", options->case_path, "case file (JSON; blocks dem and, optionally, report)")->required();
   cmd->add_option("-o,--output", options->output, "report folder (default: report_<case name>)");
   cmd->add_option("--threads", options->threads, "DEM threads (overrides dem/threads)")->check(CLI::Range(1, 1024));
-  cmd->callback([options] { run_command(*options); });
+  cmd->callback([options = options] { run_command(*options); });
 }
 
 }  // namespace granseg::app

@@ -124,7 +124,7 @@ void add_solve_command(CLI::App& parent) {
   cmd->add_flag("--plot", options->plot,
                 "after writing, run /usr/bin/python3 scripts/plot_continuum.py on the output "
                 "(c(z,t) map, SI(t), final profile PNGs next to it)");
-  cmd->callback([options] { run_solve(*options); });
+  cmd->callback([options = options] { run_solve(*options); });
 }
 
 }  // namespace granseg::app

@@ -74,7 +74,7 @@ void add_study_command(CLI::App& parent) {
   cmd->add_option("--joint-law", options->joint_law,
                   "segregation law the joint fit pools (default: the one most mixtures prefer)");
   cmd->add_flag("!--no-plots", options->plots, "skip the figures (scripts/plot_study.py)");
-  cmd->callback([options] { run_study_command(*options); });
+  cmd->callback([options = options] { run_study_command(*options); });
 }
 
 }  // namespace granseg::app

@@ -101,7 +101,7 @@ void add_sweep_command(CLI::App& parent) {
                   "output HDF5 file (default: <case name>_sweep.h5 in the current folder); written atomically");
   cmd->add_option("--threads", options->threads, "threads (default: all cores; results do not depend on it)")
       ->check(CLI::Range(1, 1024));
-  cmd->callback([options] { run_sweep_command(*options); });
+  cmd->callback([options = options] { run_sweep_command(*options); });
 }
 
 }  // namespace granseg::app

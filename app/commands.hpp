@@ -17,7 +17,10 @@ constexpr int exit_run_error = 3;    // the run failed (solver, instability, I/O
 CLI::App* dem_command(CLI::App& parent);
 
 // A new subcommand of `parent` and the options its callback reads. The callback holds the
-// shared pointer, so the options live as long as CLI11 keeps the command.
+// shared pointer, so the options live as long as CLI11 keeps the command. Taken as
+// `const auto [cmd, options] = add_command<...>(...)`, the callback captures them by
+// initialiser (`[options = options]`): clang 14, which builds the fuzzing and ThreadSanitizer
+// trees, cannot capture structured bindings by name.
 template <class Options>
 struct NewCommand {
   CLI::App* cmd;
