@@ -150,35 +150,36 @@ struct StressSums {
   explicit StressSums(std::size_t n) : xx(n), yy(n), zz(n), xz(n) {}
 };
 
-}  // namespace
-
-CgProfile coarse_grain_profile(const Frame& frame, CgAxis axis, const CgGrid& grid, const CgSettings& settings,
-                               const CgFieldSet& fields, std::optional<std::pair<double, double>> z_range) {
-  const std::size_t n_bins = grid.bins;
-  const double w = settings.width;
-  const CgKernel& kernel = *settings.kernel;
-  const auto& coordinate = axis == CgAxis::z ? frame.z : frame.y;
-  // Named variables, not a structured binding: the lambda below captures them, which clang 14
-  // (the fuzzing and ThreadSanitizer builds) does not allow for bindings.
-  const std::pair<double, double> range = z_range.value_or(std::make_pair(frame.cell.z_bottom, frame.cell.z_top));
-  const double z_lo = range.first, z_hi = range.second;
-  const double area = axis == CgAxis::z ? frame.cell.length_x * frame.cell.width : frame.cell.length_x * (z_hi - z_lo);
-  if (!(area > 0.0)) throw RunError("coarse-graining: cell cross-section must be positive");
-
-  auto counts = [&](std::size_t i) {
+// What every pass over a frame's particles shares: the coordinate along the profile's axis, the
+// grid and kernel, and which particles count (flowing ones; for axis y only those inside the
+// z range).
+struct ProfilePass {
+  const Frame& frame;
+  CgAxis axis;
+  const std::vector<double>& coordinate;
+  const CgGrid& grid;
+  const CgKernel& kernel;
+  double w;
+  double z_lo, z_hi;
+  bool counts(std::size_t i) const {
     if (frame.species[i] == Species::wall) return false;
     return axis == CgAxis::z || (frame.z[i] >= z_lo && frame.z[i] < z_hi);
-  };
+  }
+};
 
-  std::array<SpeciesSums, 2> sums{SpeciesSums(n_bins), SpeciesSums(n_bins)};
+// The first pass: number, mass, volume and momentum per bin and species.
+void sum_mass_and_momentum(const ProfilePass& pass, std::array<SpeciesSums, 2>& sums) {
+  const Frame& frame = pass.frame;
+  const CgGrid& grid = pass.grid;
+  const double w = pass.w;
   for (std::size_t i = 0; i < frame.size(); ++i) {
-    if (!counts(i)) continue;
+    if (!pass.counts(i)) continue;
     SpeciesSums& s = sums[species_index(frame.species[i])];
     const double m = frame.mass[i];
     const double volume = sphere_volume(frame.radius[i]);
-    const auto [k0, k1] = bins_in_support(grid, coordinate[i], w);
+    const auto [k0, k1] = bins_in_support(grid, pass.coordinate[i], w);
     for (std::size_t k = k0; k < k1; ++k) {
-      const double weight = kernel.density(grid.centre(k) - coordinate[i], w);
+      const double weight = pass.kernel.density(grid.centre(k) - pass.coordinate[i], w);
       s.number[k] += weight;
       s.mass[k] += m * weight;
       s.volume[k] += volume * weight;
@@ -188,6 +189,123 @@ CgProfile coarse_grain_profile(const Frame& frame, CgAxis axis, const CgGrid& gr
       s.pz[k] += m * frame.vz[i] * weight;
     }
   }
+}
+
+// The second pass: each species' velocity fluctuations (for T) and the bulk's (the kinetic stress),
+// given the first pass's sums, the total mass and v_x per bin.
+void add_fluctuations(const ProfilePass& pass, const std::vector<double>& mass, const std::vector<double>& vx,
+                      std::array<SpeciesSums, 2>& sums, StressSums& stress) {
+  const Frame& frame = pass.frame;
+  const CgGrid& grid = pass.grid;
+  const double w = pass.w;
+  const std::size_t n_bins = grid.bins;
+  // Fluctuations are taken about the mean velocity AT THE PARTICLE (interpolated from the
+  // first pass), not at the field point: otherwise the mean shear across the kernel width,
+  // gdot^2 w^2, would show up as temperature.
+  std::array<std::array<std::vector<double>, 3>, 2> species_mean;
+  std::array<std::vector<double>, 3> bulk_mean;
+  for (int s = 0; s < 2; ++s) {
+    for (int a = 0; a < 3; ++a) species_mean[s][a].resize(n_bins);
+    for (std::size_t k = 0; k < n_bins; ++k) {
+      species_mean[s][0][k] = safe_ratio(sums[s].px[k], sums[s].mass[k]);
+      species_mean[s][1][k] = safe_ratio(sums[s].py[k], sums[s].mass[k]);
+      species_mean[s][2][k] = safe_ratio(sums[s].pz[k], sums[s].mass[k]);
+    }
+  }
+  for (int a = 0; a < 3; ++a) bulk_mean[a].resize(n_bins);
+  for (std::size_t k = 0; k < n_bins; ++k) {
+    bulk_mean[0][k] = vx[k];
+    bulk_mean[1][k] = safe_ratio(sums[0].py[k] + sums[1].py[k], mass[k]);
+    bulk_mean[2][k] = safe_ratio(sums[0].pz[k] + sums[1].pz[k], mass[k]);
+  }
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    if (!pass.counts(i)) continue;
+    const int s = species_index(frame.species[i]);
+    const double m = frame.mass[i];
+    const double at = pass.coordinate[i];
+    const double sx = frame.vx[i] - interpolate(grid, species_mean[s][0], at);
+    const double sy = frame.vy[i] - interpolate(grid, species_mean[s][1], at);
+    const double sz = frame.vz[i] - interpolate(grid, species_mean[s][2], at);
+    const double bx = frame.vx[i] - interpolate(grid, bulk_mean[0], at);
+    const double by = frame.vy[i] - interpolate(grid, bulk_mean[1], at);
+    const double bz = frame.vz[i] - interpolate(grid, bulk_mean[2], at);
+    const auto [k0, k1] = bins_in_support(grid, at, w);
+    for (std::size_t k = k0; k < k1; ++k) {
+      const double weight = pass.kernel.density(grid.centre(k) - at, w);
+      sums[s].fluctuation[k] += m * (sx * sx + sy * sy + sz * sz) * weight;  // m |V_i|^2 phi
+      stress.xx[k] += m * bx * bx * weight;                                  // kinetic: m V V phi
+      stress.yy[k] += m * by * by * weight;
+      stress.zz[k] += m * bz * bz * weight;
+      stress.xz[k] += m * bx * bz * weight;
+    }
+  }
+}
+
+// The contact pass: the contact stress along each branch and the contact number per particle.
+void add_contacts(const ProfilePass& pass, std::array<SpeciesSums, 2>& sums, StressSums& stress) {
+  const Frame& frame = pass.frame;
+  const CgGrid& grid = pass.grid;
+  const CgKernel& kernel = pass.kernel;
+  const double w = pass.w;
+  const auto& coordinate = pass.coordinate;
+  const CgAxis axis = pass.axis;
+  // Each ContactRecord is one contact: force f on i from j, branch b from i to j. The contact
+  // stress -f (x) b is spread uniformly along the branch, which makes d sigma/dz equal the
+  // coarse-grained contact force density exactly. A j that is a flat side wall (frame.hpp)
+  // is not material: the contact counts once, for i, and its branch ends at the contact point
+  // on the wall, so the stress carries the boundary term -f (x) (x_c - x_i) of grain i alone,
+  // consistent with the pair term (the whole -f (x) b of a contact, spread along its branch).
+  const auto n = static_cast<std::int32_t>(frame.size());
+  std::vector<double> contact_count(frame.size(), 0.0);
+  for (const ContactRecord& c : frame.contacts) {
+    if (c.i < 0 || c.i >= n)
+      throw RunError("coarse-graining: contact record names particle " + std::to_string(c.i) + " of " +
+                     std::to_string(n));
+    if (!is_side_wall(c.j) && (c.j < 0 || c.j >= n))
+      throw RunError("coarse-graining: contact record of particle " + std::to_string(c.i) + " names partner " +
+                     std::to_string(c.j) + ", neither a particle of " + std::to_string(n) +
+                     " nor a side wall (-1, -2)");
+    const bool j_particle = !is_side_wall(c.j);
+    const bool i_flowing = pass.counts(static_cast<std::size_t>(c.i));
+    const bool j_flowing = j_particle && pass.counts(static_cast<std::size_t>(c.j));
+    if (!i_flowing && !j_flowing) continue;
+    if (i_flowing) contact_count[c.i] += 1.0;
+    if (j_flowing) contact_count[c.j] += 1.0;
+    const double a = coordinate[c.i];
+    const double b = a + (axis == CgAxis::z ? c.bz : c.by);
+    const std::size_t k0 = bins_in_support(grid, std::min(a, b), w).first;
+    const std::size_t k1 = bins_in_support(grid, std::max(a, b), w).second;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const double weight = kernel.segment_average(grid.centre(k), a, b, w);
+      stress.xx[k] -= c.fx * c.bx * weight;
+      stress.yy[k] -= c.fy * c.by * weight;
+      stress.zz[k] -= c.fz * c.bz * weight;
+      stress.xz[k] -= c.fx * c.bz * weight;
+    }
+  }
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    if (!pass.counts(i) || contact_count[i] == 0.0) continue;
+    SpeciesSums& s = sums[species_index(frame.species[i])];
+    const auto [k0, k1] = bins_in_support(grid, coordinate[i], w);
+    for (std::size_t k = k0; k < k1; ++k)
+      s.contacts[k] += contact_count[i] * kernel.density(grid.centre(k) - coordinate[i], w);
+  }
+}
+
+}  // namespace
+
+CgProfile coarse_grain_profile(const Frame& frame, CgAxis axis, const CgGrid& grid, const CgSettings& settings,
+                               const CgFieldSet& fields, std::optional<std::pair<double, double>> z_range) {
+  const std::size_t n_bins = grid.bins;
+  const std::pair<double, double> range = z_range.value_or(std::make_pair(frame.cell.z_bottom, frame.cell.z_top));
+  const double z_lo = range.first, z_hi = range.second;
+  const double area = axis == CgAxis::z ? frame.cell.length_x * frame.cell.width : frame.cell.length_x * (z_hi - z_lo);
+  if (!(area > 0.0)) throw RunError("coarse-graining: cell cross-section must be positive");
+
+  const ProfilePass pass{frame, axis, axis == CgAxis::z ? frame.z : frame.y, grid, *settings.kernel, settings.width,
+                         z_lo,  z_hi};
+  std::array<SpeciesSums, 2> sums{SpeciesSums(n_bins), SpeciesSums(n_bins)};
+  sum_mass_and_momentum(pass, sums);
 
   std::vector<double> mass(n_bins), vx(n_bins);
   std::vector<bool> filled(n_bins);
@@ -205,92 +323,8 @@ CgProfile coarse_grain_profile(const Frame& frame, CgAxis axis, const CgGrid& gr
   }
 
   StressSums stress(n_bins);
-  if (want_fluctuations) {
-    // Fluctuations are taken about the mean velocity AT THE PARTICLE (interpolated from the
-    // first pass), not at the field point: otherwise the mean shear across the kernel width,
-    // gdot^2 w^2, would show up as temperature.
-    std::array<std::array<std::vector<double>, 3>, 2> species_mean;
-    std::array<std::vector<double>, 3> bulk_mean;
-    for (int s = 0; s < 2; ++s) {
-      for (int a = 0; a < 3; ++a) species_mean[s][a].resize(n_bins);
-      for (std::size_t k = 0; k < n_bins; ++k) {
-        species_mean[s][0][k] = safe_ratio(sums[s].px[k], sums[s].mass[k]);
-        species_mean[s][1][k] = safe_ratio(sums[s].py[k], sums[s].mass[k]);
-        species_mean[s][2][k] = safe_ratio(sums[s].pz[k], sums[s].mass[k]);
-      }
-    }
-    for (int a = 0; a < 3; ++a) bulk_mean[a].resize(n_bins);
-    for (std::size_t k = 0; k < n_bins; ++k) {
-      bulk_mean[0][k] = vx[k];
-      bulk_mean[1][k] = safe_ratio(sums[0].py[k] + sums[1].py[k], mass[k]);
-      bulk_mean[2][k] = safe_ratio(sums[0].pz[k] + sums[1].pz[k], mass[k]);
-    }
-    for (std::size_t i = 0; i < frame.size(); ++i) {
-      if (!counts(i)) continue;
-      const int s = species_index(frame.species[i]);
-      const double m = frame.mass[i];
-      const double at = coordinate[i];
-      const double sx = frame.vx[i] - interpolate(grid, species_mean[s][0], at);
-      const double sy = frame.vy[i] - interpolate(grid, species_mean[s][1], at);
-      const double sz = frame.vz[i] - interpolate(grid, species_mean[s][2], at);
-      const double bx = frame.vx[i] - interpolate(grid, bulk_mean[0], at);
-      const double by = frame.vy[i] - interpolate(grid, bulk_mean[1], at);
-      const double bz = frame.vz[i] - interpolate(grid, bulk_mean[2], at);
-      const auto [k0, k1] = bins_in_support(grid, at, w);
-      for (std::size_t k = k0; k < k1; ++k) {
-        const double weight = kernel.density(grid.centre(k) - at, w);
-        sums[s].fluctuation[k] += m * (sx * sx + sy * sy + sz * sz) * weight;  // m |V_i|^2 phi
-        stress.xx[k] += m * bx * bx * weight;                                  // kinetic: m V V phi
-        stress.yy[k] += m * by * by * weight;
-        stress.zz[k] += m * bz * bz * weight;
-        stress.xz[k] += m * bx * bz * weight;
-      }
-    }
-  }
-
-  if (want_contacts) {
-    // Each ContactRecord is one contact: force f on i from j, branch b from i to j. The contact
-    // stress -f (x) b is spread uniformly along the branch, which makes d sigma/dz equal the
-    // coarse-grained contact force density exactly. A j that is a flat side wall (frame.hpp)
-    // is not material: the contact counts once, for i, and its branch ends at the contact point
-    // on the wall, so the stress carries the boundary term -f (x) (x_c - x_i) of grain i alone,
-    // consistent with the pair term (the whole -f (x) b of a contact, spread along its branch).
-    const auto n = static_cast<std::int32_t>(frame.size());
-    std::vector<double> contact_count(frame.size(), 0.0);
-    for (const ContactRecord& c : frame.contacts) {
-      if (c.i < 0 || c.i >= n)
-        throw RunError("coarse-graining: contact record names particle " + std::to_string(c.i) + " of " +
-                       std::to_string(n));
-      if (!is_side_wall(c.j) && (c.j < 0 || c.j >= n))
-        throw RunError("coarse-graining: contact record of particle " + std::to_string(c.i) + " names partner " +
-                       std::to_string(c.j) + ", neither a particle of " + std::to_string(n) +
-                       " nor a side wall (-1, -2)");
-      const bool j_particle = !is_side_wall(c.j);
-      const bool i_flowing = counts(static_cast<std::size_t>(c.i));
-      const bool j_flowing = j_particle && counts(static_cast<std::size_t>(c.j));
-      if (!i_flowing && !j_flowing) continue;
-      if (i_flowing) contact_count[c.i] += 1.0;
-      if (j_flowing) contact_count[c.j] += 1.0;
-      const double a = coordinate[c.i];
-      const double b = a + (axis == CgAxis::z ? c.bz : c.by);
-      const std::size_t k0 = bins_in_support(grid, std::min(a, b), w).first;
-      const std::size_t k1 = bins_in_support(grid, std::max(a, b), w).second;
-      for (std::size_t k = k0; k < k1; ++k) {
-        const double weight = kernel.segment_average(grid.centre(k), a, b, w);
-        stress.xx[k] -= c.fx * c.bx * weight;
-        stress.yy[k] -= c.fy * c.by * weight;
-        stress.zz[k] -= c.fz * c.bz * weight;
-        stress.xz[k] -= c.fx * c.bz * weight;
-      }
-    }
-    for (std::size_t i = 0; i < frame.size(); ++i) {
-      if (!counts(i) || contact_count[i] == 0.0) continue;
-      SpeciesSums& s = sums[species_index(frame.species[i])];
-      const auto [k0, k1] = bins_in_support(grid, coordinate[i], w);
-      for (std::size_t k = k0; k < k1; ++k)
-        s.contacts[k] += contact_count[i] * kernel.density(grid.centre(k) - coordinate[i], w);
-    }
-  }
+  if (want_fluctuations) add_fluctuations(pass, mass, vx, sums, stress);
+  if (want_contacts) add_contacts(pass, sums, stress);
 
   CgProfile out;
   out.axis = axis;
