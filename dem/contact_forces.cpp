@@ -96,6 +96,40 @@ void Simulation::pair_pass_with(int t) {
   pair_worst_j_[t] = out.worst_j;
 }
 
+std::size_t Simulation::gather_side_wall_contacts(std::size_t begin, std::size_t end, SideWallScratch& walls) {
+  const std::size_t n_flowing = state_.n_flowing;
+  const double width = config_.box.width;
+  const Vec3* pos = state_.position.data();
+  const Vec3* vel = state_.velocity.data();
+  const Vec3* omg = state_.omega.data();
+  const double* rad = state_.radius.data();
+  const double* mass = state_.mass.data();
+  ContactBlock& block = walls.block;
+  std::size_t count = 0;
+  for (std::size_t i = begin; i < std::min(end, n_flowing); ++i) {
+    const double ri = rad[i];
+    for (int w = 0; w < 2; ++w) {
+      const double gap = w == 0 ? pos[i].y : width - pos[i].y;
+      Vec3& hist = side_shear_[2 * i + w];
+      if (gap >= ri) {
+        hist = Vec3{};
+        continue;
+      }
+      const Vec3 rw = ri * omg[i];
+      walls.grain[count] = static_cast<std::int32_t>(i);
+      walls.side[count] = w;
+      block.nx[count] = 0.0, block.ny[count] = w == 0 ? 1.0 : -1.0, block.nz[count] = 0.0;
+      block.overlap[count] = ri - gap;
+      block.meff[count] = mass[i];
+      block.vx[count] = vel[i].x, block.vy[count] = vel[i].y, block.vz[count] = vel[i].z;
+      block.wx[count] = rw.x, block.wy[count] = rw.y, block.wz[count] = rw.z;
+      block.sx[count] = hist.x, block.sy[count] = hist.y, block.sz[count] = hist.z;
+      ++count;
+    }
+  }
+  return count;
+}
+
 template <bool friction>
 void Simulation::reduce_pass_with(int t, bool kick, bool next_first_half) {
   const std::size_t n = state_.size();
@@ -104,7 +138,6 @@ void Simulation::reduce_pass_with(int t, bool kick, bool next_first_half) {
   const ContactConstants k = constants_;
   const double half = 0.5 * k.dt;
   const double mu_wall = config_.walls.wall_friction;
-  const double width = config_.box.width;
   const bool settling = phase_ == Phase::settling;
   const double settle_damping = config_.settle.damping;
   const bool side_walls = config_.side_walls;
@@ -140,31 +173,8 @@ void Simulation::reduce_pass_with(int t, bool kick, bool next_first_half) {
       // The side-wall contacts of this chunk's grains, gathered into a block and run through the
       // vectorised law; a grain off the wall forgets its wall spring. (A branch here, not a
       // branch-free append: few grains touch a wall, and they come in runs along the cell order.)
-      std::size_t count = 0;
-      if (side_walls) {
-        for (std::size_t i = cb; i < std::min(ce, n_flowing); ++i) {
-          const double ri = rad[i];
-          for (int w = 0; w < 2; ++w) {
-            const double gap = w == 0 ? pos[i].y : width - pos[i].y;
-            Vec3& hist = side_shear_[2 * i + w];
-            if (gap >= ri) {
-              hist = Vec3{};
-              continue;
-            }
-            const Vec3 rw = ri * omg[i];
-            walls.grain[count] = static_cast<std::int32_t>(i);
-            walls.side[count] = w;
-            block.nx[count] = 0.0, block.ny[count] = w == 0 ? 1.0 : -1.0, block.nz[count] = 0.0;
-            block.overlap[count] = ri - gap;
-            block.meff[count] = mass[i];
-            block.vx[count] = vel[i].x, block.vy[count] = vel[i].y, block.vz[count] = vel[i].z;
-            block.wx[count] = rw.x, block.wy[count] = rw.y, block.wz[count] = rw.z;
-            block.sx[count] = hist.x, block.sy[count] = hist.y, block.sz[count] = hist.z;
-            ++count;
-          }
-        }
-        if (count > 0) apply_contact_law<friction>(block, count, k, mu_wall);
-      }
+      const std::size_t count = side_walls ? gather_side_wall_contacts(cb, ce, walls) : 0;
+      if (count > 0) apply_contact_law<friction>(block, count, k, mu_wall);
       std::size_t next = 0;  // the chunk's next wall contact
       for (std::size_t i = cb; i < ce; ++i) {
         // The thread buffers in a fixed order, skipping the parts a pair pass cannot have filled

@@ -218,6 +218,9 @@ class Simulation {
     std::vector<int> side;  // 0: wall y = 0, 1: wall y = W
   };
   std::vector<SideWallScratch> thread_walls_;
+  // The side-wall contacts of grains [begin, end) into `walls` (grains beyond the flowing ones
+  // have none); a grain off both walls forgets its wall springs. Returns the contacts gathered.
+  std::size_t gather_side_wall_contacts(std::size_t begin, std::size_t end, SideWallScratch& walls);
   // What one thread found in its share of reduce_pass, merged by finish_forces. One cache line a
   // thread, so the threads' writes at the end of the pass do not share a line.
   struct alignas(64) ThreadTally {
