@@ -101,6 +101,35 @@ std::string num17(double v) {
   return out.str();
 }
 
+// Each collision's contact time (between the gap's sign changes, interpolated linearly in the
+// thermo rows) and restitution (final over initial approach speed) from the thermo columns
+// v_gap<c>, v_speed<c>; `complete` when the pair ends apart and separating.
+std::vector<LammpsCollision> collisions_from_thermo(const std::string& log, const std::vector<std::string>& names) {
+  const auto rows = thermo_rows(log, "Step Time v_gap0");
+  std::vector<LammpsCollision> out;
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    LammpsCollision r;
+    r.name = names[c];
+    const std::size_t g = 2 + 2 * c, v = g + 1;
+    double t_in = -1.0, t_out = -1.0;
+    for (std::size_t k = 1; k < rows.size(); ++k) {
+      const double g0 = rows[k - 1][g], g1 = rows[k][g];
+      const double t = rows[k - 1][1] + (rows[k][1] - rows[k - 1][1]) * g0 / (g0 - g1);
+      if (t_in < 0.0 && g0 > 0.0 && g1 <= 0.0)
+        t_in = t;
+      else if (t_in >= 0.0 && t_out < 0.0 && g0 <= 0.0 && g1 > 0.0)
+        t_out = t;
+    }
+    if (!rows.empty() && t_in >= 0.0 && t_out > t_in) {
+      r.complete = rows.back()[g] > 0.0 && rows.back()[v] > 0.0;
+      r.contact_time = t_out - t_in;
+      r.restitution = rows.back()[v] / -rows.front()[v];
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
 std::vector<LammpsCollision> lammps_binary_collisions(const LammpsScene& scene, const fs::path& folder,
                                                       double steps_per_contact, std::string& log) {
   const std::string deck = lammps_input_deck(scene, {});
@@ -200,29 +229,7 @@ std::vector<LammpsCollision> lammps_binary_collisions(const LammpsScene& scene, 
   log = run_lmp(folder, "in.collisions", "", status);
   if (status != 0) ADD_FAILURE() << "lmp failed:\n" << log << "\ndeck:\n" << in;
 
-  const auto rows = thermo_rows(log, "Step Time v_gap0");
-  std::vector<LammpsCollision> out;
-  for (std::size_t c = 0; c < names.size(); ++c) {
-    LammpsCollision r;
-    r.name = names[c];
-    const std::size_t g = 2 + 2 * c, v = g + 1;
-    double t_in = -1.0, t_out = -1.0;
-    for (std::size_t k = 1; k < rows.size(); ++k) {
-      const double g0 = rows[k - 1][g], g1 = rows[k][g];
-      const double t = rows[k - 1][1] + (rows[k][1] - rows[k - 1][1]) * g0 / (g0 - g1);
-      if (t_in < 0.0 && g0 > 0.0 && g1 <= 0.0)
-        t_in = t;
-      else if (t_in >= 0.0 && t_out < 0.0 && g0 <= 0.0 && g1 > 0.0)
-        t_out = t;
-    }
-    if (!rows.empty() && t_in >= 0.0 && t_out > t_in) {
-      r.complete = rows.back()[g] > 0.0 && rows.back()[v] > 0.0;
-      r.contact_time = t_out - t_in;
-      r.restitution = rows.back()[v] / -rows.front()[v];
-    }
-    out.push_back(r);
-  }
-  return out;
+  return collisions_from_thermo(log, names);
 }
 
 TEST(LammpsExport, BinaryCollisionsInLammpsHaveGransegsCollisionTimeAndRestitution) {
