@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <ostream>
@@ -180,7 +181,8 @@ class CaseRun {
   std::int64_t particle_steps0_ = 0;
   double end_time_ = 0.0;
   std::optional<ProgressLine> progress_;
-  double si_ = 0.0;  // of the last scalar record, for the progress line
+  // Of the last scalar record, for the progress line; none before this process writes one.
+  double si_ = std::numeric_limits<double>::quiet_NaN();
   std::int64_t chunk_ = 1;
   std::int64_t last_checkpoint_ = -1;
   std::string last_checkpoint_path_;

@@ -20,9 +20,11 @@ std::string format_progress(const ProgressSample& s, double elapsed, double frac
   const double rate = elapsed > 0.0 ? static_cast<double>(s.particle_steps) / elapsed : 0.0;
   const double done = s.fraction - fraction_at_start;
   const double eta = done > 0.0 ? elapsed * (1.0 - s.fraction) / done : -1.0;
+  char si[16] = "     --";  // a resumed run has no scalar record of its own yet
+  if (std::isfinite(s.si)) std::snprintf(si, sizeof si, "%+.4f", s.si);
   char text[160];
-  std::snprintf(text, sizeof text, "t %.1f  dx %.1f  SI %+.4f  %.2e particle-steps/s  %.1f %%  ETA %s", s.time, s.dx,
-                s.si, rate, 100.0 * s.fraction, format_duration(eta).c_str());
+  std::snprintf(text, sizeof text, "t %.1f  dx %.1f  SI %s  %.2e particle-steps/s  %.1f %%  ETA %s", s.time, s.dx, si,
+                rate, 100.0 * s.fraction, format_duration(eta).c_str());
   return text;
 }
 

@@ -14,7 +14,7 @@ namespace granseg::dem {
 struct ProgressSample {
   double time = 0.0;                // simulated time of the shearing phase
   double dx = 0.0;                  // shear displacement U t
-  double si = 0.0;                  // segregation index
+  double si = 0.0;                  // segregation index; not finite: none yet (shown as --)
   std::int64_t particle_steps = 0;  // done in this process (spheres x steps, walls included)
   double fraction = 0.0;            // of the whole run, in [0, 1]
 };

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <sstream>
 
 using namespace granseg::dem;
@@ -137,6 +138,8 @@ TEST(OutputObservables, ProgressLineShowsRateAndEta) {
   EXPECT_NE(line.find("SI -0.9500"), std::string::npos) << line;
   EXPECT_NE(line.find("2.00e+06 particle-steps/s"), std::string::npos) << line;
   EXPECT_NE(line.find("ETA 00:00:06"), std::string::npos) << line;  // 2 s for 25 %: 6 s for the rest
+  s.si = std::numeric_limits<double>::quiet_NaN();                  // resumed, before its first scalar record
+  EXPECT_NE(format_progress(s, 2.0, 0.0).find("SI      --  "), std::string::npos) << format_progress(s, 2.0, 0.0);
   EXPECT_EQ(format_duration(-1.0), "--:--:--");
   EXPECT_EQ(format_duration(3725.0), "01:02:05");
 
