@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """Why the steady profile predicted from a short start misses the DEM's: the steady balance.
 
-Usage: /usr/bin/python3 bench/steady/diagnose.py OUT/<case> [--markdown FILE]
+Usage: /usr/bin/python3 bench/steady/diagnose.py OUT/<case> [--markdown FILE] [--layers Z0,Z1,...]
+
+The layers are [Z0, Z1], [Z1, Z2], ... in d_S from the bottom (default 0.5,2.5,4.5,6.5,7.7: the 8 d
+bed; a deeper bed is given its own, to its top).
 
 The folder is one case of bench/steady/run_ladder.sh (dem.h5, closure_f*.json, compare_f*.h5).
 At steady state the depth flux of large grains vanishes, q c (1 - c) = D dc/dz, so
@@ -32,7 +35,14 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from markdown_out import emit  # noqa: E402
 
-LAYERS = [(0.5, 2.5), (2.5, 4.5), (4.5, 6.5), (6.5, 7.7)]
+LAYERS = [(0.5, 2.5), (2.5, 4.5), (4.5, 6.5), (6.5, 7.7)]  # replaced by --layers
+
+
+def parse_layers(text):
+    edges = [float(v) for v in text.split(",")]
+    if len(edges) < 2 or any(b <= a for a, b in zip(edges, edges[1:])):
+        fail(f"--layers {text}: give two or more increasing heights")
+    return list(zip(edges, edges[1:]))
 
 
 def fail(message):
@@ -113,7 +123,10 @@ def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("folder")
     parser.add_argument("--markdown")
+    parser.add_argument("--layers", help="layer edges in d_S from the bottom, e.g. 0.5,2.5,4.5,6.5,7.7")
     args = parser.parse_args(argv)
+    if args.layers:
+        LAYERS[:] = parse_layers(args.layers)
     import h5py
 
     folder = args.folder
