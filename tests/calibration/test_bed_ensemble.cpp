@@ -255,6 +255,14 @@ TEST_F(BedEnsemble, MembersOfDifferentCasesAreRefusedNamingTheKey) {
   other_run.dem_extra = {{"run", {{"shear_displacement", 50}}}};
   const std::string why_run = refusal({a, member("c.h5", other_run)});
   EXPECT_NE(why_run.find("/dem/run"), std::string::npos) << why_run;
+  EXPECT_EQ(why_run.find("--pool-starts"), std::string::npos) << why_run;
+  // Two starts of one mixture are not realisations: the message points to the pooling instead.
+  Member other_start;
+  other_start.dem_extra = {{"mixture", {{"start", "mixed"}}}};
+  const std::string why_start = refusal({a, member("d.h5", other_start)});
+  EXPECT_NE(why_start.find("/parameters/case/dem/mixture/start = \"mixed\""), std::string::npos) << why_start;
+  EXPECT_NE(why_start.find("(absent)"), std::string::npos) << why_start;
+  EXPECT_NE(why_start.find("--pool-starts fits one law to both"), std::string::npos) << why_start;
 }
 
 TEST_F(BedEnsemble, TimesThatDisagreeAreRefusedAndAShorterRunCutsTheEnsemble) {

@@ -128,6 +128,9 @@ TEST_F(DumpFiles, OneFilePerStepThroughAPatternIsOrderedByTimestep) {
   EXPECT_EQ(frames[1].step, 2000);
   EXPECT_EQ(frames[2].step, 10000);
   EXPECT_THROW(expand_dump_paths({(dir / "nothing.*").string()}), InputError);
+  // Messages and /run/source name the series by its first file and the count of the others.
+  EXPECT_EQ(describe_dump_paths({paths[0]}), paths[0]);
+  EXPECT_EQ(describe_dump_paths(paths), paths[0] + " (and 2 more)");
 }
 
 TEST_F(DumpFiles, TypeMapFromTextAndJson) {
