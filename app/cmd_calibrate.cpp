@@ -46,8 +46,9 @@ struct CalibrateOptions {
   double bin_width = 0.0;          // 0: the method's own (0.25 inverse, as the DEM; 0.5 local)
   std::string method = "inverse";  // LAMMPS: "inverse" (the granseg file's pipeline) or "local"
   bool list_laws = false;
-  bool pool_starts = false;                  // granseg files: starts of one mixture, one law fitted to all
-  std::vector<std::string> dump_only_given;  // LAMMPS-only options the user gave
+  bool pool_starts = false;                   // granseg files: starts of one mixture, one law fitted to all
+  std::vector<const CLI::Option*> dump_only;  // the LAMMPS-only options, for dump_only_given
+  std::vector<std::string> dump_only_given;   // those the user gave
 };
 
 void print_summary(std::size_t what, const std::string& unit, const std::string& output, const Json& closure) {
@@ -242,11 +243,20 @@ void run_calibrate(const CalibrateOptions& o) {
   calibrate_granseg_files(o, granseg_files);
 }
 
+// The command line's entry: which LAMMPS-only options were given, then the calibration.
+void run_calibrate_command(CalibrateOptions& o) {
+  o.dump_only_given.clear();
+  for (const CLI::Option* option : o.dump_only)
+    if (option->count() > 0) o.dump_only_given.push_back(option->get_name());
+  run_calibrate(o);
+}
+
 }  // namespace
 
 void add_calibrate_command(CLI::App& parent) {
   const auto [cmd, options] = add_command<CalibrateOptions>(
-      parent, "calibrate", "Fit closures (kinematics, diffusion, segregation laws) from DEM data");
+      parent, "calibrate", "Fit closures (kinematics, diffusion, segregation laws) from DEM data",
+      run_calibrate_command);
   cmd->add_option("data", options->data,
                   "granseg DEM outputs (.h5, recognised by content; several: realisations of one case, fitted "
                   "on their mean), or LAMMPS dump files or patterns "
@@ -255,7 +265,7 @@ void add_calibrate_command(CLI::App& parent) {
   cmd->add_option("--case", options->case_path,
                   "take the report settings from this case (default: the case stored in a granseg DEM file; for LAMMPS "
                   "dumps with --method inverse, the defaults)");
-  std::vector<CLI::Option*> dump_only = {
+  options->dump_only = {
       cmd->add_option("--types", options->types, "LAMMPS: atom types per role, e.g. small=1,large=2,wall=3"),
       cmd->add_option("--R", options->R, "LAMMPS: size ratio d_L/d_S"),
       cmd->add_option("--timestep", options->timestep,
@@ -271,12 +281,6 @@ void add_calibrate_command(CLI::App& parent) {
                 "granseg files: each one start (e.g. mixed, inverse) of one mixture; fit one law to all of them "
                 "and say whether the starts agree");
   cmd->add_flag("--list-laws", options->list_laws, "List the candidate segregation laws and exit");
-  cmd->callback([options = options, dump_only] {
-    options->dump_only_given.clear();
-    for (const CLI::Option* option : dump_only)
-      if (option->count() > 0) options->dump_only_given.push_back(option->get_name());
-    run_calibrate(*options);
-  });
 }
 
 }  // namespace granseg::app

@@ -254,7 +254,7 @@ void run_compare(const CompareOptions& o) {
 void add_compare_command(CLI::App& parent) {
   const auto [cmd, options] = add_command<CompareOptions>(
       parent, "compare",
-      "Predictions of every law in a closure file against a granseg DEM output (RMS, SI, held-out skill)");
+      "Predictions of every law in a closure file against a granseg DEM output (RMS, SI, held-out skill)", run_compare);
   cmd->add_option("case", options->case_path, "case file (JSON): report settings; an optional dem block is checked")
       ->required();
   cmd->add_option("closure", options->closure_path, "closure file (JSON) from granseg calibrate or granseg run")
@@ -266,7 +266,6 @@ void add_compare_command(CLI::App& parent) {
   cmd->add_flag("--per-time", options->per_time, "also print the RMS of every law at every DEM output time");
   cmd->add_flag("--steady", options->steady,
                 "also hold every law's steady profile (with its 2-sigma band) against the DEM's steady profile");
-  cmd->callback([options = options] { run_compare(*options); });
 }
 
 }  // namespace granseg::app

@@ -91,7 +91,8 @@ CLI::App* dem_command(CLI::App& parent) {
 
 void add_dem_command(CLI::App& parent) {
   const auto [cmd, options] = add_command<DemOptions>(
-      parent, "dem", "Run the DEM shear cell of the case and write particle snapshots and coarse-grained observables");
+      parent, "dem", "Run the DEM shear cell of the case and write particle snapshots and coarse-grained observables",
+      run_dem);
   cmd->add_option("case", options->case_path, "case file (JSON, schema 1) with a dem block");
   cmd->add_option("-o,--output", options->output, "output HDF5 file (default: <case name>.dem.h5)");
   cmd->add_option("--resume", options->resume,
@@ -100,10 +101,6 @@ void add_dem_command(CLI::App& parent) {
   cmd->add_option("--threads", options->threads, "OpenMP threads (0: OpenMP default; default: the case's)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--list-fields", options->list_fields, "list the coarse-grained fields and kernels, then exit");
-  cmd->callback([cmd = cmd, options = options] {
-    if (!cmd->get_subcommands().empty()) return;  // a sub-command of dem (export-lammps) ran instead
-    run_dem(*options);
-  });
 }
 
 }  // namespace granseg::app

@@ -73,7 +73,7 @@ void add_dem_export_command(CLI::App& parent) {
   CLI::App* dem = dem_command(parent);
   const auto [cmd, options] = add_command<ExportOptions>(
       *dem, "export-lammps",
-      "Write the case's DEM scene as a LAMMPS input deck and data file (in.granseg, data.granseg)");
+      "Write the case's DEM scene as a LAMMPS input deck and data file (in.granseg, data.granseg)", run_export);
   cmd->add_option("case", options->case_path, "case file (JSON, schema 1)")->required();
   cmd->add_option("-o,--output", options->folder, "output folder (default: lammps_<case name>)");
   cmd->add_flag("--unsettled", options->unsettled,
@@ -86,7 +86,6 @@ void add_dem_export_command(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", options->threads, "OpenMP threads for the settling run (default: the case's)")
       ->check(CLI::NonNegativeNumber);
-  cmd->callback([options = options] { run_export(*options); });
 }
 
 }  // namespace granseg::app

@@ -74,7 +74,8 @@ void add_dem_import_command(CLI::App& parent) {
   const auto [cmd, options] =
       add_command<ImportOptions>(*dem, "import-lammps",
                                  "Write LAMMPS dumps of a case's scene as a granseg DEM file (profiles, scalars, "
-                                 "displacement sums, snapshots), for calibrate, compare and study --dem");
+                                 "displacement sums, snapshots), for calibrate, compare and study --dem",
+                                 run_import);
   cmd->add_option("dumps", options->dumps, "LAMMPS dump custom files or patterns (id type radius x y z vx vy vz)")
       ->required();
   cmd->add_option("--case", options->case_path, "the case the dumps are a run of (its dem block: R, U, box)")
@@ -83,7 +84,6 @@ void add_dem_import_command(CLI::App& parent) {
   cmd->add_option("--timestep", options->timestep, "time of one timestep (when the dump has no ITEM: TIME)");
   cmd->add_option("--snapshot-every", options->snapshot_every, "keep every N-th frame as a particle snapshot");
   cmd->add_option("-o,--output", options->output, "the granseg DEM file to write (.h5)")->required();
-  cmd->callback([options = options] { run_import(*options); });
 }
 
 }  // namespace granseg::app

@@ -44,11 +44,11 @@ void run_command(const RunOptions& options) {
 void add_run_command(CLI::App& parent) {
   const auto [cmd, options] = add_command<RunOptions>(
       parent, "run",
-      "DEM -> calibrate -> continuum -> compare, into one report folder (report.md, plots, HDF5, closure.json)");
+      "DEM -> calibrate -> continuum -> compare, into one report folder (report.md, plots, HDF5, closure.json)",
+      run_command);
   cmd->add_option("case", options->case_path, "case file (JSON; blocks dem and, optionally, report)")->required();
   cmd->add_option("-o,--output", options->output, "report folder (default: report_<case name>)");
   cmd->add_option("--threads", options->threads, "DEM threads (overrides dem/threads)")->check(CLI::Range(1, 1024));
-  cmd->callback([options = options] { run_command(*options); });
 }
 
 }  // namespace granseg::app

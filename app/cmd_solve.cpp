@@ -112,7 +112,8 @@ void add_solve_command(CLI::App& parent) {
   const auto [cmd, options] = add_command<SolveOptions>(
       parent, "solve",
       "Solve the continuum block of a case: c(z,t) by CVODE (\"mode\": \"transient\") or the steady profile "
-      "(\"mode\": \"steady\"); writes one HDF5 file (schema: continuum/CASE.md)");
+      "(\"mode\": \"steady\"); writes one HDF5 file (schema: continuum/CASE.md)",
+      run_solve);
   cmd->add_option("case", options->case_path, "case file (JSON, schema 1)");
   cmd->add_option("-o,--output", options->output,
                   "output HDF5 file (default: <case name>.h5 in the current folder); written atomically");
@@ -124,7 +125,6 @@ void add_solve_command(CLI::App& parent) {
   cmd->add_flag("--plot", options->plot,
                 "after writing, run /usr/bin/python3 scripts/plot_continuum.py on the output "
                 "(c(z,t) map, SI(t), final profile PNGs next to it)");
-  cmd->callback([options = options] { run_solve(*options); });
 }
 
 }  // namespace granseg::app

@@ -55,7 +55,8 @@ void add_study_command(CLI::App& parent) {
       parent, "study",
       "The seed paper's mixtures: a short calibration DEM run of each (mixed start), the fitted closure's steady "
       "profile and transient to the paper's length, held against the paper's statements (DIR/report.md, "
-      "study.json, study.h5, a report folder per mixture)");
+      "study.json, study.h5, a report folder per mixture)",
+      run_study_command);
   cmd->add_option("cases", options->cases, "case files of one scene, e.g. cases/paper/*.json")->required();
   cmd->add_option("-o,--output", options->output, "study folder (default: study); written atomically");
   cmd->add_option("--calibration-shear", options->settings.calibration_shear,
@@ -74,7 +75,6 @@ void add_study_command(CLI::App& parent) {
   cmd->add_option("--joint-law", options->joint_law,
                   "segregation law the joint fit pools (default: the one most mixtures prefer)");
   cmd->add_flag("!--no-plots", options->plots, "skip the figures (scripts/plot_study.py)");
-  cmd->callback([options = options] { run_study_command(*options); });
 }
 
 }  // namespace granseg::app

@@ -77,7 +77,8 @@ void add_sweep_command(CLI::App& parent) {
   const auto [cmd, options] = add_command<SweepOptions>(
       parent, "sweep",
       "Run the continuum block of a case for many values of numeric keys, in parallel; writes one HDF5 table "
-      "(/sweep/parameters/{names,values}, /sweep/{final_SI,t95,stop_time,steps}, /sweep/profiles with --profiles)");
+      "(/sweep/parameters/{names,values}, /sweep/{final_SI,t95,stop_time,steps}, /sweep/profiles with --profiles)",
+      run_sweep_command);
   cmd->footer("--set POINTER=VALUES names a numeric key of the case by JSON pointer and the values it takes.\n" +
               std::string(continuum::sweep_value_syntax) +
               ".\nExamples:\n"
@@ -101,7 +102,6 @@ void add_sweep_command(CLI::App& parent) {
                   "output HDF5 file (default: <case name>_sweep.h5 in the current folder); written atomically");
   cmd->add_option("--threads", options->threads, "threads (default: all cores; results do not depend on it)")
       ->check(CLI::Range(1, 1024));
-  cmd->callback([options = options] { run_sweep_command(*options); });
 }
 
 }  // namespace granseg::app

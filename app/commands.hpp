@@ -16,19 +16,23 @@ constexpr int exit_run_error = 3;    // the run failed (solver, instability, I/O
 // app/cmd_dem.cpp added, or a bare one when the table did not add it first (app/cmd_dem.cpp).
 CLI::App* dem_command(CLI::App& parent);
 
-// A new subcommand of `parent` and the options its callback reads. The callback holds the
-// shared pointer, so the options live as long as CLI11 keeps the command. Taken as
-// `const auto [cmd, options] = add_command<...>(...)`, the callback captures them by
-// initialiser (`[options = options]`): clang 14, which builds the fuzzing and ThreadSanitizer
-// trees, cannot capture structured bindings by name.
+// A new subcommand of `parent`, its options, and the callback that runs `run(options)` once they
+// are parsed, unless a subcommand of it ran instead (dem export-lammps). The callback owns the
+// options, so they live as long as CLI11 keeps the command; the caller binds its CLI options to
+// them through the returned pointer, and captures nothing itself.
 template <class Options>
 struct NewCommand {
   CLI::App* cmd;
-  std::shared_ptr<Options> options;
+  Options* options;
 };
-template <class Options>
-NewCommand<Options> add_command(CLI::App& parent, const std::string& name, const std::string& description) {
-  return {parent.add_subcommand(name, description), std::make_shared<Options>()};
+template <class Options, class Run>
+NewCommand<Options> add_command(CLI::App& parent, const std::string& name, const std::string& description, Run run) {
+  CLI::App* cmd = parent.add_subcommand(name, description);
+  auto options = std::make_shared<Options>();
+  cmd->callback([cmd, options, run] {
+    if (cmd->get_subcommands().empty()) run(*options);
+  });
+  return {cmd, options.get()};
 }
 
 // The one table of subcommands (defined in main.cpp).
